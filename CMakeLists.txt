@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.20)
+# C is enabled because Debian's VTK config calls find_package(MPI COMPONENTS C).
+project(parallax VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+option(PARALLAX_NATIVE "Tune for this machine's CPU (-march=native); off for packages" OFF)
+option(PARALLAX_BUILD_TESTS "Build the tests" ON)
+option(PARALLAX_BUILD_GUI "Build the Qt/VTK desktop application" ON)
+
+set(PARALLAX_OPT_FLAGS -O3)
+if(PARALLAX_NATIVE)
+  list(APPEND PARALLAX_OPT_FLAGS -march=native)
+endif()
+
+find_package(Threads REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d flann)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
+pkg_check_modules(EXIV2 REQUIRED IMPORTED_TARGET exiv2)
+
+add_subdirectory(core)
+if(PARALLAX_BUILD_GUI)
+  add_subdirectory(ui)
+endif()
+add_subdirectory(app)
+
+if(PARALLAX_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,134 @@
+#include "commands.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "base/atomic_file.h"
+#include "base/error.h"
+#include "base/log.h"
+#include "eval/pose_eval.h"
+#include "eval/synthetic_scene.h"
+#include "io/model_io.h"
+#include "progress_printer.h"
+
+namespace parallax::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+Progress progressFor(ProgressPrinter& printer) {
+  return Progress([&printer](double f, const std::string& m) { printer.update(f, m); }, interruptToken());
+}
+
+void printSparseSummary(const Project& project) {
+  const auto& s = project.stages.at("sfm").summary;
+  std::printf("Registered %d / %d images, %zu points, mean track length %.2f, mean reprojection error %.3f px\n",
+              s.value("registered", 0), s.value("images", 0), s.value("points", size_t(0)),
+              s.value("mean_track_length", 0.0), s.value("mean_reprojection_error_px", 0.0));
+  if (s.contains("unregistered") && !s["unregistered"].empty()) {
+    std::printf("Not registered:");
+    for (const auto& n : s["unregistered"]) std::printf(" %s", n.get<std::string>().c_str());
+    std::printf("\n  (usually too little overlap with the others, blur, or a missing focal length)\n");
+  }
+  if (s.value("models", 1) > 1) std::printf("%d models (the largest is in sparse/, the others in sparse/models/)\n", s.value("models", 1));
+  std::printf("Sparse model: %s\n", project.sparseDir().string().c_str());
+}
+}  // namespace
+
+int cmdNew(const Pipeline& pipeline, const RunRequest& req) {
+  if (Project::exists(req.project_dir)) {
+    logError(req.project_dir, ": a project already exists here");
+    return kFailed;
+  }
+  Project p = Project::create(req.project_dir, req.images_dir);
+  if (!req.preset.empty()) {
+    presetFromName(req.preset);
+    p.preset = req.preset;
+  }
+  p.save();
+  std::printf("Created project %s (images from %s)\n", p.dir().string().c_str(), p.imageDir().string().c_str());
+  return kOk;
+}
+
+int cmdRunStages(const Pipeline& pipeline, const RunRequest& req, const std::vector<std::string>& stages_in) {
+  Project project = [&] {
+    if (Project::exists(req.project_dir)) {
+      Project p = Project::open(req.project_dir);
+      if (!req.images_dir.empty() && fs::absolute(req.images_dir).lexically_normal() != p.imageDir()) {
+        logInfo("image folder changed to ", req.images_dir);
+        p.setImageDir(req.images_dir);
+      }
+      return p;
+    }
+    if (req.images_dir.empty()) throw Error(req.project_dir, "no project here; give --images to create one");
+    return Project::create(req.project_dir, req.images_dir);
+  }();
+  if (!req.preset.empty()) {
+    presetFromName(req.preset);
+    project.preset = req.preset;
+  }
+  // Check every override before any work starts.
+  for (const auto& [stage, o] : req.overrides) pipeline.resolveParams(project, stage, o);
+  std::vector<std::string> stages = stages_in.empty() ? pipeline.stageNames() : stages_in;
+  for (const auto& name : stages) {
+    ProgressPrinter printer(name);
+    auto it = req.overrides.find(name);
+    const nlohmann::json o = it == req.overrides.end() ? nlohmann::json::object() : it->second;
+    const auto r = pipeline.runStage(project, name, o, progressFor(printer), req.force);
+    printer.finish();
+    if (r.skipped) std::printf("%-9s up to date (skipped)\n", name.c_str());
+    else std::printf("%-9s done in %.1f s\n", name.c_str(), r.seconds);
+    std::fflush(stdout);
+  }
+  if (std::find(stages.begin(), stages.end(), "sfm") != stages.end()) printSparseSummary(project);
+  return kOk;
+}
+
+int cmdExport(const std::string& src, const std::string& format, const std::string& out) {
+  fs::path model = src;
+  if (Project::exists(src)) model = Project::open(src).sparseDir();
+  if (!fs::exists(model / "images.txt")) throw Error(model.string(), "no sparse model here (run sfm first)");
+  const Reconstruction rec = readColmapText(model);
+  if (format == "colmap") writeColmapText(rec, out);
+  else if (format == "ply") writePointsPly(rec, out);
+  else if (format == "bundler") writeBundler(rec, out, fs::path(out).parent_path() / "list.txt");
+  else if (format == "nvm") writeNvm(rec, out);
+  else throw Error("format '" + format + "'", "unknown (use colmap, ply, bundler or nvm)");
+  std::printf("Wrote %s (%s)\n", out.c_str(), format.c_str());
+  return kOk;
+}
+
+int cmdEvalPoses(const std::string& model_in, const std::string& gt, const std::string& gt_format, const std::string& json_out) {
+  fs::path model = model_in;
+  if (Project::exists(model_in)) model = Project::open(model_in).sparseDir();
+  const Reconstruction rec = readColmapText(model);
+  const GroundTruth truth = readGroundTruth(gt, gt_format);
+  const PoseEvaluation ev = evaluatePoses(rec, truth);
+  std::printf("%-28s %10s %14s\n", "image", "rot (deg)", "centre error");
+  for (const auto& r : ev.rows) {
+    if (r.registered) std::printf("%-28s %10.4f %14.6g\n", r.name.c_str(), r.rotation_deg, r.centre_error);
+    else std::printf("%-28s %10s %14s\n", r.name.c_str(), "-", "not registered");
+  }
+  std::printf("registered %d / %d\nrotation error mean %.4f deg, median %.4f, max %.4f\n"
+              "centre RMS %.6g (%.4f %% of scene extent %.6g), max %.6g\n",
+              ev.registered, ev.gt_images, ev.rotation_mean_deg, ev.rotation_median_deg, ev.rotation_max_deg,
+              ev.centre_rms, ev.centre_rms_percent, ev.extent, ev.centre_max);
+  if (!json_out.empty()) writeTextAtomic(json_out, ev.toJson().dump(2) + "\n");
+  return ev.registered >= 3 ? kOk : kFailed;
+}
+
+int cmdSample(const std::string& dir, int views, int width, int height) {
+  SampleOptions opt;
+  opt.views = views;
+  opt.width = width;
+  opt.height = height;
+  opt.focal = 620.0 * width / 640.0;
+  ProgressPrinter printer("sample");
+  const int n = writeSyntheticSample(dir, opt, progressFor(printer));
+  printer.finish();
+  std::printf("Wrote %d views to %s/images (ground truth in %s/gt)\n", n, dir.c_str(), dir.c_str());
+  return kOk;
+}
+
+}  // namespace parallax::cli

@@ -1,0 +1,30 @@
+#pragma once
+// The parallax-cli subcommands. Each returns the process exit code (see README: 0 ok, 1 failed,
+// 2 usage, 130 cancelled).
+#include <map>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "pipeline/pipeline.h"
+
+namespace parallax::cli {
+
+enum ExitCode { kOk = 0, kFailed = 1, kUsage = 2, kCancelled = 130 };
+
+struct RunRequest {
+  std::string project_dir;
+  std::string images_dir;   // empty: keep the project's
+  std::string preset;       // empty: keep the project's
+  std::map<std::string, nlohmann::json> overrides;
+  bool force = false;
+};
+
+int cmdNew(const Pipeline& pipeline, const RunRequest& req);
+// Runs the listed stages in order (all when empty), creating the project if needed.
+int cmdRunStages(const Pipeline& pipeline, const RunRequest& req, const std::vector<std::string>& stages);
+int cmdExport(const std::string& project_or_model, const std::string& format, const std::string& out);
+int cmdEvalPoses(const std::string& model, const std::string& gt, const std::string& gt_format, const std::string& json_out);
+int cmdSample(const std::string& dir, int views, int width, int height);
+
+}  // namespace parallax::cli

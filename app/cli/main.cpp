@@ -1,0 +1,112 @@
+// parallax-cli: the batch face of Parallax. Every stage command and `run` share the pipeline and
+// the parameter schema with the GUI.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+
+#include "base/error.h"
+#include "base/log.h"
+#include "base/thread_pool.h"
+#include "commands.h"
+#include "progress_printer.h"
+#include "stage_flags.h"
+
+using namespace parallax;
+using namespace parallax::cli;
+
+int main(int argc, char** argv) {
+  installInterruptHandler();
+  Pipeline pipeline;
+  CLI::App app{"Parallax: photos to 3D models (batch tool)"};
+  app.require_subcommand(0, 1);
+  bool version = false, verbose = false, quiet = false;
+  int threads = 0;
+  app.add_flag("--version", version, "print the version and exit");
+  app.add_flag("-v,--verbose", verbose, "more log output");
+  app.add_flag("-q,--quiet", quiet, "only warnings and errors");
+  app.add_option("--threads", threads, "worker threads (0 = all cores)")->check(CLI::Range(0, 256));
+
+  RunRequest req;
+  std::map<std::string, StageFlags> flags;
+
+  auto* c_new = app.add_subcommand("new", "create a project for a folder of photos");
+  c_new->add_option("project", req.project_dir, "project folder")->required();
+  c_new->add_option("--images", req.images_dir, "folder of photos")->required()->check(CLI::ExistingDirectory);
+  c_new->add_option("--preset", req.preset, "fast | balanced | high");
+
+  auto* c_run = app.add_subcommand("run", "run every stage (skips those already up to date)");
+  c_run->add_option("--project", req.project_dir, "project folder (created if missing)")->required();
+  c_run->add_option("--images", req.images_dir, "folder of photos")->check(CLI::ExistingDirectory);
+  c_run->add_option("--preset", req.preset, "fast | balanced | high");
+  c_run->add_flag("--force", req.force, "re-run stages even when up to date");
+  flags["run"].add(*c_run, pipeline);
+
+  std::vector<std::pair<std::string, CLI::App*>> stage_cmds;
+  for (const auto& name : pipeline.stageNames()) {
+    auto* c = app.add_subcommand(name, "run the '" + name + "' stage");
+    c->add_option("project", req.project_dir, "project folder")->required();
+    c->add_flag("--force", req.force, "re-run even when up to date");
+    if (name == "import") c->add_option("--images", req.images_dir, "folder of photos")->check(CLI::ExistingDirectory);
+    flags[name].add(*c, pipeline, {name});
+    stage_cmds.push_back({name, c});
+  }
+
+  std::string src, format, out, gt, gt_format, json_out;
+  auto* c_export = app.add_subcommand("export", "write the sparse model in another format");
+  c_export->add_option("project", src, "project folder or model folder")->required();
+  c_export->add_option("--format", format, "colmap | ply | bundler | nvm")->required();
+  c_export->add_option("--out", out, "output path (a folder for colmap)")->required();
+
+  auto* c_eval = app.add_subcommand("eval-poses", "compare a model's cameras with ground truth");
+  c_eval->add_option("model", src, "project folder or COLMAP text model folder")->required();
+  c_eval->add_option("--gt", gt, "ground-truth file or folder")->required();
+  c_eval->add_option("--gt-format", gt_format, "middlebury | strecha | kitti | colmap")->required();
+  c_eval->add_option("--json", json_out, "also write the result as JSON here");
+
+  std::string sample_dir;
+  int views = 24, width = 640, height = 480;
+  auto* c_sample = app.add_subcommand("sample", "render the built-in synthetic sample scene");
+  c_sample->add_option("dir", sample_dir, "output folder")->required();
+  c_sample->add_option("--views", views, "number of views")->check(CLI::Range(3, 360));
+  c_sample->add_option("--width", width, "image width")->check(CLI::Range(64, 8192));
+  c_sample->add_option("--height", height, "image height")->check(CLI::Range(64, 8192));
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? kOk : kUsage;
+  }
+  if (version) {
+    std::printf("parallax-cli %s\n", PARALLAX_VERSION);
+    return kOk;
+  }
+  if (app.get_subcommands().empty()) {
+    std::cout << app.help();
+    return kUsage;
+  }
+  setLogLevel(verbose ? LogLevel::Debug : quiet ? LogLevel::Warning : LogLevel::Info);
+  if (threads > 0) ThreadPool::setGlobalThreads(threads);
+
+  try {
+    if (c_new->parsed()) return cmdNew(pipeline, req);
+    if (c_run->parsed()) {
+      req.overrides = flags["run"].overrides(pipeline);
+      return cmdRunStages(pipeline, req, {});
+    }
+    for (const auto& [name, c] : stage_cmds)
+      if (c->parsed()) {
+        req.overrides = flags[name].overrides(pipeline);
+        return cmdRunStages(pipeline, req, {name});
+      }
+    if (c_export->parsed()) return cmdExport(src, format, out);
+    if (c_eval->parsed()) return cmdEvalPoses(src, gt, gt_format, json_out);
+    if (c_sample->parsed()) return cmdSample(sample_dir, views, width, height);
+  } catch (const Cancelled&) {
+    std::fprintf(stderr, "\ncancelled: the project is as it was before this stage\n");
+    return kCancelled;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "\nerror: %s\n", e.what());
+    return kFailed;
+  }
+  return kUsage;
+}

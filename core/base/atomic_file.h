@@ -1,0 +1,23 @@
+#pragma once
+// Artifacts are written to a temporary name beside the target and renamed into place,
+// so a crash or cancel never leaves a half-written file that a later run would trust.
+#include <filesystem>
+#include <functional>
+#include <ostream>
+#include <string>
+
+namespace parallax {
+
+namespace fs = std::filesystem;
+
+// Calls write(stream) on a temp file, flushes, checks for errors, renames to path.
+void writeFileAtomic(const fs::path& path, const std::function<void(std::ostream&)>& write);
+void writeTextAtomic(const fs::path& path, const std::string& text);
+// For writers that need a path (OpenCV imwrite, SQLite): they write tmp, we rename.
+void commitAtomic(const fs::path& tmp, const fs::path& path);
+fs::path tempPathFor(const fs::path& path);
+// Throws a clear error when dir cannot be created or written.
+void ensureWritableDir(const fs::path& dir);
+std::string readTextFile(const fs::path& path);
+
+}  // namespace parallax

@@ -1,0 +1,47 @@
+#pragma once
+// Camera intrinsics. Pixel convention inside Parallax is OpenCV's: the centre of the top-left pixel is
+// (0, 0). COLMAP's files put it at (0.5, 0.5); io/ converts at the boundary.
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace parallax {
+
+// Ids follow COLMAP's camera model numbering.
+enum class CameraModel : int { SimplePinhole = 0, Pinhole = 1, SimpleRadial = 2, Radial = 3, OpenCV = 4 };
+
+std::string cameraModelName(CameraModel m);
+CameraModel cameraModelFromName(const std::string& name);  // throws on unknown
+int cameraModelParamCount(CameraModel m);
+
+struct Camera {
+  int camera_id = -1;
+  CameraModel model = CameraModel::Radial;
+  int width = 0, height = 0;
+  std::vector<double> params;  // COLMAP order for the model
+  bool has_prior_focal = false;
+
+  static Camera makeRadial(int width, int height, double focal);  // f, cx, cy, k1=0, k2=0
+
+  double focalX() const;
+  double focalY() const;
+  double cx() const;
+  double cy() const;
+  // Normalised image plane (z = 1) -> pixel, applying distortion.
+  Eigen::Vector2d project(const Eigen::Vector2d& normalized) const;
+  // Pixel -> normalised image plane, removing distortion (fixed-point iterations).
+  Eigen::Vector2d unproject(const Eigen::Vector2d& pixel) const;
+  // Converts this camera to the RADIAL model (f, cx, cy, k1, k2), keeping what it can.
+  Camera asRadial() const;
+};
+
+// Templated projection of the RADIAL model for Ceres: p = [f, cx, cy, k1, k2].
+template <typename T>
+inline void radialProject(const T* p, const T& x, const T& y, T* u, T* v) {
+  const T r2 = x * x + y * y;
+  const T d = T(1) + p[3] * r2 + p[4] * r2 * r2;
+  *u = p[0] * d * x + p[1];
+  *v = p[0] * d * y + p[2];
+}
+
+}  // namespace parallax

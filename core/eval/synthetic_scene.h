@@ -1,0 +1,24 @@
+#pragma once
+// The built-in sample: a small scene of textured objects (boxes, spheres, a ground disc) rendered
+// by our own ray caster from a ring of cameras with known poses. Writes images/, and gt/ with the
+// true cameras (COLMAP text) and the scene description, so tests know the answer.
+#include <filesystem>
+
+#include "base/progress.h"
+
+namespace parallax {
+
+struct SampleOptions {
+  int views = 24;
+  int width = 640, height = 480;
+  double focal = 620;     // pixels
+  double radius = 3.2;    // camera ring radius (scene units)
+  double height_z = 1.6;  // camera height above the ground
+  int supersample = 2;    // per axis
+  unsigned seed = 7;
+};
+
+// Returns the number of images written.
+int writeSyntheticSample(const std::filesystem::path& dir, const SampleOptions& options, const Progress& progress);
+
+}  // namespace parallax

@@ -1,0 +1,33 @@
+#pragma once
+// Local features for matching: SIFT (with RootSIFT), ASIFT (affine-simulated SIFT) or AKAZE keypoints
+// described by SIFT, so every detector yields 128-byte descriptors that COLMAP can read too.
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "io/database.h"
+
+namespace parallax {
+
+enum class FeatureType { Sift, Asift, Akaze };
+FeatureType featureTypeFromName(const std::string& name);
+
+struct FeatureOptions {
+  FeatureType type = FeatureType::Sift;
+  int max_features = 8000;
+  int max_image_size = 2000;  // long side; larger images are downscaled for detection
+  bool root_sift = true;
+  double contrast_threshold = 0.02;
+  double edge_threshold = 10;
+};
+
+struct ImageFeatures {
+  std::vector<Keypoint> keypoints;  // in full-resolution pixel coordinates
+  cv::Mat descriptors;              // N x 128, CV_8U
+};
+
+// Extracts features from a BGR or grey image. Thread-safe (creates its own detector).
+ImageFeatures extractFeatures(const cv::Mat& image, const FeatureOptions& options);
+
+}  // namespace parallax

@@ -1,0 +1,89 @@
+#pragma once
+// The feature/match store, in COLMAP 3.8's SQLite schema so that `colmap mapper` reads it directly.
+// All coordinates cross this boundary in COLMAP's pixel convention (+0.5); callers see OpenCV's.
+#include <Eigen/Core>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "camera/camera.h"
+
+struct sqlite3;
+
+namespace parallax {
+
+struct Keypoint {
+  float x = 0, y = 0, scale = 1, orientation = 0;
+};
+
+using FeatureMatch = std::pair<uint32_t, uint32_t>;  // indices into image 1 and image 2 features
+
+// COLMAP's two-view configuration codes.
+enum class TwoViewConfig : int {
+  Undefined = 0, Degenerate = 1, Calibrated = 2, Uncalibrated = 3, Planar = 4,
+  Panoramic = 5, PlanarOrPanoramic = 6, Watermark = 7, Multiple = 8
+};
+
+struct TwoViewGeometry {
+  TwoViewConfig config = TwoViewConfig::Undefined;
+  std::vector<FeatureMatch> inliers;
+  Eigen::Matrix3d F = Eigen::Matrix3d::Zero(), E = Eigen::Matrix3d::Zero(), H = Eigen::Matrix3d::Zero();
+  int h_inliers = 0;  // inlier count of the homography, kept in memory for SfM's initial pair choice
+};
+
+struct DbImage {
+  int image_id = -1;
+  std::string name;
+  int camera_id = -1;
+};
+
+uint64_t pairId(int id1, int id2);
+std::pair<int, int> pairIdToImages(uint64_t pair_id);
+
+class Database {
+ public:
+  explicit Database(const std::filesystem::path& path);  // opens or creates; creates the schema
+  ~Database();
+  Database(const Database&) = delete;
+  Database& operator=(const Database&) = delete;
+
+  // Transactions: a stage writes inside one and rolls back on cancel or error.
+  void begin();
+  void commit();
+  void rollback();
+
+  void clearAll();
+  void clearFeatures();  // keypoints, descriptors and everything downstream
+  void clearMatches();   // matches and two-view geometries
+
+  int addCamera(const Camera& camera);
+  std::map<int, Camera> readCameras() const;
+  int addImage(const std::string& name, int camera_id);
+  std::vector<DbImage> readImages() const;
+
+  void writeKeypoints(int image_id, const std::vector<Keypoint>& kps);
+  std::vector<Keypoint> readKeypoints(int image_id) const;
+  void writeDescriptors(int image_id, const cv::Mat& desc);  // N x 128 CV_8U
+  cv::Mat readDescriptors(int image_id) const;
+
+  // matches are ordered (feature in image1, feature in image2); stored in COLMAP's min-id-first order
+  void writeMatches(int image_id1, int image_id2, const std::vector<FeatureMatch>& matches);
+  std::map<std::pair<int, int>, std::vector<FeatureMatch>> readAllMatches() const;
+  void writeTwoViewGeometry(int image_id1, int image_id2, const TwoViewGeometry& g);
+  // Keys are (smaller id, larger id) and inliers are in that order.
+  std::map<std::pair<int, int>, TwoViewGeometry> readAllTwoViewGeometries() const;
+
+  int countRows(const std::string& table) const;
+
+ private:
+  void exec(const std::string& sql) const;
+  sqlite3* db_ = nullptr;
+  std::string path_;
+};
+
+}  // namespace parallax

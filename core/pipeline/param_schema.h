@@ -1,0 +1,50 @@
+#pragma once
+// One declaration per stage parameter (name, type, default, range, unit, help, presets). The CLI
+// flags and --help, the GUI parameter panel and the project.json entries are all generated from it.
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace parallax {
+
+enum class ParamType { Int, Float, Bool, Choice };
+enum class Preset { Fast, Balanced, High };
+
+Preset presetFromName(const std::string& name);  // throws Error
+std::string presetName(Preset p);
+
+struct ParamSpec {
+  std::string name;
+  ParamType type = ParamType::Float;
+  nlohmann::json def;  // the Balanced value
+  double min = -std::numeric_limits<double>::infinity();
+  double max = std::numeric_limits<double>::infinity();
+  std::string unit;
+  std::string help;
+  std::vector<std::string> choices;  // for Choice
+  nlohmann::json fast;               // null = same as default
+  nlohmann::json high;               // null = same as default
+
+  nlohmann::json presetValue(Preset p) const;
+  // Empty when valid, else the reason ("must be between 1 and 100").
+  std::string validate(const nlohmann::json& value) const;
+  // Parses text typed by a user into a typed value; throws Error with the reason.
+  nlohmann::json parse(const std::string& text) const;
+  std::string typeName() const;
+};
+
+struct StageSchema {
+  std::string stage;
+  std::string title;
+  std::vector<ParamSpec> params;
+
+  const ParamSpec* find(const std::string& name) const;
+  // Preset values, then the overrides (which are validated; throws Error naming stage.param).
+  nlohmann::json resolve(Preset preset, const nlohmann::json& overrides) const;
+};
+
+std::string valueToText(const nlohmann::json& v);
+
+}  // namespace parallax

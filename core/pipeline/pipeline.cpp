@@ -1,0 +1,106 @@
+#include "pipeline/pipeline.h"
+
+#include "base/error.h"
+#include "base/hash.h"
+#include "base/log.h"
+#include "base/timer.h"
+
+namespace parallax {
+
+Pipeline::Pipeline() {
+  stages_.push_back(makeImportStage());
+  stages_.push_back(makeFeaturesStage());
+  stages_.push_back(makeMatchStage());
+  stages_.push_back(makeSfmStage());
+}
+
+const Stage* Pipeline::find(const std::string& name) const {
+  for (const auto& s : stages_)
+    if (s->name() == name) return s.get();
+  return nullptr;
+}
+
+std::vector<std::string> Pipeline::stageNames() const {
+  std::vector<std::string> n;
+  for (const auto& s : stages_) n.push_back(s->name());
+  return n;
+}
+
+nlohmann::json Pipeline::resolveParams(const Project& project, const std::string& stage, const nlohmann::json& overrides) const {
+  const Stage* s = find(stage);
+  if (!s) throw Error("stage '" + stage + "'", "unknown");
+  nlohmann::json merged = nlohmann::json::object();
+  auto it = project.stages.find(stage);
+  if (it != project.stages.end() && it->second.params.is_object()) merged = it->second.params;
+  if (overrides.is_object())
+    for (auto o = overrides.begin(); o != overrides.end(); ++o) merged[o.key()] = o.value();
+  return s->schema().resolve(presetFromName(project.preset), merged);
+}
+
+std::string Pipeline::fingerprint(const Project& project, const std::string& stage, const nlohmann::json& params) const {
+  // Chains through the earlier stages, so a change upstream makes everything below it stale.
+  uint64_t h = fnv1a(stage);
+  for (const auto& s : stages_) {
+    if (s->name() == stage) break;
+    auto it = project.stages.find(s->name());
+    h = fnv1a(it == project.stages.end() ? std::string("none") : it->second.fingerprint, h);
+  }
+  h = fnv1a(params.dump(), h);
+  h = fnv1a(find(stage)->externalFingerprint(project), h);
+  return hexHash(h);
+}
+
+bool Pipeline::upToDate(const Project& project, const std::string& stage) const {
+  auto it = project.stages.find(stage);
+  if (it == project.stages.end() || it->second.status != "done") return false;
+  return it->second.fingerprint == fingerprint(project, stage, resolveParams(project, stage));
+}
+
+Pipeline::RunResult Pipeline::runStage(Project& project, const std::string& stage, const nlohmann::json& overrides,
+                                       const Progress& progress, bool force) const {
+  const Stage* s = find(stage);
+  if (!s) throw Error("stage '" + stage + "'", "unknown");
+  // The earlier stages must be done and current.
+  for (const auto& prev : stages_) {
+    if (prev->name() == stage) break;
+    auto it = project.stages.find(prev->name());
+    if (it == project.stages.end() || it->second.status != "done")
+      throw Error("stage '" + stage + "'", "needs '" + prev->name() + "' to run first");
+  }
+  Project next = project;  // edits land in the project only when the stage succeeds
+  StageRecord& rec = next.stage(stage);
+  if (overrides.is_object())
+    for (auto o = overrides.begin(); o != overrides.end(); ++o) rec.params[o.key()] = o.value();
+  const nlohmann::json params = resolveParams(next, stage);
+  const std::string fp = fingerprint(next, stage, params);
+  RunResult result;
+  if (!force && rec.status == "done" && rec.fingerprint == fp) {
+    result.skipped = true;
+    result.summary = rec.summary;
+    logInfo(stage, ": up to date, skipped");
+    return result;
+  }
+  Timer timer;
+  result.summary = s->run(next, params, progress);
+  result.seconds = timer.seconds();
+  StageRecord& done = next.stage(stage);
+  done.status = "done";
+  done.fingerprint = fingerprint(next, stage, params);  // import may change its external inputs
+  done.seconds = result.seconds;
+  done.used_params = params;
+  done.summary = result.summary;
+  // Stages below this one read what this one rewrote: they must run again.
+  bool below = false;
+  for (const auto& other : stages_) {
+    if (below) {
+      auto it = next.stages.find(other->name());
+      if (it != next.stages.end() && it->second.status == "done") it->second.status = "stale";
+    }
+    below = below || other->name() == stage;
+  }
+  next.save();
+  project = std::move(next);
+  return result;
+}
+
+}  // namespace parallax

@@ -1,0 +1,39 @@
+#pragma once
+// Orders the stages, resolves their parameters (preset + project overrides + command-line
+// overrides), skips stages whose inputs and parameters are unchanged (fingerprints), and saves
+// the project after each stage. Cancelling or failing leaves project.json as it was.
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "pipeline/stage.h"
+
+namespace parallax {
+
+class Pipeline {
+ public:
+  Pipeline();
+  const std::vector<std::unique_ptr<Stage>>& stages() const { return stages_; }
+  const Stage* find(const std::string& name) const;  // nullptr when unknown
+  std::vector<std::string> stageNames() const;
+
+  // Effective parameters of a stage for this project (throws Error on an invalid override).
+  nlohmann::json resolveParams(const Project& project, const std::string& stage, const nlohmann::json& overrides = {}) const;
+  std::string fingerprint(const Project& project, const std::string& stage, const nlohmann::json& params) const;
+  bool upToDate(const Project& project, const std::string& stage) const;
+
+  struct RunResult {
+    bool skipped = false;
+    double seconds = 0;
+    nlohmann::json summary;
+  };
+  // overrides are saved into the project as the stage's params (so the next run sees them).
+  RunResult runStage(Project& project, const std::string& stage, const nlohmann::json& overrides,
+                     const Progress& progress, bool force = false) const;
+
+ private:
+  std::vector<std::unique_ptr<Stage>> stages_;
+};
+
+}  // namespace parallax

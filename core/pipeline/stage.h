@@ -1,0 +1,33 @@
+#pragma once
+// A pipeline stage: declares its parameters once, reads the artifacts of earlier stages from the
+// project folder and writes its own. Stages never call each other; the Pipeline orders them.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "base/progress.h"
+#include "pipeline/param_schema.h"
+#include "project/project.h"
+
+namespace parallax {
+
+class Stage {
+ public:
+  virtual ~Stage() = default;
+  virtual const StageSchema& schema() const = 0;
+  std::string name() const { return schema().stage; }
+  // Extra inputs that are not parameters or earlier stages (the image folder listing, for import).
+  virtual std::string externalFingerprint(const Project&) const { return ""; }
+  // Runs the stage. Must leave the project's artifacts as they were when it throws (Cancelled or Error).
+  // Returns a summary that is stored in project.json.
+  virtual nlohmann::json run(Project& project, const nlohmann::json& params, const Progress& progress) const = 0;
+};
+
+std::unique_ptr<Stage> makeImportStage();
+std::unique_ptr<Stage> makeFeaturesStage();
+std::unique_ptr<Stage> makeMatchStage();
+std::unique_ptr<Stage> makeSfmStage();
+
+}  // namespace parallax

@@ -1,0 +1,167 @@
+// import: reads the image folder, checks every picture, takes focal priors from EXIF and groups
+// images into cameras; writes a fresh database.db (to a temporary file, renamed when complete).
+#include <algorithm>
+#include <map>
+#include <mutex>
+
+#include "base/atomic_file.h"
+#include "base/error.h"
+#include "base/hash.h"
+#include "base/log.h"
+#include "base/thread_pool.h"
+#include "io/database.h"
+#include "io/image_metadata.h"
+#include "pipeline/stage.h"
+
+namespace parallax {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+class ImportStage : public Stage {
+ public:
+  const StageSchema& schema() const override {
+    static const StageSchema s{
+        "import",
+        "Import photos",
+        {
+            {"camera_mode", ParamType::Choice, "per-model", 0, 0, "",
+             "per-model: one camera per EXIF model and image size; single: all images share one camera",
+             {"per-model", "single"}},
+            {"default_focal_factor", ParamType::Float, 1.2, 0.3, 5.0, "x max(w,h)",
+             "focal length guess, as a multiple of the long image side, for images without EXIF focal length"},
+        }};
+    return s;
+  }
+
+  std::string externalFingerprint(const Project& project) const override {
+    // The folder listing with sizes and modification times: new or changed photos re-run import.
+    std::string listing = project.imageDir().string();
+    std::error_code ec;
+    std::vector<std::string> rows;
+    for (const auto& e : fs::directory_iterator(project.imageDir(), ec)) {
+      if (!e.is_regular_file(ec) || !isImageExtension(e.path())) continue;
+      rows.push_back(e.path().filename().string() + ":" + std::to_string(e.file_size(ec)) + ":" +
+                     std::to_string(e.last_write_time(ec).time_since_epoch().count()));
+    }
+    std::sort(rows.begin(), rows.end());
+    for (const auto& r : rows) listing += "|" + r;
+    return hexHash(fnv1a(listing));
+  }
+
+  nlohmann::json run(Project& project, const nlohmann::json& params, const Progress& progress) const override {
+    const fs::path dir = project.imageDir();
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec)) throw Error(dir.string(), "image folder does not exist");
+    std::vector<fs::path> files;
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      if (e.is_regular_file(ec) && isImageExtension(e.path())) files.push_back(e.path());
+      else if (e.is_regular_file(ec)) logDebug("import: not an image, ignored: ", e.path().string());
+    }
+    if (ec) throw Error(dir.string(), "cannot list folder (" + ec.message() + ")");
+    std::sort(files.begin(), files.end());
+    if (files.empty()) throw Error(dir.string(), "contains no JPEG, PNG or TIFF images");
+
+    std::vector<ProjectImage> images(files.size());
+    std::vector<ImageMetadata> meta(files.size());
+    std::mutex m;
+    int done = 0;
+    ThreadPool::global().parallelFor(files.size(), [&](size_t i) {
+      progress.check();
+      ProjectImage& im = images[i];
+      im.name = files[i].filename().string();
+      try {
+        meta[i] = readImageMetadata(files[i]);
+        im.width = meta[i].width;
+        im.height = meta[i].height;
+      } catch (const Error& e) {
+        im.problem = e.what();
+      }
+      std::lock_guard<std::mutex> lock(m);
+      progress.report(static_cast<double>(++done) / files.size(), "checked " + im.name);
+    });
+    int usable = 0;
+    for (const auto& im : images) {
+      if (!im.usable()) logWarn("skipping ", im.problem);
+      else ++usable;
+    }
+    if (usable < 2)
+      throw Error(dir.string(), "has " + std::to_string(usable) + " usable image(s); at least 2 are needed");
+
+    // Cameras: one per (EXIF make+model, size), or a single shared one.
+    const bool single = params.at("camera_mode").get<std::string>() == "single";
+    const double factor = params.at("default_focal_factor").get<double>();
+    std::map<std::string, std::vector<size_t>> groups;
+    for (size_t i = 0; i < images.size(); ++i) {
+      if (!images[i].usable()) continue;
+      const ImageMetadata& md = meta[i];
+      images[i].camera_model_name = (md.make + " " + md.model);
+      if (images[i].camera_model_name == " ") images[i].camera_model_name = "unknown";
+      std::string key = single ? "single" : images[i].camera_model_name + "|" + std::to_string(md.width) + "x" + std::to_string(md.height);
+      groups[key].push_back(i);
+    }
+    if (single) {
+      const auto& g = groups["single"];
+      for (size_t i : g)
+        if (meta[i].width != meta[g[0]].width || meta[i].height != meta[g[0]].height)
+          throw Error(dir.string(), "camera_mode=single needs all images the same size; " + images[i].name + " differs");
+    }
+
+    const fs::path db_path = project.databasePath();
+    ensureWritableDir(project.dir());
+    const fs::path tmp = tempPathFor(db_path);
+    int warned_focal = 0;
+    try {
+      Database db(tmp);
+      db.begin();
+      for (const auto& [key, members] : groups) {
+        // The group's focal prior: the median of its images' EXIF priors.
+        std::vector<double> f;
+        bool from_exif = true;
+        std::string source;
+        for (size_t i : members) {
+          FocalPrior p = focalPrior(meta[i]);
+          if (!p.from_exif) p.focal_px = factor * std::max(meta[i].width, meta[i].height);
+          f.push_back(p.focal_px);
+          from_exif = from_exif && p.from_exif;
+          source = p.source;
+          images[i].focal_px = p.focal_px;
+          images[i].focal_source = p.from_exif ? p.source : "guess " + std::to_string(factor) + "*max(w,h)";
+        }
+        std::nth_element(f.begin(), f.begin() + f.size() / 2, f.end());
+        const size_t first = members.front();
+        Camera cam = Camera::makeRadial(meta[first].width, meta[first].height, f[f.size() / 2]);
+        cam.has_prior_focal = from_exif;
+        if (!from_exif) {
+          ++warned_focal;
+          logWarn("no EXIF focal length for ", members.size(), " image(s) of camera '", images[first].camera_model_name,
+                  "': guessing ", cam.focalX(), " px; structure from motion will estimate it");
+        }
+        const int cam_id = db.addCamera(cam);
+        for (size_t i : members) images[i].camera_id = cam_id;
+      }
+      for (auto& im : images)
+        if (im.usable()) im.image_id = db.addImage(im.name, im.camera_id);
+      db.commit();
+    } catch (...) {
+      std::error_code rm;
+      fs::remove(tmp, rm);
+      throw;
+    }
+    commitAtomic(tmp, db_path);
+    project.images = images;
+    nlohmann::json summary{{"images", images.size()}, {"usable", usable}, {"cameras", groups.size()},
+                           {"cameras_without_focal", warned_focal}};
+    for (const auto& im : images)
+      if (!im.usable()) summary["skipped"].push_back(im.problem);
+    logInfo("import: ", usable, " of ", images.size(), " images usable, ", groups.size(), " camera(s)");
+    return summary;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Stage> makeImportStage() { return std::make_unique<ImportStage>(); }
+
+}  // namespace parallax

@@ -1,0 +1,115 @@
+// match: nearest-neighbour matching of descriptors for the selected image pairs (exhaustive or
+// sequential), then geometric verification (F / E / H). Writes matches and two-view geometries.
+#include <mutex>
+
+#include "base/log.h"
+#include "base/thread_pool.h"
+#include "io/database.h"
+#include "matching/descriptor_matcher.h"
+#include "matching/pair_selection.h"
+#include "matching/two_view_verifier.h"
+#include "pipeline/stage.h"
+
+namespace parallax {
+
+namespace {
+
+class MatchStage : public Stage {
+ public:
+  const StageSchema& schema() const override {
+    static const StageSchema s{
+        "match",
+        "Match images",
+        {
+            {"mode", ParamType::Choice, "exhaustive", 0, 0, "", "exhaustive: every pair; sequential: each image with the next 'overlap' by name",
+             {"exhaustive", "sequential"}},
+            {"overlap", ParamType::Int, 10, 1, 1000, "images", "sequential mode: how many following images to match"},
+            {"loop", ParamType::Bool, false, 0, 0, "", "sequential mode: the sequence is a closed ring (last matches first)"},
+            {"ratio", ParamType::Float, 0.8, 0.3, 1.0, "", "Lowe's ratio test: best / second-best distance"},
+            {"max_distance", ParamType::Float, 0.7, 0.1, 1.42, "", "largest descriptor distance accepted (unit vectors)"},
+            {"cross_check", ParamType::Bool, true, 0, 0, "", "keep only mutual best matches"},
+            {"max_error", ParamType::Float, 4.0, 0.5, 20.0, "px", "epipolar / homography error for geometric inliers"},
+            {"min_inliers", ParamType::Int, 15, 8, 1000, "matches", "pairs with fewer verified matches are discarded"},
+        }};
+    return s;
+  }
+
+  nlohmann::json run(Project& project, const nlohmann::json& params, const Progress& progress) const override {
+    MatchOptions mo;
+    mo.ratio = params.at("ratio").get<double>();
+    mo.max_distance = params.at("max_distance").get<double>();
+    mo.cross_check = params.at("cross_check").get<bool>();
+    VerifyOptions vo;
+    vo.max_error = params.at("max_error").get<double>();
+    vo.min_inliers = params.at("min_inliers").get<int>();
+
+    Database db(project.databasePath());
+    const auto cameras = db.readCameras();
+    std::vector<DbImage> images = db.readImages();
+    std::sort(images.begin(), images.end(), [](const DbImage& a, const DbImage& b) { return a.name < b.name; });
+    const int n = static_cast<int>(images.size());
+    std::vector<DescriptorMatrix> desc(n);
+    std::vector<std::vector<Keypoint>> kps(n);
+    progress.report(0.0, "loading features");
+    for (int i = 0; i < n; ++i) {
+      kps[i] = db.readKeypoints(images[i].image_id);
+      desc[i] = toUnitFloat(db.readDescriptors(images[i].image_id));
+    }
+    const auto pairs = selectPairs(n, pairModeFromName(params.at("mode").get<std::string>()), params.at("overlap").get<int>(),
+                                   params.at("loop").get<bool>());
+    std::vector<std::vector<FeatureMatch>> raw(pairs.size());
+    std::vector<TwoViewGeometry> geo(pairs.size());
+    std::mutex m;
+    size_t done = 0;
+    ThreadPool::global().parallelFor(pairs.size(), [&](size_t k) {
+      progress.check();
+      const auto [i, j] = pairs[k];
+      raw[k] = matchDescriptors(desc[i], desc[j], mo);
+      VerifyOptions v = vo;
+      v.seed = static_cast<unsigned>(k + 1);
+      geo[k] = verifyPair(kps[i], kps[j], cameras.at(images[i].camera_id), cameras.at(images[j].camera_id), raw[k], v);
+      std::lock_guard<std::mutex> lock(m);
+      ++done;
+      progress.report(static_cast<double>(done) / pairs.size(), images[i].name + " - " + images[j].name + ": " +
+                      std::to_string(geo[k].inliers.size()) + " verified matches");
+    });
+    int verified = 0;
+    size_t total_inliers = 0;
+    db.begin();
+    try {
+      db.clearMatches();
+      for (size_t k = 0; k < pairs.size(); ++k) {
+        const auto [i, j] = pairs[k];
+        if (raw[k].empty()) continue;
+        db.writeMatches(images[i].image_id, images[j].image_id, raw[k]);
+        if (static_cast<int>(geo[k].inliers.size()) >= vo.min_inliers) {
+          db.writeTwoViewGeometry(images[i].image_id, images[j].image_id, geo[k]);
+          ++verified;
+          total_inliers += geo[k].inliers.size();
+        }
+      }
+      db.commit();
+    } catch (...) {
+      db.rollback();
+      throw;
+    }
+    // Images that share no verified pair with anything cannot be registered.
+    std::vector<int> links(n, 0);
+    for (size_t k = 0; k < pairs.size(); ++k)
+      if (static_cast<int>(geo[k].inliers.size()) >= vo.min_inliers) { ++links[pairs[k].first]; ++links[pairs[k].second]; }
+    nlohmann::json isolated = nlohmann::json::array();
+    for (int i = 0; i < n; ++i)
+      if (links[i] == 0) {
+        isolated.push_back(images[i].name);
+        logWarn("match: ", images[i].name, " shares no verified matches with any other image");
+      }
+    logInfo("match: ", pairs.size(), " pairs, ", verified, " verified");
+    return {{"pairs", pairs.size()}, {"verified_pairs", verified}, {"verified_matches", total_inliers}, {"isolated_images", isolated}};
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Stage> makeMatchStage() { return std::make_unique<MatchStage>(); }
+
+}  // namespace parallax

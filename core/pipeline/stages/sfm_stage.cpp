@@ -1,0 +1,147 @@
+// sfm: incremental structure from motion on the verified matches; writes sparse/ (COLMAP text
+// model, coloured sparse.ply, bundle.out + list.txt, model.nvm, summary.json). The new sparse/
+// is assembled in a temporary folder and swapped in whole.
+#include <random>
+
+#include "base/atomic_file.h"
+#include "base/error.h"
+#include "base/log.h"
+#include "base/timer.h"
+#include "io/database.h"
+#include "io/model_io.h"
+#include "pipeline/stage.h"
+#include "sfm/colorize.h"
+#include "sfm/incremental_mapper.h"
+
+namespace parallax {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+nlohmann::json modelSummary(const Reconstruction& rec, int total_images) {
+  nlohmann::json j;
+  j["registered"] = rec.numRegistered();
+  j["images"] = total_images;
+  j["points"] = rec.points.size();
+  j["mean_track_length"] = rec.meanTrackLength();
+  j["mean_reprojection_error_px"] = rec.meanReprojectionError();
+  for (const auto& [id, c] : rec.cameras) {
+    nlohmann::json jc{{"camera_id", id}, {"model", cameraModelName(c.model)}, {"params", c.params}};
+    j["cameras"].push_back(jc);
+  }
+  return j;
+}
+
+void writeModel(const Reconstruction& rec, const fs::path& dir) {
+  writeColmapText(rec, dir);
+  writePointsPly(rec, dir / "sparse.ply");
+}
+
+class SfmStage : public Stage {
+ public:
+  const StageSchema& schema() const override {
+    static const StageSchema s{
+        "sfm",
+        "Structure from motion",
+        {
+            {"max_reproj_error", ParamType::Float, 4.0, 0.5, 20.0, "px", "observations farther than this from their projection are outliers"},
+            {"min_tri_angle", ParamType::Float, 1.5, 0.1, 20.0, "deg", "points seen under a smaller angle are too uncertain and dropped"},
+            {"refine_focal", ParamType::Bool, true, 0, 0, "", "refine focal lengths in bundle adjustment"},
+            {"refine_distortion", ParamType::Bool, true, 0, 0, "", "refine radial distortion k1, k2"},
+            {"refine_principal_point", ParamType::Bool, true, 0, 0, "", "refine the principal point in the final adjustments", {}, false, true},
+            {"self_calibrate", ParamType::Bool, true, 0, 0, "", "estimate the focal length of cameras without EXIF from the fundamental matrices"},
+            {"multiple_models", ParamType::Bool, true, 0, 0, "", "start new models for images that do not connect to the first"},
+            {"min_model_size", ParamType::Int, 3, 2, 100000, "images", "smaller models are discarded"},
+            {"local_ba_images", ParamType::Int, 6, 2, 100, "images", "images adjusted together after each registration"},
+            {"seed", ParamType::Int, 1, 0, 1000000, "", "random seed for robust estimation (same seed, same result)"},
+        }};
+    return s;
+  }
+
+  nlohmann::json run(Project& project, const nlohmann::json& params, const Progress& progress) const override {
+    MapperOptions mo;
+    mo.max_reproj_error = params.at("max_reproj_error").get<double>();
+    mo.min_tri_angle_deg = params.at("min_tri_angle").get<double>();
+    mo.refine_focal = params.at("refine_focal").get<bool>();
+    mo.refine_distortion = params.at("refine_distortion").get<bool>();
+    mo.refine_principal_point = params.at("refine_principal_point").get<bool>();
+    mo.self_calibrate = params.at("self_calibrate").get<bool>();
+    mo.multiple_models = params.at("multiple_models").get<bool>();
+    mo.min_model_size = params.at("min_model_size").get<int>();
+    mo.local_ba_images = params.at("local_ba_images").get<int>();
+    mo.seed = params.at("seed").get<int>();
+
+    Timer timer;
+    MapperInput input;
+    {
+      Database db(project.databasePath());
+      input.cameras = db.readCameras();
+      for (const auto& im : db.readImages()) {
+        MapperImage mi{im.image_id, im.camera_id, im.name, {}};
+        for (const auto& k : db.readKeypoints(im.image_id)) mi.points2d.emplace_back(k.x, k.y);
+        input.graph.addImage(im.image_id, static_cast<int>(mi.points2d.size()));
+        input.images.push_back(std::move(mi));
+      }
+      for (const auto& [key, g] : db.readAllTwoViewGeometries()) input.graph.addPair(key.first, key.second, g.inliers, g.config);
+    }
+    const int total = static_cast<int>(input.images.size());
+    IncrementalMapper mapper(std::move(input), mo);
+    std::vector<Reconstruction> models = mapper.run(progress.sub(0.0, 0.9));
+    if (models.empty())
+      throw Error(project.dir().string(), "no model could be built: the images share too few verified matches "
+                                          "(too little overlap, or no texture)");
+    for (auto& m : models) colorizePoints(m, project.imageDir(), progress.sub(0.9, 0.98));
+
+    // Assemble the new sparse/ beside the old one, then swap.
+    const fs::path out = project.sparseDir();
+    const fs::path tmp = project.dir() / (".sparse.tmp-" + std::to_string(std::random_device{}()));
+    nlohmann::json summary;
+    try {
+      ensureWritableDir(tmp);
+      const Reconstruction& best = models.front();
+      writeModel(best, tmp);
+      writeBundler(best, tmp / "bundle.out", tmp / "list.txt");
+      writeNvm(best, tmp / "model.nvm");
+      summary = modelSummary(best, total);
+      summary["models"] = models.size();
+      std::vector<std::string> missing;
+      for (const auto& [id, img] : best.images)
+        if (!img.registered) missing.push_back(img.name);
+      summary["unregistered"] = missing;
+      for (size_t k = 1; k < models.size(); ++k) {
+        writeModel(models[k], tmp / "models" / std::to_string(k));
+        summary["other_models"].push_back(modelSummary(models[k], total));
+      }
+      for (const auto& [cam, f] : mapper.selfCalibratedFocals()) summary["self_calibrated_focal"][std::to_string(cam)] = f;
+      summary["sfm_seconds"] = timer.seconds();
+      nlohmann::json times;
+      for (const auto& [name, rec] : project.stages)
+        if (name != "sfm" && rec.status == "done") times[name] = rec.seconds;
+      times["sfm"] = timer.seconds();
+      summary["stage_seconds"] = times;
+      writeTextAtomic(tmp / "summary.json", summary.dump(2) + "\n");
+      progress.check();
+    } catch (...) {
+      std::error_code ec;
+      fs::remove_all(tmp, ec);
+      throw;
+    }
+    const fs::path old = project.dir() / ".sparse.old";
+    std::error_code ec;
+    fs::remove_all(old, ec);
+    if (fs::exists(out)) fs::rename(out, old);
+    fs::rename(tmp, out);
+    fs::remove_all(old, ec);
+    logInfo("sfm: registered ", summary["registered"].get<int>(), " / ", total, " images, ",
+            summary["points"].get<size_t>(), " points, mean track ", summary["mean_track_length"].get<double>(),
+            ", mean reprojection error ", summary["mean_reprojection_error_px"].get<double>(), " px");
+    return summary;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Stage> makeSfmStage() { return std::make_unique<SfmStage>(); }
+
+}  // namespace parallax

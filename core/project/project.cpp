@@ -1,0 +1,101 @@
+#include "project/project.h"
+
+#include "base/atomic_file.h"
+#include "base/error.h"
+
+namespace parallax {
+
+namespace fs = std::filesystem;
+
+Project Project::create(const fs::path& dir, const fs::path& image_dir) {
+  ensureWritableDir(dir);
+  Project p;
+  p.dir_ = fs::absolute(dir).lexically_normal();
+  p.setImageDir(image_dir);
+  p.save();
+  return p;
+}
+
+bool Project::exists(const fs::path& dir) { return fs::exists(dir / "project.json"); }
+
+void Project::setImageDir(const fs::path& d) { image_dir_ = fs::absolute(d).lexically_normal().string(); }
+
+fs::path Project::imageDir() const { return image_dir_; }
+
+int Project::usableImages() const {
+  int n = 0;
+  for (const auto& im : images) n += im.usable() ? 1 : 0;
+  return n;
+}
+
+nlohmann::json Project::toJson() const {
+  nlohmann::json j;
+  j["format"] = "parallax-project";
+  j["format_version"] = kProjectFormatVersion;
+  j["image_dir"] = image_dir_;
+  j["preset"] = preset;
+  j["images"] = nlohmann::json::array();
+  for (const auto& im : images) {
+    nlohmann::json ji{{"name", im.name}, {"image_id", im.image_id}, {"camera_id", im.camera_id}, {"width", im.width},
+                      {"height", im.height}, {"focal_px", im.focal_px}, {"focal_source", im.focal_source},
+                      {"camera", im.camera_model_name}};
+    if (!im.problem.empty()) ji["problem"] = im.problem;
+    j["images"].push_back(ji);
+  }
+  j["stages"] = nlohmann::json::object();
+  for (const auto& [name, s] : stages)
+    j["stages"][name] = {{"status", s.status}, {"fingerprint", s.fingerprint}, {"seconds", s.seconds},
+                         {"params", s.params}, {"used_params", s.used_params}, {"summary", s.summary}};
+  return j;
+}
+
+void Project::save() const { writeTextAtomic(jsonPath(), toJson().dump(2) + "\n"); }
+
+Project Project::open(const fs::path& dir) {
+  const fs::path path = dir / "project.json";
+  if (!fs::exists(path)) throw Error(dir.string(), "not a Parallax project (no project.json)");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(readTextFile(path));
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(path.string(), std::string("damaged project file (") + e.what() + ")");
+  }
+  if (j.value("format", "") != "parallax-project") throw Error(path.string(), "not a Parallax project file");
+  const int version = j.value("format_version", 0);
+  if (version > kProjectFormatVersion)
+    throw Error(path.string(), "written by a newer Parallax (format " + std::to_string(version) + ")");
+  Project p;
+  p.dir_ = fs::absolute(dir).lexically_normal();
+  try {
+    p.image_dir_ = j.at("image_dir").get<std::string>();
+    p.preset = j.value("preset", "balanced");
+    for (const auto& ji : j.value("images", nlohmann::json::array())) {
+      ProjectImage im;
+      im.name = ji.at("name").get<std::string>();
+      im.image_id = ji.value("image_id", -1);
+      im.camera_id = ji.value("camera_id", -1);
+      im.width = ji.value("width", 0);
+      im.height = ji.value("height", 0);
+      im.focal_px = ji.value("focal_px", 0.0);
+      im.focal_source = ji.value("focal_source", "");
+      im.camera_model_name = ji.value("camera", "");
+      im.problem = ji.value("problem", "");
+      p.images.push_back(im);
+    }
+    for (auto it = j["stages"].begin(); it != j["stages"].end(); ++it) {
+      StageRecord s;
+      s.status = it.value().value("status", "never");
+      s.fingerprint = it.value().value("fingerprint", "");
+      s.seconds = it.value().value("seconds", 0.0);
+      s.params = it.value().value("params", nlohmann::json::object());
+      s.used_params = it.value().value("used_params", nlohmann::json::object());
+      s.summary = it.value().value("summary", nlohmann::json::object());
+      p.stages[it.key()] = s;
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(path.string(), std::string("damaged project file (") + e.what() + ")");
+  }
+  return p;
+}
+
+}  // namespace parallax

@@ -1,0 +1,63 @@
+#pragma once
+// The project document: a folder with project.json (format version, images, preset, per-stage
+// parameter overrides, status and fingerprints) and the artifacts the stages write beside it.
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace parallax {
+
+constexpr int kProjectFormatVersion = 1;
+
+struct ProjectImage {
+  std::string name;       // file name inside the image folder
+  int image_id = -1;      // database id; -1 when the image is unusable
+  int camera_id = -1;
+  int width = 0, height = 0;
+  double focal_px = 0;
+  std::string focal_source;
+  std::string camera_model_name;  // EXIF make + model
+  std::string problem;    // why the image is unusable (empty when fine)
+  bool usable() const { return problem.empty(); }
+};
+
+struct StageRecord {
+  std::string status = "never";  // never | done
+  std::string fingerprint;
+  double seconds = 0;
+  nlohmann::json params = nlohmann::json::object();       // user overrides (what GUI/CLI set)
+  nlohmann::json used_params = nlohmann::json::object();  // the full set used by the last run
+  nlohmann::json summary = nlohmann::json::object();
+};
+
+class Project {
+ public:
+  static Project create(const std::filesystem::path& dir, const std::filesystem::path& image_dir);
+  static Project open(const std::filesystem::path& dir);  // throws Error naming the file
+  static bool exists(const std::filesystem::path& dir);
+
+  const std::filesystem::path& dir() const { return dir_; }
+  std::filesystem::path imageDir() const;  // absolute
+  void setImageDir(const std::filesystem::path& d);
+  std::filesystem::path databasePath() const { return dir_ / "database.db"; }
+  std::filesystem::path sparseDir() const { return dir_ / "sparse"; }
+  std::filesystem::path jsonPath() const { return dir_ / "project.json"; }
+
+  std::string preset = "balanced";
+  std::vector<ProjectImage> images;
+  std::map<std::string, StageRecord> stages;
+
+  StageRecord& stage(const std::string& name) { return stages[name]; }
+  int usableImages() const;
+  void save() const;  // atomic
+  nlohmann::json toJson() const;
+
+ private:
+  std::filesystem::path dir_;
+  std::string image_dir_;
+};
+
+}  // namespace parallax

@@ -1,0 +1,150 @@
+#include "sfm/bundle_adjustment.h"
+
+#include <ceres/ceres.h>
+#include <ceres/rotation.h>
+
+#include <cmath>
+#include <map>
+#include <memory>
+#include <unordered_set>
+
+#include "base/thread_pool.h"
+
+namespace parallax {
+
+namespace {
+
+struct ReprojectionCost {
+  ReprojectionCost(double u, double v) : u_(u), v_(v) {}
+  template <typename T>
+  bool operator()(const T* pose, const T* X, const T* cam, T* res) const {
+    T p[3];
+    ceres::AngleAxisRotatePoint(pose, X, p);
+    p[0] += pose[3];
+    p[1] += pose[4];
+    p[2] += pose[5];
+    T u, v;
+    radialProject(cam, p[0] / p[2], p[1] / p[2], &u, &v);
+    res[0] = u - T(u_);
+    res[1] = v - T(v_);
+    return true;
+  }
+  double u_, v_;
+};
+
+void toArray(const Image& img, double* pose) {
+  const Eigen::AngleAxisd aa(img.q);
+  const Eigen::Vector3d w = aa.axis() * aa.angle();
+  for (int k = 0; k < 3; ++k) {
+    pose[k] = w[k];
+    pose[3 + k] = img.t[k];
+  }
+}
+
+void fromArray(const double* pose, Image& img) {
+  const Eigen::Vector3d w(pose[0], pose[1], pose[2]);
+  const double angle = w.norm();
+  img.q = angle > 1e-15 ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, w / angle)) : Eigen::Quaterniond::Identity();
+  img.q.normalize();
+  img.t = Eigen::Vector3d(pose[3], pose[4], pose[5]);
+}
+
+}  // namespace
+
+BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& opt, const std::set<int>& variable_in,
+                           const std::set<int>& constant_in) {
+  BundleSummary summary;
+  std::set<int> variable = variable_in;
+  if (variable.empty())
+    for (int id : rec.registeredIds()) variable.insert(id);
+  if (variable.empty()) return summary;
+
+  // Everything Ceres touches lives in these arrays; written back at the end.
+  std::map<int, std::array<double, 6>> poses;
+  std::map<int, std::vector<double>> cams;
+  std::unordered_set<int64_t> point_ids;
+  for (int id : variable)
+    for (int64_t pid : rec.images.at(id).point3d_ids)
+      if (pid >= 0) point_ids.insert(pid);
+
+  // One loss object shared by all residuals, owned here rather than by the problem.
+  std::unique_ptr<ceres::LossFunction> loss_owner(new ceres::CauchyLoss(opt.loss_scale));
+  ceres::LossFunction* loss = loss_owner.get();
+  ceres::Problem::Options popt;
+  popt.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(popt);
+
+  std::set<int> used_constant;
+  for (int64_t pid : point_ids) {
+    Point3D& p = rec.points.at(pid);
+    for (const auto& el : p.track) {
+      const bool is_var = variable.count(el.image_id) > 0;
+      if (!is_var && !constant_in.count(el.image_id) && !variable_in.empty()) continue;
+      Image& img = rec.images.at(el.image_id);
+      if (!img.registered) continue;
+      if (!is_var) used_constant.insert(el.image_id);
+      auto [it, inserted] = poses.try_emplace(el.image_id);
+      if (inserted) toArray(img, it->second.data());
+      auto [cit, cinserted] = cams.try_emplace(img.camera_id);
+      if (cinserted) cit->second = rec.cameras.at(img.camera_id).params;
+      const Eigen::Vector2d& x = img.points2d[el.point2d_idx];
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ReprojectionCost, 2, 6, 3, 5>(new ReprojectionCost(x.x(), x.y())),
+                               loss, it->second.data(), p.xyz.data(), cit->second.data());
+      ++summary.residuals;
+    }
+  }
+  if (summary.residuals == 0) return summary;
+  // Poses of images not in the variable set stay fixed.
+  for (auto& [id, pose] : poses)
+    if (!variable.count(id)) problem.SetParameterBlockConstant(pose.data());
+
+  if (opt.fix_gauge && variable_in.empty()) {
+    // Global adjustment: fix the first registered image, and the largest translation coordinate of
+    // the second, which removes the seven-degree gauge freedom.
+    auto it = poses.begin();
+    problem.SetParameterBlockConstant(it->second.data());
+    ++it;
+    if (it != poses.end()) {
+      int k = 3;
+      for (int j = 4; j < 6; ++j)
+        if (std::abs(it->second[j]) > std::abs(it->second[k])) k = j;
+      problem.SetManifold(it->second.data(), new ceres::SubsetManifold(6, {k}));
+    }
+  }
+  for (auto& [id, params] : cams) {
+    std::vector<int> fixed;
+    if (!opt.refine_focal) fixed.push_back(0);
+    if (!opt.refine_principal_point) { fixed.push_back(1); fixed.push_back(2); }
+    if (!opt.refine_distortion) { fixed.push_back(3); fixed.push_back(4); }
+    if (fixed.size() == 5) problem.SetParameterBlockConstant(params.data());
+    else if (!fixed.empty()) problem.SetManifold(params.data(), new ceres::SubsetManifold(5, fixed));
+  }
+
+  ceres::Solver::Options so;
+  so.max_num_iterations = opt.max_iterations;
+  so.num_threads = opt.num_threads > 0 ? opt.num_threads : defaultThreadCount();
+  so.function_tolerance = 1e-6;
+  so.gradient_tolerance = 1e-10;
+  so.parameter_tolerance = 1e-8;
+  if (poses.size() <= 60) {
+    so.linear_solver_type = ceres::DENSE_SCHUR;
+  } else if (ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)) {
+    so.linear_solver_type = ceres::SPARSE_SCHUR;
+  } else {
+    so.linear_solver_type = ceres::ITERATIVE_SCHUR;
+    so.preconditioner_type = ceres::SCHUR_JACOBI;
+  }
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary s;
+  ceres::Solve(so, &problem, &s);
+  summary.converged = s.termination_type == ceres::CONVERGENCE;
+  summary.initial_rms = std::sqrt(2 * s.initial_cost / summary.residuals / 2);
+  summary.final_rms = std::sqrt(2 * s.final_cost / summary.residuals / 2);
+
+  for (auto& [id, pose] : poses)
+    if (variable.count(id)) fromArray(pose.data(), rec.images.at(id));
+  for (auto& [id, params] : cams) rec.cameras.at(id).params = params;
+  return summary;
+}
+
+}  // namespace parallax

@@ -1,0 +1,31 @@
+#pragma once
+// Bundle adjustment with Ceres: reprojection error of every observation, robust (Cauchy) loss,
+// poses as angle-axis + translation, RADIAL intrinsics (f, cx, cy, k1, k2) shared per camera.
+#include <set>
+
+#include "scene/reconstruction.h"
+
+namespace parallax {
+
+struct BundleOptions {
+  bool refine_focal = true;
+  bool refine_principal_point = false;
+  bool refine_distortion = true;
+  double loss_scale = 1.0;  // pixels
+  int max_iterations = 100;
+  int num_threads = 0;      // 0 = all cores
+  bool fix_gauge = true;    // hold the first image and one translation coordinate of the second
+};
+
+struct BundleSummary {
+  bool converged = false;
+  int residuals = 0;
+  double initial_rms = 0, final_rms = 0;
+};
+
+// Optimises the poses of variable_images and the points they see; constant_images contribute their
+// observations of those points with fixed poses. Empty variable_images = every registered image.
+BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& options,
+                           const std::set<int>& variable_images = {}, const std::set<int>& constant_images = {});
+
+}  // namespace parallax

@@ -1,0 +1,485 @@
+#include "sfm/incremental_mapper.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <unordered_set>
+
+#include <opencv2/calib3d.hpp>
+
+#include "base/log.h"
+#include "geometry/pose_estimation.h"
+#include "geometry/triangulation.h"
+
+namespace parallax {
+
+namespace {
+constexpr double kDeg = M_PI / 180.0;
+
+Matrix34d projectionOf(const Image& img) {
+  Matrix34d P;
+  P.leftCols<3>() = img.R();
+  P.col(3) = img.t;
+  return P;
+}
+}  // namespace
+
+IncrementalMapper::IncrementalMapper(MapperInput input, MapperOptions options)
+    : in_(std::move(input)), opt_(options) {
+  // Bundle adjustment works on the RADIAL model; other models are converted once here.
+  for (auto& [id, cam] : in_.cameras) cam = cam.asRadial();
+}
+
+Reconstruction IncrementalMapper::emptyModel() const {
+  Reconstruction rec;
+  rec.cameras = in_.cameras;
+  for (const auto& mi : in_.images) {
+    Image img;
+    img.image_id = mi.image_id;
+    img.camera_id = mi.camera_id;
+    img.name = mi.name;
+    img.points2d = mi.points2d;
+    img.point3d_ids.assign(mi.points2d.size(), -1);
+    rec.images[mi.image_id] = std::move(img);
+  }
+  return rec;
+}
+
+Eigen::Vector2d IncrementalMapper::normalized(const Reconstruction& rec, int image_id, int idx) const {
+  const Image& img = rec.images.at(image_id);
+  return rec.cameras.at(img.camera_id).unproject(img.points2d[idx]);
+}
+
+double IncrementalMapper::pixelThresholdToNormalized(const Reconstruction& rec, int image_id, double px) const {
+  return px / rec.cameras.at(rec.images.at(image_id).camera_id).focalX();
+}
+
+void IncrementalMapper::selfCalibrate() {
+  std::map<int, int> image_camera;
+  for (const auto& mi : in_.images) image_camera[mi.image_id] = mi.camera_id;
+  for (auto& [cam_id, cam] : in_.cameras) {
+    if (cam.has_prior_focal || !opt_.self_calibrate) continue;
+    // Fundamental matrices are not stored in the graph; re-estimate them from the inliers of the
+    // strongest non-planar pairs of this camera.
+    std::vector<std::pair<int, std::pair<int, int>>> cands;
+    for (const auto& [key, info] : in_.graph.pairs()) {
+      if (image_camera[key.first] != cam_id || image_camera[key.second] != cam_id) continue;
+      if (info.config == TwoViewConfig::PlanarOrPanoramic || info.config == TwoViewConfig::Planar ||
+          info.config == TwoViewConfig::Panoramic || info.num_inliers < 40)
+        continue;
+      cands.push_back({info.num_inliers, key});
+    }
+    std::sort(cands.rbegin(), cands.rend());
+    if (cands.size() > 40) cands.resize(40);
+    std::map<int, const MapperImage*> by_id;
+    for (const auto& mi : in_.images) by_id[mi.image_id] = &mi;
+    std::vector<Eigen::Matrix3d> Fs;
+    for (const auto& c : cands) {
+      const auto& inl = in_.graph.pairInliers(c.second.first, c.second.second);
+      const auto& a = by_id[c.second.first]->points2d;
+      const auto& b = by_id[c.second.second]->points2d;
+      // Eight-point on all inliers (they are already verified), Hartley-normalised inside OpenCV.
+      std::vector<cv::Point2d> pa, pb;
+      for (const auto& m : inl) {
+        pa.emplace_back(a[m.first].x(), a[m.first].y());
+        pb.emplace_back(b[m.second].x(), b[m.second].y());
+      }
+      cv::Mat F = cv::findFundamentalMat(pa, pb, cv::FM_8POINT);
+      if (F.rows != 3) continue;
+      Eigen::Matrix3d Fe;
+      for (int r = 0; r < 3; ++r)
+        for (int k = 0; k < 3; ++k) Fe(r, k) = F.at<double>(r, k);
+      Fs.push_back(Fe);
+    }
+    if (Fs.size() < 3) continue;
+    const double maxdim = std::max(cam.width, cam.height);
+    const double f = estimateFocalFromFundamentals(Fs, cam.cx(), cam.cy(), 0.3 * maxdim, 5.0 * maxdim);
+    if (f > 0.35 * maxdim && f < 4.8 * maxdim) {
+      logInfo("camera ", cam_id, ": focal length self-calibrated from ", Fs.size(), " pairs: ", f, " px (prior was ",
+              cam.focalX(), ")");
+      cam.params[0] = f;
+      self_calibrated_[cam_id] = f;
+    }
+  }
+}
+
+bool IncrementalMapper::goodAngle(const Reconstruction& rec, const std::vector<TrackElement>& track, const Eigen::Vector3d& X) const {
+  const double min_angle = opt_.min_tri_angle_deg * kDeg;
+  for (size_t i = 0; i < track.size(); ++i)
+    for (size_t j = i + 1; j < track.size(); ++j)
+      if (triangulationAngle(rec.images.at(track[i].image_id).center(), rec.images.at(track[j].image_id).center(), X) >= min_angle)
+        return true;
+  return false;
+}
+
+bool IncrementalMapper::initialize(Reconstruction& rec, const std::set<int>& taken) {
+  std::vector<std::pair<int, std::pair<int, int>>> cands;
+  for (const auto& [key, info] : in_.graph.pairs()) {
+    if (taken.count(key.first) || taken.count(key.second)) continue;
+    if (info.config == TwoViewConfig::Degenerate || info.config == TwoViewConfig::PlanarOrPanoramic ||
+        info.config == TwoViewConfig::Planar || info.config == TwoViewConfig::Panoramic)
+      continue;
+    if (info.num_inliers < opt_.init_min_points) continue;
+    cands.push_back({info.num_inliers, key});
+  }
+  std::sort(cands.begin(), cands.end(), [](const auto& a, const auto& b) {
+    return a.first != b.first ? a.first > b.first : a.second < b.second;
+  });
+  if (static_cast<int>(cands.size()) > opt_.init_candidates) cands.resize(opt_.init_candidates);
+
+  struct Best {
+    double score = -1;
+    int a = -1, b = -1;
+    RelativePose pose;
+    std::vector<std::pair<FeatureMatch, Eigen::Vector3d>> points;
+  } best;
+  for (const auto& c : cands) {
+    const int a = c.second.first, b = c.second.second;
+    const auto& inl = in_.graph.pairInliers(a, b);
+    std::vector<Eigen::Vector2d> x1, x2;
+    for (const auto& m : inl) {
+      x1.push_back(normalized(rec, a, m.first));
+      x2.push_back(normalized(rec, b, m.second));
+    }
+    RelativePose pose;
+    const double thr = 0.5 * (pixelThresholdToNormalized(rec, a, 2.0) + pixelThresholdToNormalized(rec, b, 2.0));
+    if (!estimateRelativePose(x1, x2, thr, &pose)) continue;
+    Matrix34d P1 = Matrix34d::Zero(), P2;
+    P1.leftCols<3>().setIdentity();
+    P2.leftCols<3>() = pose.R;
+    P2.col(3) = pose.t;
+    const Eigen::Vector3d c1 = Eigen::Vector3d::Zero(), c2 = -pose.R.transpose() * pose.t;
+    const double fa = rec.cameras.at(rec.images.at(a).camera_id).focalX();
+    const double fb = rec.cameras.at(rec.images.at(b).camera_id).focalX();
+    std::vector<double> angles;
+    std::vector<std::pair<FeatureMatch, Eigen::Vector3d>> pts;
+    for (size_t i = 0; i < inl.size(); ++i) {
+      if (!pose.inlier[i]) continue;
+      const Eigen::Vector3d X = triangulateTwoView(P1, P2, x1[i], x2[i]);
+      if (pointDepth(P1, X) <= 0 || pointDepth(P2, X) <= 0) continue;
+      const Eigen::Vector3d p1 = P1 * X.homogeneous(), p2 = P2 * X.homogeneous();
+      const double e1 = (p1.head<2>() / p1.z() - x1[i]).norm() * fa, e2 = (p2.head<2>() / p2.z() - x2[i]).norm() * fb;
+      if (e1 > opt_.max_reproj_error || e2 > opt_.max_reproj_error) continue;
+      const double ang = triangulationAngle(c1, c2, X);
+      if (ang < opt_.min_tri_angle_deg * kDeg) continue;
+      angles.push_back(ang);
+      pts.push_back({inl[i], X});
+    }
+    if (static_cast<int>(pts.size()) < opt_.init_min_points) continue;
+    std::nth_element(angles.begin(), angles.begin() + angles.size() / 2, angles.end());
+    const double median = angles[angles.size() / 2] / kDeg;
+    const double score = pts.size() * std::min(1.0, median / opt_.init_tri_angle_deg);
+    logDebug("init candidate ", rec.images.at(a).name, " + ", rec.images.at(b).name, ": ", pts.size(),
+             " points, median angle ", median, " deg, score ", score);
+    if (score > best.score) {
+      best.score = score;
+      best.a = a;
+      best.b = b;
+      best.pose = pose;
+      best.points = std::move(pts);
+    }
+  }
+  if (best.a < 0) return false;
+  Image& A = rec.images.at(best.a);
+  Image& B = rec.images.at(best.b);
+  A.q = Eigen::Quaterniond::Identity();
+  A.t.setZero();
+  B.q = Eigen::Quaterniond(best.pose.R).normalized();
+  B.t = best.pose.t;
+  A.registered = B.registered = true;
+  for (const auto& [m, X] : best.points)
+    rec.addPoint(X, {{best.a, static_cast<int>(m.first)}, {best.b, static_cast<int>(m.second)}});
+  logInfo("initial pair: ", A.name, " + ", B.name, " with ", best.points.size(), " points");
+  BundleOptions bo;
+  bo.refine_focal = bo.refine_distortion = bo.refine_principal_point = false;
+  bo.max_iterations = opt_.ba_max_iterations;
+  bundleAdjust(rec, bo);
+  filterPoints(rec, nullptr);
+  return static_cast<int>(rec.points.size()) >= opt_.init_min_points / 2;
+}
+
+bool IncrementalMapper::registerImage(Reconstruction& rec, int image_id) {
+  Image& img = rec.images.at(image_id);
+  std::vector<Eigen::Vector3d> X;
+  std::vector<Eigen::Vector2d> x;
+  std::vector<std::pair<int, int64_t>> link;  // (feature idx, point id)
+  std::unordered_set<int64_t> used;
+  for (int i = 0; i < static_cast<int>(img.points2d.size()); ++i) {
+    for (const auto& c : in_.graph.correspondences(image_id, i)) {
+      const Image& other = rec.images.at(c.image_id);
+      if (!other.registered) continue;
+      const int64_t pid = other.point3d_ids[c.point2d_idx];
+      if (pid < 0 || used.count(pid)) continue;
+      used.insert(pid);
+      X.push_back(rec.points.at(pid).xyz);
+      x.push_back(normalized(rec, image_id, i));
+      link.push_back({i, pid});
+      break;
+    }
+  }
+  if (static_cast<int>(X.size()) < opt_.abs_pose_min_inliers) return false;
+  AbsolutePose pose;
+  if (!estimateAbsolutePose(X, x, pixelThresholdToNormalized(rec, image_id, opt_.max_reproj_error), opt_.seed + image_id, &pose))
+    return false;
+  if (pose.num_inliers < opt_.abs_pose_min_inliers || pose.num_inliers < opt_.abs_pose_min_ratio * X.size()) return false;
+  img.q = pose.q;
+  img.t = pose.t;
+  img.registered = true;
+  for (size_t k = 0; k < link.size(); ++k)
+    if (pose.inlier[k]) rec.addObservation(link[k].second, {image_id, link[k].first});
+  logDebug("registered ", img.name, " with ", pose.num_inliers, " / ", X.size(), " 2D-3D inliers");
+  return true;
+}
+
+int IncrementalMapper::triangulateImage(Reconstruction& rec, int image_id) {
+  const Image& img = rec.images.at(image_id);
+  const double thr = opt_.max_reproj_error;
+  int created = 0;
+  for (int i = 0; i < static_cast<int>(img.points2d.size()); ++i) {
+    if (rec.images.at(image_id).point3d_ids[i] >= 0) continue;
+    std::vector<TrackElement> obs{{image_id, i}};
+    for (const auto& c : in_.graph.correspondences(image_id, i)) {
+      const Image& other = rec.images.at(c.image_id);
+      if (other.registered && other.point3d_ids[c.point2d_idx] < 0) obs.push_back({c.image_id, c.point2d_idx});
+    }
+    if (obs.size() < 2) continue;
+    auto consistent = [&](const Eigen::Vector3d& P, const std::vector<TrackElement>& cand) {
+      std::vector<TrackElement> keep;
+      std::set<int> seen_images;
+      for (const auto& el : cand) {
+        if (seen_images.count(el.image_id)) continue;
+        const Image& im = rec.images.at(el.image_id);
+        Eigen::Vector2d px;
+        if (!rec.projectPoint(P, im, &px)) continue;
+        if ((px - im.points2d[el.point2d_idx]).norm() > thr) continue;
+        keep.push_back(el);
+        seen_images.insert(el.image_id);
+      }
+      return keep;
+    };
+    auto dlt = [&](const std::vector<TrackElement>& t) {
+      std::vector<Matrix34d> P;
+      std::vector<Eigen::Vector2d> xs;
+      for (const auto& el : t) {
+        P.push_back(projectionOf(rec.images.at(el.image_id)));
+        xs.push_back(normalized(rec, el.image_id, el.point2d_idx));
+      }
+      return triangulateMultiView(P, xs);
+    };
+    std::vector<TrackElement> track;
+    Eigen::Vector3d X;
+    // All observations at once first; on failure seed from the new view and one other.
+    X = dlt(obs);
+    track = consistent(X, obs);
+    if (track.size() != obs.size()) {
+      track.clear();
+      for (size_t k = 1; k < obs.size() && track.size() < 2; ++k) {
+        const Eigen::Vector3d X2 = dlt({obs[0], obs[k]});
+        auto t2 = consistent(X2, obs);
+        if (t2.size() >= 2 && goodAngle(rec, t2, X2)) {
+          X = t2.size() > 2 ? dlt(t2) : X2;
+          track = consistent(X, t2);
+        }
+      }
+    }
+    if (track.size() < 2 || !goodAngle(rec, track, X)) continue;
+    rec.addPoint(X, track);
+    ++created;
+  }
+  return created;
+}
+
+int IncrementalMapper::completeAndMerge(Reconstruction& rec) {
+  const double thr = opt_.max_reproj_error;
+  int changes = 0;
+  for (int image_id : rec.registeredIds()) {
+    const int n = static_cast<int>(rec.images.at(image_id).points2d.size());
+    for (int i = 0; i < n; ++i) {
+      const int64_t pid = rec.images.at(image_id).point3d_ids[i];
+      if (pid < 0) continue;
+      for (const auto& c : in_.graph.correspondences(image_id, i)) {
+        Image& other = rec.images.at(c.image_id);
+        if (!other.registered) continue;
+        auto pit = rec.points.find(pid);
+        if (pit == rec.points.end()) break;
+        const int64_t qid = other.point3d_ids[c.point2d_idx];
+        if (qid == pid) continue;
+        const bool already_in_image = std::any_of(pit->second.track.begin(), pit->second.track.end(),
+                                                  [&](const TrackElement& e) { return e.image_id == c.image_id; });
+        if (qid < 0) {
+          if (already_in_image) continue;
+          if (rec.reprojectionError(pit->second, {c.image_id, c.point2d_idx}) <= thr) {
+            rec.addObservation(pid, {c.image_id, c.point2d_idx});
+            ++changes;
+          }
+          continue;
+        }
+        // Merge two points whose tracks meet, if the merged point fits every observation.
+        const Point3D& p = pit->second;
+        const Point3D& q = rec.points.at(qid);
+        std::set<int> imgs;
+        bool conflict = false;
+        for (const auto& e : p.track) imgs.insert(e.image_id);
+        for (const auto& e : q.track) conflict |= imgs.count(e.image_id) > 0;
+        if (conflict) continue;
+        const double wp = p.track.size(), wq = q.track.size();
+        Point3D merged;
+        merged.xyz = (wp * p.xyz + wq * q.xyz) / (wp + wq);
+        bool ok = true;
+        for (const auto* t : {&p.track, &q.track})
+          for (const auto& e : *t) ok = ok && rec.reprojectionError(merged, e) <= thr;
+        if (!ok) continue;
+        rec.mergePoints(pid, qid);
+        ++changes;
+      }
+    }
+  }
+  return changes;
+}
+
+int IncrementalMapper::filterPoints(Reconstruction& rec, const std::set<int64_t>* only) {
+  std::vector<int64_t> ids;
+  if (only) ids.assign(only->begin(), only->end());
+  else for (const auto& [id, p] : rec.points) ids.push_back(id);
+  int removed = 0;
+  for (int64_t id : ids) {
+    auto it = rec.points.find(id);
+    if (it == rec.points.end()) continue;
+    std::vector<TrackElement> bad;
+    for (const auto& el : it->second.track)
+      if (rec.reprojectionError(it->second, el) > opt_.max_reproj_error) bad.push_back(el);
+    for (const auto& el : bad) {
+      rec.deleteObservation(el.image_id, el.point2d_idx);
+      ++removed;
+    }
+    it = rec.points.find(id);
+    if (it == rec.points.end()) continue;
+    if (!goodAngle(rec, it->second.track, it->second.xyz)) {
+      removed += static_cast<int>(it->second.track.size());
+      rec.deletePoint(id);
+    }
+  }
+  return removed;
+}
+
+void IncrementalMapper::localAdjust(Reconstruction& rec, int image_id) {
+  // The new image and the registered images sharing the most 3D points with it.
+  std::map<int, int> shared;
+  for (int64_t pid : rec.images.at(image_id).point3d_ids) {
+    if (pid < 0) continue;
+    for (const auto& el : rec.points.at(pid).track)
+      if (el.image_id != image_id) ++shared[el.image_id];
+  }
+  std::vector<std::pair<int, int>> order;
+  for (const auto& [id, n] : shared) order.push_back({n, id});
+  std::sort(order.rbegin(), order.rend());
+  std::set<int> variable{image_id}, constant;
+  for (size_t k = 0; k < order.size(); ++k) {
+    if (static_cast<int>(k) < opt_.local_ba_images - 1) variable.insert(order[k].second);
+    else constant.insert(order[k].second);
+  }
+  // Images outside the window observing the window's points stay fixed; so does the gauge.
+  std::set<int64_t> pts;
+  for (int id : variable)
+    for (int64_t pid : rec.images.at(id).point3d_ids)
+      if (pid >= 0) pts.insert(pid);
+  for (int64_t pid : pts)
+    for (const auto& el : rec.points.at(pid).track)
+      if (!variable.count(el.image_id)) constant.insert(el.image_id);
+  if (constant.empty() && variable.size() > 1) {
+    // Nothing anchors the window: hold its oldest member.
+    const int first = *variable.begin() == image_id ? *std::next(variable.begin()) : *variable.begin();
+    variable.erase(first);
+    constant.insert(first);
+  }
+  BundleOptions bo;
+  bo.refine_focal = bo.refine_distortion = bo.refine_principal_point = false;
+  bo.max_iterations = 30;
+  bo.fix_gauge = false;
+  bundleAdjust(rec, bo, variable, constant);
+  filterPoints(rec, &pts);
+}
+
+void IncrementalMapper::globalAdjust(Reconstruction& rec, bool final_pass) {
+  BundleOptions bo;
+  const int n = rec.numRegistered();
+  bo.refine_focal = opt_.refine_focal && n >= 3;
+  bo.refine_distortion = opt_.refine_distortion && n >= 4;
+  bo.refine_principal_point = opt_.refine_principal_point && final_pass && n >= 5;
+  bo.max_iterations = opt_.ba_max_iterations;
+  rec.normalize();
+  bundleAdjust(rec, bo);
+  filterPoints(rec, nullptr);
+}
+
+std::vector<Reconstruction> IncrementalMapper::run(const Progress& progress) {
+  selfCalibrate();
+  std::vector<Reconstruction> models;
+  std::set<int> taken;
+  const int total = static_cast<int>(in_.images.size());
+  while (static_cast<int>(taken.size()) + 2 <= total) {
+    progress.check();
+    Reconstruction rec = emptyModel();
+    if (!initialize(rec, taken)) break;
+    int last_global = rec.numRegistered();
+    std::set<int> failed;
+    for (;;) {
+      progress.report(static_cast<double>(taken.size() + rec.numRegistered()) / total,
+                      "registered " + std::to_string(rec.numRegistered()) + " images in model " + std::to_string(models.size() + 1));
+      // Next-best view: most features that see an existing 3D point.
+      std::vector<std::pair<int, int>> cand;
+      for (const auto& [id, img] : rec.images) {
+        if (img.registered || taken.count(id) || failed.count(id)) continue;
+        int visible = 0;
+        for (int i = 0; i < static_cast<int>(img.points2d.size()); ++i)
+          for (const auto& c : in_.graph.correspondences(id, i)) {
+            const Image& o = rec.images.at(c.image_id);
+            if (o.registered && o.point3d_ids[c.point2d_idx] >= 0) { ++visible; break; }
+          }
+        if (visible >= opt_.abs_pose_min_inliers) cand.push_back({visible, id});
+      }
+      if (cand.empty()) break;
+      std::sort(cand.begin(), cand.end(), [](const auto& a, const auto& b) { return a.first != b.first ? a.first > b.first : a.second < b.second; });
+      bool registered = false;
+      for (const auto& [visible, id] : cand) {
+        progress.check();
+        if (!registerImage(rec, id)) {
+          failed.insert(id);
+          continue;
+        }
+        registered = true;
+        triangulateImage(rec, id);
+        localAdjust(rec, id);
+        if (rec.numRegistered() >= last_global * opt_.global_ba_growth || rec.numRegistered() <= 6) {
+          globalAdjust(rec, false);
+          completeAndMerge(rec);
+          for (int rid : rec.registeredIds()) triangulateImage(rec, rid);
+          globalAdjust(rec, false);
+          last_global = rec.numRegistered();
+        }
+        failed.clear();  // a grown model may now let earlier failures register
+        break;
+      }
+      if (!registered) break;
+    }
+    // Final refinement: everything free, tracks completed, principal point if asked.
+    for (int pass = 0; pass < 2; ++pass) {
+      progress.check();
+      globalAdjust(rec, pass == 1);
+      completeAndMerge(rec);
+      for (int rid : rec.registeredIds()) triangulateImage(rec, rid);
+    }
+    globalAdjust(rec, true);
+    for (int id : rec.registeredIds()) taken.insert(id);
+    logInfo("model ", models.size() + 1, ": ", rec.numRegistered(), " images, ", rec.points.size(), " points");
+    if (rec.numRegistered() >= std::min(opt_.min_model_size, total)) models.push_back(std::move(rec));
+    if (!opt_.multiple_models) break;
+  }
+  std::stable_sort(models.begin(), models.end(), [](const Reconstruction& a, const Reconstruction& b) {
+    return a.numRegistered() > b.numRegistered();
+  });
+  progress.report(1.0, "structure from motion done");
+  return models;
+}
+
+}  // namespace parallax

@@ -1,0 +1,77 @@
+#pragma once
+// Incremental structure-from-motion: initial pair from an essential matrix, next-best view by
+// visible tracks, robust PnP, multi-view triangulation, local and global bundle adjustment,
+// outlier filtering and re-triangulation. Starts new models where the view graph is disconnected.
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "base/progress.h"
+#include "scene/reconstruction.h"
+#include "sfm/bundle_adjustment.h"
+#include "sfm/correspondence_graph.h"
+
+namespace parallax {
+
+struct MapperOptions {
+  double max_reproj_error = 4.0;    // pixels, for triangulation, registration and filtering
+  double min_tri_angle_deg = 1.5;
+  double init_tri_angle_deg = 12.0; // preferred median angle of the initial pair
+  int init_min_points = 50;
+  int init_candidates = 25;
+  int abs_pose_min_inliers = 15;
+  double abs_pose_min_ratio = 0.2;
+  int local_ba_images = 6;
+  double global_ba_growth = 1.15;   // run global BA when the model grew by this factor
+  bool refine_focal = true;
+  bool refine_distortion = true;
+  bool refine_principal_point = true;  // in the final adjustments only
+  bool self_calibrate = true;       // estimate focal from F when the camera has no EXIF prior
+  bool multiple_models = true;
+  int min_model_size = 3;
+  int seed = 1;
+  int ba_max_iterations = 100;
+};
+
+struct MapperImage {
+  int image_id;
+  int camera_id;
+  std::string name;
+  std::vector<Eigen::Vector2d> points2d;
+};
+
+struct MapperInput {
+  std::map<int, Camera> cameras;
+  std::vector<MapperImage> images;
+  CorrespondenceGraph graph;
+};
+
+class IncrementalMapper {
+ public:
+  IncrementalMapper(MapperInput input, MapperOptions options);
+  // Models sorted by number of registered images, largest first.
+  std::vector<Reconstruction> run(const Progress& progress);
+  // Focal lengths found by self-calibration, per camera (for the summary).
+  const std::map<int, double>& selfCalibratedFocals() const { return self_calibrated_; }
+
+ private:
+  Reconstruction emptyModel() const;
+  void selfCalibrate();
+  bool initialize(Reconstruction& rec, const std::set<int>& taken);
+  bool registerImage(Reconstruction& rec, int image_id);
+  int triangulateImage(Reconstruction& rec, int image_id);
+  int completeAndMerge(Reconstruction& rec);
+  int filterPoints(Reconstruction& rec, const std::set<int64_t>* only);
+  void localAdjust(Reconstruction& rec, int image_id);
+  void globalAdjust(Reconstruction& rec, bool final_pass);
+  double pixelThresholdToNormalized(const Reconstruction& rec, int image_id, double px) const;
+  Eigen::Vector2d normalized(const Reconstruction& rec, int image_id, int idx) const;
+  bool goodAngle(const Reconstruction& rec, const std::vector<TrackElement>& track, const Eigen::Vector3d& X) const;
+
+  MapperInput in_;
+  MapperOptions opt_;
+  std::map<int, double> self_calibrated_;
+};
+
+}  // namespace parallax

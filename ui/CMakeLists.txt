@@ -1,0 +1,1 @@
+# libparallax_ui arrives with the desktop application (Qt 5 + VTK); nothing to build yet.
