@@ -16,7 +16,7 @@ if(CCACHE_PROGRAM)
   set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
 endif()
 
-option(PARALLAX_NATIVE "Tune for this machine's CPU (-march=native); off for packages" OFF)
+option(PARALLAX_NATIVE "Tune for the build machine's CPU (-march=native); packaging turns it off" ON)
 option(PARALLAX_BUILD_TESTS "Build the tests" ON)
 option(PARALLAX_BUILD_GUI "Build the Qt/VTK desktop application" ON)
 

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   Pipeline pipeline;
   CLI::App app{"Parallax: photos to 3D models (batch tool)"};
   app.require_subcommand(0, 1);
+  app.fallthrough();  // global flags (-q, --threads) also work after the subcommand
   bool version = false, verbose = false, quiet = false;
   int threads = 0;
   app.add_flag("--version", version, "print the version and exit");

@@ -19,8 +19,8 @@ cv::UsacParams usacParams(const VerifyOptions& opt, double threshold) {
   p.confidence = opt.confidence;
   p.maxIterations = opt.max_iterations;
   p.threshold = threshold;
-  p.loMethod = cv::LOCAL_OPTIM_SIGMA;
-  p.score = cv::SCORE_METHOD_MAGSAC;
+  p.loMethod = cv::LOCAL_OPTIM_INNER_LO;
+  p.score = cv::SCORE_METHOD_MSAC;
   p.sampler = cv::SAMPLING_UNIFORM;
   p.isParallel = false;  // pairs already run in parallel
   p.randomGeneratorState = static_cast<int>(opt.seed);

@@ -2,10 +2,12 @@
 
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
+#include <glog/logging.h>
 
 #include <cmath>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <unordered_set>
 
 #include "base/thread_pool.h"
@@ -49,10 +51,21 @@ void fromArray(const double* pose, Image& img) {
   img.t = Eigen::Vector3d(pose[3], pose[4], pose[5]);
 }
 
+// Ceres logs through glog; keep its warnings (e.g. a rejected LM step) out of the user's terminal.
+void quietGlog() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    FLAGS_minloglevel = google::GLOG_ERROR;
+    FLAGS_logtostderr = true;
+    if (!google::IsGoogleLoggingInitialized()) google::InitGoogleLogging("parallax");
+  });
+}
+
 }  // namespace
 
 BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& opt, const std::set<int>& variable_in,
                            const std::set<int>& constant_in) {
+  quietGlog();
   BundleSummary summary;
   std::set<int> variable = variable_in;
   if (variable.empty())
@@ -116,6 +129,7 @@ BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& opt, const 
     if (!opt.refine_focal) fixed.push_back(0);
     if (!opt.refine_principal_point) { fixed.push_back(1); fixed.push_back(2); }
     if (!opt.refine_distortion) { fixed.push_back(3); fixed.push_back(4); }
+    else if (!opt.refine_k2) fixed.push_back(4);
     if (fixed.size() == 5) problem.SetParameterBlockConstant(params.data());
     else if (!fixed.empty()) problem.SetManifold(params.data(), new ceres::SubsetManifold(5, fixed));
   }

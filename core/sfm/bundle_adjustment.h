@@ -10,7 +10,8 @@ namespace parallax {
 struct BundleOptions {
   bool refine_focal = true;
   bool refine_principal_point = false;
-  bool refine_distortion = true;
+  bool refine_distortion = true;  // k1 and k2
+  bool refine_k2 = true;          // with refine_distortion; false keeps k2 fixed
   double loss_scale = 1.0;  // pixels
   int max_iterations = 100;
   int num_threads = 0;      // 0 = all cores

@@ -400,16 +400,47 @@ void IncrementalMapper::localAdjust(Reconstruction& rec, int image_id) {
   filterPoints(rec, &pts);
 }
 
+void IncrementalMapper::distortionMode(const Reconstruction& rec, BundleOptions* bo) const {
+  std::string mode = opt_.refine_distortion;
+  if (mode == "auto") {
+    // Largest normalised image radius: tan of the half-diagonal field of view.
+    double r = 1e9;
+    for (const auto& [id, c] : rec.cameras) r = std::min(r, std::hypot(c.width / 2.0, c.height / 2.0) / c.focalX());
+    mode = r < 0.35 ? "none" : r < 0.6 ? "k1" : "k1k2";
+  }
+  bo->refine_distortion = mode != "none";
+  bo->refine_k2 = mode == "k1k2";
+}
+
 void IncrementalMapper::globalAdjust(Reconstruction& rec, bool final_pass) {
   BundleOptions bo;
   const int n = rec.numRegistered();
   bo.refine_focal = opt_.refine_focal && n >= 3;
-  bo.refine_distortion = opt_.refine_distortion && n >= 4;
-  bo.refine_principal_point = opt_.refine_principal_point && final_pass && n >= 5;
-  bo.max_iterations = opt_.ba_max_iterations;
+  distortionMode(rec, &bo);
+  bo.refine_distortion = bo.refine_distortion && n >= 4;
+  bo.refine_principal_point = false;
+  bo.max_iterations = final_pass ? opt_.ba_max_iterations : std::min(opt_.ba_max_iterations, 40);
   rec.normalize();
   bundleAdjust(rec, bo);
   filterPoints(rec, nullptr);
+}
+
+void IncrementalMapper::finalAdjust(Reconstruction& rec) {
+  globalAdjust(rec, true);
+  if (!opt_.refine_principal_point || rec.numRegistered() < 5) return;
+  const double before = rec.meanReprojectionError();
+  Reconstruction trial = rec;
+  BundleOptions bo;
+  bo.refine_focal = opt_.refine_focal;
+  distortionMode(trial, &bo);
+  bo.refine_principal_point = true;
+  bo.max_iterations = opt_.ba_max_iterations;
+  bundleAdjust(trial, bo);
+  filterPoints(trial, nullptr);
+  const double after = trial.meanReprojectionError();
+  const bool keep = after < before * (1.0 - opt_.principal_point_min_gain) && trial.points.size() >= 0.95 * rec.points.size();
+  logInfo("principal point refinement: reprojection ", before, " -> ", after, " px, ", keep ? "kept" : "rejected (not significant)");
+  if (keep) rec = std::move(trial);
 }
 
 std::vector<Reconstruction> IncrementalMapper::run(const Progress& progress) {
@@ -450,11 +481,10 @@ std::vector<Reconstruction> IncrementalMapper::run(const Progress& progress) {
         registered = true;
         triangulateImage(rec, id);
         localAdjust(rec, id);
-        if (rec.numRegistered() >= last_global * opt_.global_ba_growth || rec.numRegistered() <= 6) {
+        if (rec.numRegistered() >= last_global * opt_.global_ba_growth || rec.numRegistered() <= 4) {
           globalAdjust(rec, false);
           completeAndMerge(rec);
           for (int rid : rec.registeredIds()) triangulateImage(rec, rid);
-          globalAdjust(rec, false);
           last_global = rec.numRegistered();
         }
         failed.clear();  // a grown model may now let earlier failures register
@@ -469,7 +499,7 @@ std::vector<Reconstruction> IncrementalMapper::run(const Progress& progress) {
       completeAndMerge(rec);
       for (int rid : rec.registeredIds()) triangulateImage(rec, rid);
     }
-    globalAdjust(rec, true);
+    finalAdjust(rec);
     for (int id : rec.registeredIds()) taken.insert(id);
     logInfo("model ", models.size() + 1, ": ", rec.numRegistered(), " images, ", rec.points.size(), " points");
     if (rec.numRegistered() >= std::min(opt_.min_model_size, total)) models.push_back(std::move(rec));

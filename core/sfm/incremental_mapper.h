@@ -23,10 +23,15 @@ struct MapperOptions {
   int abs_pose_min_inliers = 15;
   double abs_pose_min_ratio = 0.2;
   int local_ba_images = 6;
-  double global_ba_growth = 1.15;   // run global BA when the model grew by this factor
+  double global_ba_growth = 1.25;   // run global BA when the model grew by this factor
   bool refine_focal = true;
-  bool refine_distortion = true;
-  bool refine_principal_point = true;  // in the final adjustments only
+  // auto: none for narrow fields of view (k1/k2 then trade off against focal length), k1 for
+  // moderate, k1+k2 for wide ones; or none | k1 | k1k2.
+  std::string refine_distortion = "auto";
+  // In the final adjustment only, and kept only when it lowers the reprojection RMS by at least
+  // principal_point_min_gain: in a ring of cameras the principal point trades off against tilt.
+  bool refine_principal_point = true;
+  double principal_point_min_gain = 0.015;
   bool self_calibrate = true;       // estimate focal from F when the camera has no EXIF prior
   bool multiple_models = true;
   int min_model_size = 3;
@@ -65,6 +70,8 @@ class IncrementalMapper {
   int filterPoints(Reconstruction& rec, const std::set<int64_t>* only);
   void localAdjust(Reconstruction& rec, int image_id);
   void globalAdjust(Reconstruction& rec, bool final_pass);
+  void finalAdjust(Reconstruction& rec);
+  void distortionMode(const Reconstruction& rec, BundleOptions* bo) const;
   double pixelThresholdToNormalized(const Reconstruction& rec, int image_id, double px) const;
   Eigen::Vector2d normalized(const Reconstruction& rec, int image_id, int idx) const;
   bool goodAngle(const Reconstruction& rec, const std::vector<TrackElement>& track, const Eigen::Vector3d& X) const;

@@ -48,7 +48,8 @@ class SfmStage : public Stage {
             {"max_reproj_error", ParamType::Float, 4.0, 0.5, 20.0, "px", "observations farther than this from their projection are outliers"},
             {"min_tri_angle", ParamType::Float, 1.5, 0.1, 20.0, "deg", "points seen under a smaller angle are too uncertain and dropped"},
             {"refine_focal", ParamType::Bool, true, 0, 0, "", "refine focal lengths in bundle adjustment"},
-            {"refine_distortion", ParamType::Bool, true, 0, 0, "", "refine radial distortion k1, k2"},
+            {"refine_distortion", ParamType::Choice, "auto", 0, 0, "",
+             "radial distortion to refine: auto (by field of view), none, k1 or k1k2", {"auto", "none", "k1", "k1k2"}},
             {"refine_principal_point", ParamType::Bool, true, 0, 0, "", "refine the principal point in the final adjustments", {}, false, true},
             {"self_calibrate", ParamType::Bool, true, 0, 0, "", "estimate the focal length of cameras without EXIF from the fundamental matrices"},
             {"multiple_models", ParamType::Bool, true, 0, 0, "", "start new models for images that do not connect to the first"},
@@ -64,7 +65,7 @@ class SfmStage : public Stage {
     mo.max_reproj_error = params.at("max_reproj_error").get<double>();
     mo.min_tri_angle_deg = params.at("min_tri_angle").get<double>();
     mo.refine_focal = params.at("refine_focal").get<bool>();
-    mo.refine_distortion = params.at("refine_distortion").get<bool>();
+    mo.refine_distortion = params.at("refine_distortion").get<std::string>();
     mo.refine_principal_point = params.at("refine_principal_point").get<bool>();
     mo.self_calibrate = params.at("self_calibrate").get<bool>();
     mo.multiple_models = params.at("multiple_models").get<bool>();
