@@ -1,1 +1,28 @@
-# filled below
+find_package(GTest REQUIRED)
+
+# Shared helpers: dataset location, temp folders, running the pipeline.
+add_library(parallax_testlib STATIC support/test_support.cpp)
+target_include_directories(parallax_testlib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(parallax_testlib PUBLIC parallax_core GTest::gtest)
+target_compile_definitions(parallax_testlib PUBLIC
+  PARALLAX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  PARALLAX_CLI="$<TARGET_FILE:parallax-cli>")
+
+function(parallax_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE parallax_testlib GTest::gtest_main)
+  target_compile_options(${name} PRIVATE ${PARALLAX_OPT_FLAGS})
+  add_test(NAME ${name} COMMAND ${name})
+endfunction()
+
+parallax_test(unit_tests
+  unit/test_camera.cpp unit/test_geometry.cpp unit/test_bundle_adjustment.cpp unit/test_params.cpp
+  unit/test_database.cpp unit/test_matching.cpp unit/test_project.cpp unit/test_model_io.cpp)
+parallax_test(sample_sfm_test integration/test_sample_sfm.cpp)
+parallax_test(bad_input_test integration/test_bad_input.cpp)
+parallax_test(cli_test integration/test_cli.cpp)
+add_dependencies(cli_test parallax-cli)
+add_dependencies(bad_input_test parallax-cli)
+parallax_test(dataset_sparse_test integration/test_datasets_sparse.cpp)
+set_tests_properties(dataset_sparse_test PROPERTIES TIMEOUT 1800)
+set_tests_properties(sample_sfm_test cli_test PROPERTIES TIMEOUT 600)

@@ -90,14 +90,26 @@ int main(int argc, char** argv) {
 
   try {
     if (c_new->parsed()) return cmdNew(pipeline, req);
+    // A malformed --stage.param value is a usage error (exit 2), reported before any work.
+    auto overridesOf = [&](const std::string& key, bool* ok) {
+      try {
+        *ok = true;
+        return flags[key].overrides(pipeline);
+      } catch (const Error& e) {
+        std::fprintf(stderr, "error: %s\n", e.what());
+        *ok = false;
+        return std::map<std::string, nlohmann::json>{};
+      }
+    };
+    bool ok = true;
     if (c_run->parsed()) {
-      req.overrides = flags["run"].overrides(pipeline);
-      return cmdRunStages(pipeline, req, {});
+      req.overrides = overridesOf("run", &ok);
+      return ok ? cmdRunStages(pipeline, req, {}) : kUsage;
     }
     for (const auto& [name, c] : stage_cmds)
       if (c->parsed()) {
-        req.overrides = flags[name].overrides(pipeline);
-        return cmdRunStages(pipeline, req, {name});
+        req.overrides = overridesOf(name, &ok);
+        return ok ? cmdRunStages(pipeline, req, {name}) : kUsage;
       }
     if (c_export->parsed()) return cmdExport(src, format, out);
     if (c_eval->parsed()) return cmdEvalPoses(src, gt, gt_format, json_out);

@@ -19,7 +19,7 @@ bool estimateRelativePose(const std::vector<Eigen::Vector2d>& x1, const std::vec
   }
   cv::Mat mask, E;
   try {
-    E = cv::findEssentialMat(a, b, 1.0, cv::Point2d(0, 0), cv::USAC_MAGSAC, 0.9999, threshold, mask);
+    E = cv::findEssentialMat(a, b, 1.0, cv::Point2d(0, 0), cv::USAC_ACCURATE, 0.9999, threshold, mask);
   } catch (const cv::Exception&) {
     return false;
   }

@@ -1,0 +1,75 @@
+// The CLI's everyday form, its generated flags, exit codes, and COLMAP reading our database.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "base/atomic_file.h"
+#include "eval/synthetic_scene.h"
+#include "support/test_support.h"
+
+using namespace parallax;
+using namespace parallax::test;
+
+TEST(Cli, VersionHelpAndUsageErrors) {
+  std::string out;
+  EXPECT_EQ(runCommand(cliPath() + " --version", &out), 0);
+  EXPECT_NE(out.find("parallax-cli 0."), std::string::npos);
+  EXPECT_EQ(runCommand(cliPath() + " run --help", &out), 0);
+  // Flags and their help are generated from the stage schemas.
+  EXPECT_NE(out.find("--features.max_features"), std::string::npos);
+  EXPECT_NE(out.find("--sfm.refine_distortion"), std::string::npos);
+  EXPECT_NE(out.find("most features kept per image"), std::string::npos);
+  EXPECT_EQ(runCommand(cliPath() + " no-such-command", &out), 2);
+  TempDir dir("cliusage");
+  fs::create_directories(dir / "imgs");
+  EXPECT_EQ(runCommand(cliPath() + " run --images " + (dir / "imgs").string() + " --project " + (dir / "p").string() +
+                           " --features.max_features lots", &out), 2);
+  EXPECT_NE(out.find("--features.max_features"), std::string::npos) << out;
+  EXPECT_NE(out.find("not a whole number"), std::string::npos) << out;
+}
+
+TEST(Cli, RunEverydayFormWithPresetAndOverrides) {
+  TempDir dir("clirun");
+  SampleOptions opt;
+  opt.views = 12;
+  writeSyntheticSample(dir / "scene", opt, Progress());
+  const fs::path proj = dir / "p";
+  std::string out;
+  ASSERT_EQ(runCommand(cliPath() + " run --images " + (dir / "scene" / "images").string() + " --project " + proj.string() +
+                           " --preset fast --features.max_features 3000 --match.ratio 0.75", &out), 0) << out;
+  EXPECT_NE(out.find("Sparse model: " + (proj / "sparse").string()), std::string::npos) << out;
+  for (const char* f : {"cameras.txt", "images.txt", "points3D.txt", "summary.json"}) EXPECT_TRUE(fs::exists(proj / "sparse" / f));
+  const auto j = nlohmann::json::parse(readTextFile(proj / "project.json"));
+  EXPECT_EQ(j["preset"], "fast");
+  EXPECT_EQ(j["stages"]["features"]["params"]["max_features"], 3000);
+  EXPECT_EQ(j["stages"]["features"]["used_params"]["max_features"], 3000);
+  EXPECT_EQ(j["stages"]["features"]["used_params"]["max_image_size"], 1600);  // the fast preset's value
+  const auto s = nlohmann::json::parse(readTextFile(proj / "sparse" / "summary.json"));
+  EXPECT_EQ(s["registered"], 12);
+  // A second run finds everything up to date.
+  ASSERT_EQ(runCommand(cliPath() + " run --project " + proj.string(), &out), 0) << out;
+  EXPECT_NE(out.find("sfm       up to date"), std::string::npos) << out;
+  // eval-poses against the renderer's cameras.
+  ASSERT_EQ(runCommand(cliPath() + " eval-poses " + proj.string() + " --gt " + (dir / "scene" / "gt").string() +
+                           " --gt-format colmap --json " + (dir / "ev.json").string(), &out), 0) << out;
+  const auto ev = nlohmann::json::parse(readTextFile(dir / "ev.json"));
+  EXPECT_EQ(ev["registered"], 12);
+  EXPECT_LT(ev["rotation_mean_deg"].get<double>(), 0.2);
+  // Exports.
+  for (const std::string fmt : {"ply", "nvm", "bundler"}) {
+    const fs::path target = dir / ("export." + fmt);
+    EXPECT_EQ(runCommand(cliPath() + " export " + proj.string() + " --format " + fmt + " --out " + target.string(), &out), 0) << out;
+    EXPECT_GT(fs::file_size(target), 100u) << fmt;
+  }
+  // COLMAP itself reads our database.db (where it is installed).
+  if (runCommand("command -v colmap") == 0) {
+    fs::create_directories(dir / "colmap_sparse");
+    const int rc = runCommand("QT_QPA_PLATFORM=offscreen colmap mapper --database_path " + (proj / "database.db").string() +
+                                  " --image_path " + (dir / "scene" / "images").string() + " --output_path " +
+                                  (dir / "colmap_sparse").string(), &out);
+    EXPECT_EQ(rc, 0) << out;
+    EXPECT_TRUE(fs::exists(dir / "colmap_sparse" / "0" / "images.bin")) << out;
+  } else {
+    std::cout << "[   NOTE   ] colmap not installed: skipped the colmap-mapper-reads-our-database check\n";
+  }
+}

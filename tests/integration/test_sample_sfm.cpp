@@ -1,0 +1,82 @@
+// The built-in synthetic sample: rendered here with known cameras, reconstructed, compared.
+#include <gtest/gtest.h>
+
+#include "base/atomic_file.h"
+#include "base/error.h"
+#include "eval/pose_eval.h"
+#include "eval/synthetic_scene.h"
+#include "io/model_io.h"
+#include "support/test_support.h"
+
+using namespace parallax;
+using namespace parallax::test;
+
+class SampleSfm : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir("sample");
+    SampleOptions opt;
+    writeSyntheticSample(dir_->path() / "scene", opt, Progress());
+  }
+  static void TearDownTestSuite() { delete dir_; }
+  static TempDir* dir_;
+};
+TempDir* SampleSfm::dir_ = nullptr;
+
+TEST_F(SampleSfm, AllViewsRegisteredWithTightErrors) {
+  const fs::path proj = dir_->path() / "project";
+  Project p = runAll(dir_->path() / "scene" / "images", proj);
+  const auto& s = p.stages.at("sfm").summary;
+  EXPECT_EQ(s["registered"].get<int>(), 24);
+  EXPECT_EQ(s["models"].get<int>(), 1);
+  EXPECT_GT(s["points"].get<int>(), 3000);
+  EXPECT_LT(s["mean_reprojection_error_px"].get<double>(), 0.5);
+  // Against the renderer's own cameras: the truth is exact, so the bounds are tight.
+  const Reconstruction rec = readColmapText(proj / "sparse");
+  const PoseEvaluation ev = evaluatePoses(rec, readGroundTruth(dir_->path() / "scene" / "gt", "colmap"));
+  EXPECT_EQ(ev.registered, 24);
+  EXPECT_LT(ev.rotation_mean_deg, 0.1);
+  EXPECT_LT(ev.rotation_max_deg, 0.2);
+  EXPECT_LT(ev.centre_rms_percent, 0.1);
+  // The focal length was not in EXIF (PNG): self-calibration + BA must find the renderer's 620 px.
+  EXPECT_NEAR(rec.cameras.begin()->second.focalX(), 620.0, 3.0);
+  for (const char* f : {"cameras.txt", "images.txt", "points3D.txt", "sparse.ply", "bundle.out", "list.txt", "model.nvm", "summary.json"})
+    EXPECT_TRUE(fs::exists(proj / "sparse" / f)) << f;
+  // Re-running with nothing changed skips every stage.
+  Pipeline pipeline;
+  for (const auto& name : pipeline.stageNames()) EXPECT_TRUE(pipeline.runStage(p, name, {}, Progress()).skipped) << name;
+}
+
+TEST_F(SampleSfm, CancelledStageLeavesProjectAsItWas) {
+  const fs::path proj = dir_->path() / "cancel";
+  Project p = runAll(dir_->path() / "scene" / "images", proj, {{"features", {{"max_features", 3000}}}});
+  const std::string json_before = readTextFile(proj / "project.json");
+  const std::string images_before = readTextFile(proj / "sparse" / "images.txt");
+  const auto db_size = fs::file_size(proj / "database.db");
+  Pipeline pipeline;
+  for (const std::string stage : {"features", "match", "sfm"}) {
+    CancelToken token;
+    int reports = 0;
+    Progress progress([&](double, const std::string&) { if (++reports == 3) token.cancel(); }, token);
+    EXPECT_THROW(pipeline.runStage(p, stage, nlohmann::json::object(), progress, /*force=*/true), Cancelled) << stage;
+    EXPECT_EQ(readTextFile(proj / "project.json"), json_before) << stage;
+    EXPECT_EQ(readTextFile(proj / "sparse" / "images.txt"), images_before) << stage;
+    EXPECT_EQ(fs::file_size(proj / "database.db"), db_size) << stage;
+  }
+  // Nothing half-written is left behind.
+  for (const auto& e : fs::directory_iterator(proj))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+  // The project still works: everything is up to date.
+  EXPECT_TRUE(pipeline.upToDate(p, "sfm"));
+}
+
+TEST_F(SampleSfm, ChangedParameterReRunsOnlyFromThatStage) {
+  const fs::path proj = dir_->path() / "rerun";
+  Project p = runAll(dir_->path() / "scene" / "images", proj, {{"features", {{"max_features", 2000}}}});
+  Pipeline pipeline;
+  EXPECT_TRUE(pipeline.runStage(p, "import", {}, Progress()).skipped);
+  EXPECT_TRUE(pipeline.runStage(p, "features", {}, Progress()).skipped);
+  EXPECT_FALSE(pipeline.runStage(p, "match", {{"ratio", 0.75}}, Progress()).skipped);
+  EXPECT_FALSE(pipeline.upToDate(p, "sfm"));
+  EXPECT_EQ(Project::open(proj).stages.at("match").params["ratio"].get<double>(), 0.75);
+}

@@ -1,0 +1,66 @@
+#include "support/test_support.h"
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <sys/wait.h>
+
+namespace parallax::test {
+
+fs::path datasetsDir() {
+  if (const char* env = std::getenv("PARALLAX_DATASETS")) return env;
+  return fs::path(PARALLAX_SOURCE_DIR) / ".." / "shared" / "datasets";
+}
+
+bool inCI() {
+  const char* ci = std::getenv("CI");
+  return ci && std::string(ci) == "true";
+}
+
+fs::path requireDataset(const std::string& name) {
+  const fs::path p = datasetsDir() / name;
+  if (fs::is_directory(p)) return p;
+  return {};
+}
+
+TempDir::TempDir(const std::string& tag) {
+  std::random_device rd;
+  path_ = fs::temp_directory_path() / ("parallax-test-" + tag + "-" + std::to_string(rd()));
+  fs::create_directories(path_);
+}
+
+TempDir::~TempDir() {
+  std::error_code ec;
+  if (!std::getenv("PARALLAX_KEEP_TEST_DIRS")) fs::remove_all(path_, ec);
+}
+
+Project runAll(const fs::path& images_dir, const fs::path& project_dir, const nlohmann::json& overrides,
+               const std::string& preset) {
+  Pipeline pipeline;
+  Project project = Project::create(project_dir, images_dir);
+  project.preset = preset;
+  for (const auto& name : pipeline.stageNames()) {
+    const nlohmann::json o = overrides.contains(name) ? overrides.at(name) : nlohmann::json::object();
+    pipeline.runStage(project, name, o, Progress());
+  }
+  return project;
+}
+
+int runCommand(const std::string& cmd, std::string* output) {
+  const std::string full = cmd + " 2>&1";
+  FILE* pipe = popen(full.c_str(), "r");
+  if (!pipe) return -1;
+  std::array<char, 4096> buf;
+  std::string out;
+  while (fgets(buf.data(), buf.size(), pipe)) out += buf.data();
+  const int status = pclose(pipe);
+  if (output) *output = out;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string cliPath() { return PARALLAX_CLI; }
+
+}  // namespace parallax::test

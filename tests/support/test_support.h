@@ -1,0 +1,52 @@
+#pragma once
+// Helpers shared by the tests: where the real data sets are, scratch folders, running stages.
+#include <filesystem>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "pipeline/pipeline.h"
+
+namespace parallax::test {
+
+namespace fs = std::filesystem;
+
+// ../shared/datasets beside the source tree, or $PARALLAX_DATASETS.
+fs::path datasetsDir();
+// The data set folder; when missing, GTEST_SKIP outside CI and a failure in CI (CI=true).
+// Returns empty path when the caller must return.
+fs::path requireDataset(const std::string& name);
+bool inCI();
+
+// A fresh, empty folder under the system temp dir, removed by the destructor.
+class TempDir {
+ public:
+  explicit TempDir(const std::string& tag);
+  ~TempDir();
+  const fs::path& path() const { return path_; }
+  fs::path operator/(const std::string& s) const { return path_ / s; }
+
+ private:
+  fs::path path_;
+};
+
+// Runs all stages on images_dir into project_dir with the given overrides ({"stage": {...}}).
+Project runAll(const fs::path& images_dir, const fs::path& project_dir, const nlohmann::json& overrides = {},
+               const std::string& preset = "balanced");
+
+// Runs a shell command, returns its exit code; stdout+stderr go to *output when given.
+int runCommand(const std::string& cmd, std::string* output = nullptr);
+std::string cliPath();
+
+}  // namespace parallax::test
+
+// Declares `var` as the data set's folder; skips the test with the reason when the data set is
+// missing, except in CI (CI=true), where real-data tests must run and a missing data set fails.
+#define PARALLAX_REQUIRE_DATASET(var, name)                                                          \
+  const ::std::filesystem::path var = ::parallax::test::requireDataset(name);                       \
+  if (var.empty()) {                                                                                \
+    if (::parallax::test::inCI()) FAIL() << "data set " << name << " missing under "               \
+                                          << ::parallax::test::datasetsDir() << " (required in CI)"; \
+    else GTEST_SKIP() << "data set " << name << " not found under " << ::parallax::test::datasetsDir() \
+                      << " (set PARALLAX_DATASETS)";                                               \
+  }

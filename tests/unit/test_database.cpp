@@ -1,0 +1,66 @@
+#include <gtest/gtest.h>
+
+#include "io/database.h"
+#include "support/test_support.h"
+
+using namespace parallax;
+using namespace parallax::test;
+
+TEST(Database, PairIdFollowsColmap) {
+  EXPECT_EQ(pairId(1, 2), 2147483647ULL * 1 + 2);
+  EXPECT_EQ(pairId(5, 3), pairId(3, 5));
+  EXPECT_EQ(pairIdToImages(pairId(7, 42)), std::make_pair(7, 42));
+}
+
+TEST(Database, RoundTripWithColmapPixelConvention) {
+  TempDir dir("db");
+  {
+    Database db(dir / "database.db");
+    db.begin();
+    Camera c = Camera::makeRadial(640, 480, 700);
+    c.has_prior_focal = true;
+    const int cam = db.addCamera(c);
+    const int a = db.addImage("a.jpg", cam), b = db.addImage("b.jpg", cam);
+    db.writeKeypoints(a, {{10.f, 20.f, 2.f, 0.5f}, {30.f, 40.f, 1.f, 0.f}});
+    db.writeKeypoints(b, {{11.f, 21.f, 2.f, 0.5f}});
+    cv::Mat d(2, 128, CV_8U, cv::Scalar(7));
+    db.writeDescriptors(a, d);
+    db.writeMatches(b, a, {{0, 1}});  // reversed order on purpose
+    TwoViewGeometry g;
+    g.config = TwoViewConfig::Uncalibrated;
+    g.inliers = {{0, 1}};
+    g.F = Eigen::Matrix3d::Identity();
+    db.writeTwoViewGeometry(b, a, g);
+    db.commit();
+  }
+  Database db(dir / "database.db");
+  const auto cams = db.readCameras();
+  ASSERT_EQ(cams.size(), 1u);
+  EXPECT_DOUBLE_EQ(cams.begin()->second.cx(), 319.5);
+  EXPECT_TRUE(cams.begin()->second.has_prior_focal);
+  const auto kps = db.readKeypoints(1);
+  ASSERT_EQ(kps.size(), 2u);
+  EXPECT_FLOAT_EQ(kps[1].x, 30.f);
+  EXPECT_EQ(db.readDescriptors(1).rows, 2);
+  const auto m = db.readAllMatches();
+  // Stored smaller id first: (a=1 feature 1, b=2 feature 0).
+  ASSERT_EQ(m.at({1, 2}).size(), 1u);
+  EXPECT_EQ(m.at({1, 2})[0], FeatureMatch(1, 0));
+  const auto g = db.readAllTwoViewGeometries();
+  EXPECT_EQ(g.at({1, 2}).config, TwoViewConfig::Uncalibrated);
+  EXPECT_EQ(g.at({1, 2}).inliers[0], FeatureMatch(1, 0));
+  EXPECT_EQ(db.countRows("images"), 2);
+}
+
+TEST(Database, RollbackLeavesDataUntouched) {
+  TempDir dir("dbrb");
+  Database db(dir / "database.db");
+  const int cam = db.addCamera(Camera::makeRadial(100, 100, 100));
+  const int a = db.addImage("a.png", cam);
+  db.writeKeypoints(a, {{1.f, 2.f, 1.f, 0.f}});
+  db.begin();
+  db.clearFeatures();
+  db.writeKeypoints(a, {});
+  db.rollback();
+  EXPECT_EQ(db.readKeypoints(a).size(), 1u);
+}

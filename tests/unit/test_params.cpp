@@ -1,0 +1,46 @@
+#include <gtest/gtest.h>
+
+#include "pipeline/pipeline.h"
+
+using namespace parallax;
+
+TEST(ParamSchema, ValidateAndParse) {
+  ParamSpec p{"max_features", ParamType::Int, 8000, 100, 100000, "features", "help", {}, 4000, 16000};
+  EXPECT_EQ(p.validate(5000), "");
+  EXPECT_NE(p.validate(50), "");
+  EXPECT_NE(p.validate(2.5), "");
+  EXPECT_EQ(p.parse("1234").get<int>(), 1234);
+  EXPECT_THROW(p.parse("12x"), std::exception);
+  EXPECT_THROW(p.parse("99"), std::exception);
+  EXPECT_EQ(p.presetValue(Preset::Fast).get<int>(), 4000);
+  EXPECT_EQ(p.presetValue(Preset::Balanced).get<int>(), 8000);
+  ParamSpec c{"mode", ParamType::Choice, "a", 0, 0, "", "help", {"a", "b"}};
+  EXPECT_EQ(c.validate("b"), "");
+  EXPECT_NE(c.validate("z").find("a, b"), std::string::npos);
+  ParamSpec b{"flag", ParamType::Bool, true, 0, 0, "", "help"};
+  EXPECT_FALSE(b.parse("false").get<bool>());
+  EXPECT_THROW(b.parse("maybe"), std::exception);
+}
+
+TEST(ParamSchema, EveryStageDeclaresValidDefaultsAndPresets) {
+  Pipeline pipeline;
+  ASSERT_EQ(pipeline.stageNames(), (std::vector<std::string>{"import", "features", "match", "sfm"}));
+  for (const auto& s : pipeline.stages()) {
+    for (const auto& p : s->schema().params) {
+      EXPECT_FALSE(p.help.empty()) << s->name() << "." << p.name;
+      for (Preset pr : {Preset::Fast, Preset::Balanced, Preset::High})
+        EXPECT_EQ(p.validate(p.presetValue(pr)), "") << s->name() << "." << p.name << " preset " << presetName(pr);
+    }
+  }
+}
+
+TEST(ParamSchema, ResolveRejectsUnknownAndInvalidOverrides) {
+  Pipeline pipeline;
+  const auto& schema = pipeline.find("features")->schema();
+  const auto fast = schema.resolve(Preset::Fast, nlohmann::json::object());
+  EXPECT_EQ(fast["max_features"].get<int>(), 4000);
+  const auto over = schema.resolve(Preset::Fast, {{"max_features", 2000}});
+  EXPECT_EQ(over["max_features"].get<int>(), 2000);
+  EXPECT_THROW(schema.resolve(Preset::Balanced, {{"no_such", 1}}), std::exception);
+  EXPECT_THROW(schema.resolve(Preset::Balanced, {{"max_features", -5}}), std::exception);
+}
