@@ -21,6 +21,7 @@ struct BundleOptions {
 struct BundleSummary {
   bool converged = false;
   int residuals = 0;
+  int iterations = 0;
   double initial_rms = 0, final_rms = 0;
 };
 

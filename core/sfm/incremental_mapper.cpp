@@ -8,6 +8,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "base/log.h"
+#include "base/timer.h"
 #include "geometry/pose_estimation.h"
 #include "geometry/triangulation.h"
 
@@ -15,6 +16,17 @@ namespace parallax {
 
 namespace {
 constexpr double kDeg = M_PI / 180.0;
+
+// Adds the lifetime of the scope to a named timing bucket.
+class ScopedTiming {
+ public:
+  ScopedTiming(std::map<std::string, double>& t, const char* name) : t_(t), name_(name) {}
+  ~ScopedTiming() { t_[name_] += timer_.seconds(); }
+ private:
+  std::map<std::string, double>& t_;
+  const char* name_;
+  Timer timer_;
+};
 
 Matrix34d projectionOf(const Image& img) {
   Matrix34d P;
@@ -199,6 +211,7 @@ bool IncrementalMapper::initialize(Reconstruction& rec, const std::set<int>& tak
 }
 
 bool IncrementalMapper::registerImage(Reconstruction& rec, int image_id) {
+  ScopedTiming st(timing_, "register");
   Image& img = rec.images.at(image_id);
   std::vector<Eigen::Vector3d> X;
   std::vector<Eigen::Vector2d> x;
@@ -232,6 +245,7 @@ bool IncrementalMapper::registerImage(Reconstruction& rec, int image_id) {
 }
 
 int IncrementalMapper::triangulateImage(Reconstruction& rec, int image_id) {
+  ScopedTiming st(timing_, "triangulate");
   const Image& img = rec.images.at(image_id);
   const double thr = opt_.max_reproj_error;
   int created = 0;
@@ -290,6 +304,7 @@ int IncrementalMapper::triangulateImage(Reconstruction& rec, int image_id) {
 }
 
 int IncrementalMapper::completeAndMerge(Reconstruction& rec) {
+  ScopedTiming st(timing_, "complete_merge");
   const double thr = opt_.max_reproj_error;
   int changes = 0;
   for (int image_id : rec.registeredIds()) {
@@ -338,6 +353,7 @@ int IncrementalMapper::completeAndMerge(Reconstruction& rec) {
 }
 
 int IncrementalMapper::filterPoints(Reconstruction& rec, const std::set<int64_t>* only) {
+  ScopedTiming st(timing_, "filter");
   std::vector<int64_t> ids;
   if (only) ids.assign(only->begin(), only->end());
   else for (const auto& [id, p] : rec.points) ids.push_back(id);
@@ -394,9 +410,12 @@ void IncrementalMapper::localAdjust(Reconstruction& rec, int image_id) {
   }
   BundleOptions bo;
   bo.refine_focal = bo.refine_distortion = bo.refine_principal_point = false;
-  bo.max_iterations = 30;
+  bo.max_iterations = 12;
   bo.fix_gauge = false;
-  bundleAdjust(rec, bo, variable, constant);
+  {
+    ScopedTiming st(timing_, "local_ba");
+    bundleAdjust(rec, bo, variable, constant);
+  }
   filterPoints(rec, &pts);
 }
 
@@ -417,11 +436,17 @@ void IncrementalMapper::globalAdjust(Reconstruction& rec, bool final_pass) {
   const int n = rec.numRegistered();
   bo.refine_focal = opt_.refine_focal && n >= 3;
   distortionMode(rec, &bo);
-  bo.refine_distortion = bo.refine_distortion && n >= 4;
+  // In auto mode distortion waits for the final passes: while the focal length is still a guess,
+  // the field of view (and so whether k1/k2 are observable) is not known.
+  const bool wait = opt_.refine_distortion == "auto" && !final_pass;
+  bo.refine_distortion = bo.refine_distortion && n >= 4 && !wait;
   bo.refine_principal_point = false;
-  bo.max_iterations = final_pass ? opt_.ba_max_iterations : std::min(opt_.ba_max_iterations, 40);
+  bo.max_iterations = final_pass ? opt_.ba_max_iterations : std::min(opt_.ba_max_iterations, 20);
   rec.normalize();
-  bundleAdjust(rec, bo);
+  {
+    ScopedTiming st(timing_, "global_ba");
+    bundleAdjust(rec, bo);
+  }
   filterPoints(rec, nullptr);
 }
 
@@ -444,14 +469,22 @@ void IncrementalMapper::finalAdjust(Reconstruction& rec) {
 }
 
 std::vector<Reconstruction> IncrementalMapper::run(const Progress& progress) {
-  selfCalibrate();
+  {
+    ScopedTiming st(timing_, "self_calibrate");
+    selfCalibrate();
+  }
   std::vector<Reconstruction> models;
   std::set<int> taken;
   const int total = static_cast<int>(in_.images.size());
   while (static_cast<int>(taken.size()) + 2 <= total) {
     progress.check();
     Reconstruction rec = emptyModel();
-    if (!initialize(rec, taken)) break;
+    bool initialized;
+    {
+      ScopedTiming st(timing_, "initialize");
+      initialized = initialize(rec, taken);
+    }
+    if (!initialized) break;
     int last_global = rec.numRegistered();
     std::set<int> failed;
     for (;;) {
@@ -493,12 +526,10 @@ std::vector<Reconstruction> IncrementalMapper::run(const Progress& progress) {
       if (!registered) break;
     }
     // Final refinement: everything free, tracks completed, principal point if asked.
-    for (int pass = 0; pass < 2; ++pass) {
-      progress.check();
-      globalAdjust(rec, pass == 1);
-      completeAndMerge(rec);
-      for (int rid : rec.registeredIds()) triangulateImage(rec, rid);
-    }
+    progress.check();
+    globalAdjust(rec, true);
+    completeAndMerge(rec);
+    for (int rid : rec.registeredIds()) triangulateImage(rec, rid);
     finalAdjust(rec);
     for (int id : rec.registeredIds()) taken.insert(id);
     logInfo("model ", models.size() + 1, ": ", rec.numRegistered(), " images, ", rec.points.size(), " points");
@@ -508,6 +539,9 @@ std::vector<Reconstruction> IncrementalMapper::run(const Progress& progress) {
   std::stable_sort(models.begin(), models.end(), [](const Reconstruction& a, const Reconstruction& b) {
     return a.numRegistered() > b.numRegistered();
   });
+  std::string t;
+  for (const auto& [k, v] : timing_) t += " " + k + "=" + std::to_string(v).substr(0, 5);
+  logInfo("sfm timing (s):", t);
   progress.report(1.0, "structure from motion done");
   return models;
 }

@@ -23,7 +23,7 @@ struct MapperOptions {
   int abs_pose_min_inliers = 15;
   double abs_pose_min_ratio = 0.2;
   int local_ba_images = 6;
-  double global_ba_growth = 1.25;   // run global BA when the model grew by this factor
+  double global_ba_growth = 1.3;   // run global BA when the model grew by this factor
   bool refine_focal = true;
   // auto: none for narrow fields of view (k1/k2 then trade off against focal length), k1 for
   // moderate, k1+k2 for wide ones; or none | k1 | k1k2.
@@ -59,6 +59,7 @@ class IncrementalMapper {
   std::vector<Reconstruction> run(const Progress& progress);
   // Focal lengths found by self-calibration, per camera (for the summary).
   const std::map<int, double>& selfCalibratedFocals() const { return self_calibrated_; }
+  const std::map<std::string, double>& timing() const { return timing_; }
 
  private:
   Reconstruction emptyModel() const;
@@ -78,6 +79,8 @@ class IncrementalMapper {
 
   MapperInput in_;
   MapperOptions opt_;
+  // Seconds spent per step, logged at the end (where the time goes).
+  std::map<std::string, double> timing_;
   std::map<int, double> self_calibrated_;
 };
 
