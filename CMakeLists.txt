@@ -34,11 +34,15 @@ find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 pkg_check_modules(EXIV2 REQUIRED IMPORTED_TARGET exiv2)
+# VTK for the viewport and offscreen rendering; found here so vtk_module_autoinit is visible everywhere.
+find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel RenderingCore RenderingOpenGL2 IOImage
+  InteractionStyle OPTIONAL_COMPONENTS GUISupportQt)
+if(PARALLAX_BUILD_GUI)
+  find_package(Qt5 COMPONENTS Widgets Concurrent Test)
+endif()
 
 add_subdirectory(core)
-if(PARALLAX_BUILD_GUI)
-  add_subdirectory(ui)
-endif()
+add_subdirectory(ui)   # always: the offscreen renderer needs its scene code; the GUI part is optional
 add_subdirectory(app)
 
 if(PARALLAX_BUILD_TESTS)

@@ -26,5 +26,7 @@ int cmdRunStages(const Pipeline& pipeline, const RunRequest& req, const std::vec
 int cmdExport(const std::string& project_or_model, const std::string& format, const std::string& out);
 int cmdEvalPoses(const std::string& model, const std::string& gt, const std::string& gt_format, const std::string& json_out);
 int cmdSample(const std::string& dir, int views, int width, int height);
+int cmdRender(const std::string& source, const std::string& out, const std::string& view, int width, int height,
+              double point_size, bool cameras, bool verbose = false);
 
 }  // namespace parallax::cli

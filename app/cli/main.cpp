@@ -72,6 +72,17 @@ int main(int argc, char** argv) {
   c_sample->add_option("--width", width, "image width")->check(CLI::Range(64, 8192));
   c_sample->add_option("--height", height, "image height")->check(CLI::Range(64, 8192));
 
+  std::string render_out, render_view = "iso", render_size = "1024x768";
+  double point_size = 3.0;
+  bool no_cameras = false;
+  auto* c_render = app.add_subcommand("render", "render a model to PNG offscreen (no X server needed)");
+  c_render->add_option("source", src, "project folder, COLMAP text model folder, or .ply")->required();
+  c_render->add_option("--out", render_out, "PNG file to write")->required();
+  c_render->add_option("--view", render_view, "front | iso | top | camera:N");
+  c_render->add_option("--size", render_size, "WIDTHxHEIGHT");
+  c_render->add_option("--point-size", point_size, "point size in pixels")->check(CLI::Range(1.0, 50.0));
+  c_render->add_flag("--no-cameras", no_cameras, "hide the camera frustums");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -114,6 +125,14 @@ int main(int argc, char** argv) {
     if (c_export->parsed()) return cmdExport(src, format, out);
     if (c_eval->parsed()) return cmdEvalPoses(src, gt, gt_format, json_out);
     if (c_sample->parsed()) return cmdSample(sample_dir, views, width, height);
+    if (c_render->parsed()) {
+      int w = 0, h = 0;
+      if (std::sscanf(render_size.c_str(), "%dx%d", &w, &h) != 2 || w < 16 || h < 16 || w > 8192 || h > 8192) {
+        std::fprintf(stderr, "error: --size %s: expected WIDTHxHEIGHT, e.g. 1024x768\n", render_size.c_str());
+        return kUsage;
+      }
+      return cmdRender(src, render_out, render_view, w, h, point_size, !no_cameras, verbose);
+    }
   } catch (const Cancelled&) {
     std::fprintf(stderr, "\ncancelled: the project is as it was before this stage\n");
     return kCancelled;

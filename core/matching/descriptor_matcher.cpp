@@ -28,23 +28,34 @@ std::vector<FeatureMatch> matchDescriptors(const DescriptorMatrix& a, const Desc
   // Dot-product thresholds equivalent to the distance tests: d^2 = 2 - 2 s.
   const float min_dot = static_cast<float>(1.0 - 0.5 * opt.max_distance * opt.max_distance);
   const float ratio2 = static_cast<float>(opt.ratio * opt.ratio);
-  Eigen::MatrixXf scores;
+  // Row-major so that a row (one query's scores) and the running column maxima are contiguous.
+  Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> scores;
   for (Eigen::Index r0 = 0; r0 < na; r0 += kBlock) {
     const Eigen::Index rows = std::min(kBlock, na - r0);
     scores.noalias() = a.middleRows(r0, rows) * b.transpose();
     for (Eigen::Index i = 0; i < rows; ++i) {
-      float s1 = -2, s2 = -2;
-      int j1 = -1;
-      for (Eigen::Index j = 0; j < nb; ++j) {
-        const float s = scores(i, j);
-        if (s > s1) { s2 = s1; s1 = s; j1 = static_cast<int>(j); }
-        else if (s > s2) s2 = s;
-        if (s > best_a_score[j]) { best_a_score[j] = s; best_a[j] = static_cast<int>(r0 + i); }
-      }
+      const float* row = scores.data() + i * nb;
+      // Best and second best of the row: two simple passes the compiler vectorises.
+      float s1 = -2;
+      for (Eigen::Index j = 0; j < nb; ++j) s1 = std::max(s1, row[j]);
+      int j1 = 0;
+      while (row[j1] != s1) ++j1;
+      float s2 = -2;
+      for (Eigen::Index j = 0; j < nb; ++j) s2 = std::max(s2, j == j1 ? -2.0f : row[j]);
+      // Column maxima (for the cross-check), updated row by row.
+      float* col_best = best_a_score.data();
+      for (Eigen::Index j = 0; j < nb; ++j) col_best[j] = std::max(col_best[j], row[j]);
       const float d1 = std::max(0.0f, 2 - 2 * s1), d2 = std::max(0.0f, 2 - 2 * s2);
       best_b[r0 + i] = j1;
       row_ok[r0 + i] = (s1 >= min_dot && d1 <= ratio2 * d2) ? 1 : 0;
     }
+  }
+  // Which row holds each column's maximum: only needed for the rows that passed the ratio test.
+  for (Eigen::Index i = 0; i < na; ++i) {
+    if (!row_ok[i]) continue;
+    const int j = best_b[i];
+    const float s = a.row(i).dot(b.row(j));
+    if (s >= best_a_score[j] - 1e-6f) best_a[j] = static_cast<int>(i);
   }
   for (Eigen::Index i = 0; i < na; ++i) {
     if (!row_ok[i]) continue;

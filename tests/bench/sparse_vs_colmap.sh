@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# Side-by-side sparse reconstruction: COLMAP 3.8 (CPU) and Parallax on the same folders, one after
+# the other on the same machine. Prints per data set both wall times, the ratio, registered images
+# and peak memory. Installs colmap from Debian when missing.
+#   usage: tests/bench/sparse_vs_colmap.sh [dataset ...]   (default: sceaux_castle middlebury_temple_sparse_ring)
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+DATA=${PARALLAX_DATASETS:-../shared/datasets}
+CLI=${PARALLAX_CLI:-build/app/parallax-cli}
+WORK=${BENCH_DIR:-$(mktemp -d /tmp/parallax-bench.XXXXXX)}
+SETS=("$@")
+[ ${#SETS[@]} -eq 0 ] && SETS=(sceaux_castle middlebury_temple_sparse_ring)
+
+if ! command -v colmap >/dev/null; then
+  echo "installing colmap (Debian package)"
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO=sudo
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends colmap
+fi
+[ -x "$CLI" ] || packaging/build.sh
+export QT_QPA_PLATFORM=offscreen
+
+# timed LABEL CMD...: runs CMD under /usr/bin/time, appends "seconds maxrss_kb" to $WORK/LABEL.time
+timed() {
+  local label=$1; shift
+  /usr/bin/time -f "%e %M" -o "$WORK/$label.t" "$@" > "$WORK/$label.log" 2>&1 || { echo "FAILED: $*  (see $WORK/$label.log)"; return 1; }
+  cat "$WORK/$label.t" >> "$WORK/$label.time"
+}
+sum_time() { awk '{s+=$1} END {printf "%.1f", s}' "$1"; }
+max_mem() { awk '{if ($2>m) m=$2} END {printf "%.0f", m/1024}' "$1"; }
+
+printf "\n%-32s %10s %10s %7s %12s %12s %10s %10s\n" "data set" "COLMAP s" "Parallax s" "ratio" "COLMAP reg" "Parallax reg" "COLMAP MB" "Parallax MB"
+for ds in "${SETS[@]}"; do
+  img="$DATA/$ds"; [ -d "$img/images" ] && img="$img/images"
+  [ -d "$img" ] || { echo "$ds: not found under $DATA"; continue; }
+  n=$(find "$img" -maxdepth 1 -type f \( -iname '*.jpg' -o -iname '*.png' -o -iname '*.jpeg' \) | wc -l)
+  c="$WORK/colmap_$ds"; p="$WORK/parallax_$ds"
+  rm -rf "$c" "$p" "$WORK/colmap_$ds.time" "$WORK/parallax_$ds.time"; mkdir -p "$c/sparse"
+  timed "colmap_$ds" colmap feature_extractor --database_path "$c/db.db" --image_path "$img" \
+      --ImageReader.single_camera 1 --SiftExtraction.use_gpu 0
+  timed "colmap_$ds" colmap exhaustive_matcher --database_path "$c/db.db" --SiftMatching.use_gpu 0
+  timed "colmap_$ds" colmap mapper --database_path "$c/db.db" --image_path "$img" --output_path "$c/sparse"
+  creg=0
+  if [ -d "$c/sparse/0" ]; then
+    colmap model_converter --input_path "$c/sparse/0" --output_path "$c/sparse/0" --output_type TXT >/dev/null 2>&1
+    creg=$(grep -v '^#' "$c/sparse/0/images.txt" | awk 'NF>0' | awk 'NR%2==1' | wc -l)
+  fi
+  timed "parallax_$ds" "$CLI" run --images "$img" --project "$p"
+  preg=$(python3 -c "import json;print(json.load(open('$p/sparse/summary.json'))['registered'])")
+  ct=$(sum_time "$WORK/colmap_$ds.time"); pt=$(sum_time "$WORK/parallax_$ds.time")
+  ratio=$(awk -v a="$pt" -v b="$ct" 'BEGIN {printf "%.3f", a/b}')
+  printf "%-32s %10s %10s %7s %12s %12s %10s %10s\n" "$ds" "$ct" "$pt" "$ratio" "$creg/$n" "$preg/$n" \
+      "$(max_mem "$WORK/colmap_$ds.time")" "$(max_mem "$WORK/parallax_$ds.time")"
+  # COLMAP's mapper on Parallax's own database: the database is COLMAP-readable.
+  mkdir -p "$p/colmap_check"
+  if colmap mapper --database_path "$p/database.db" --image_path "$img" --output_path "$p/colmap_check" > "$WORK/check_$ds.log" 2>&1 \
+     && [ -d "$p/colmap_check/0" ]; then
+    echo "    colmap mapper read Parallax's database.db: ok"
+  else
+    echo "    colmap mapper on Parallax's database.db FAILED (see $WORK/check_$ds.log)"
+  fi
+done
+echo "(work folder: $WORK)"

@@ -1,0 +1,311 @@
+#include "scene/scene_builder.h"
+
+#include <algorithm>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include <vtkActor.h>
+#include <vtkCamera.h>
+#include <vtkCellArray.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkProperty.h>
+#include <vtkRenderer.h>
+#include <vtkUnsignedCharArray.h>
+
+#include "base/error.h"
+#include "io/model_io.h"
+#include "project/project.h"
+
+namespace parallax {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+Reconstruction loadPly(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path.string(), "cannot open");
+  std::string line;
+  std::getline(in, line);
+  if (line.rfind("ply", 0) != 0) throw Error(path.string(), "not a PLY file");
+  bool binary = false;
+  size_t count = 0;
+  std::vector<std::pair<std::string, std::string>> props;  // (type, name) of the vertex element
+  bool in_vertex = false;
+  while (std::getline(in, line)) {
+    std::istringstream ss(line);
+    std::string w;
+    ss >> w;
+    if (w == "format") {
+      std::string f;
+      ss >> f;
+      binary = f == "binary_little_endian";
+      if (!binary && f != "ascii") throw Error(path.string(), "unsupported PLY format " + f);
+    } else if (w == "element") {
+      std::string name;
+      ss >> name;
+      in_vertex = name == "vertex";
+      if (in_vertex) ss >> count;
+    } else if (w == "property" && in_vertex) {
+      std::string type, name;
+      ss >> type >> name;
+      if (type == "list") throw Error(path.string(), "vertex lists are not supported");
+      props.push_back({type, name});
+    } else if (w == "end_header") {
+      break;
+    }
+  }
+  auto size_of = [](const std::string& t) {
+    if (t == "float" || t == "float32" || t == "int" || t == "int32" || t == "uint" || t == "uint32") return 4;
+    if (t == "double" || t == "float64") return 8;
+    if (t == "uchar" || t == "uint8" || t == "char" || t == "int8") return 1;
+    if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+    return 0;
+  };
+  Reconstruction rec;
+  std::vector<double> v(props.size());
+  for (size_t i = 0; i < count; ++i) {
+    for (size_t k = 0; k < props.size(); ++k) {
+      const std::string& t = props[k].first;
+      if (!binary) {
+        in >> v[k];
+        continue;
+      }
+      char buf[8];
+      const int n = size_of(t);
+      if (n == 0) throw Error(path.string(), "unsupported property type " + t);
+      in.read(buf, n);
+      if (t == "float" || t == "float32") { float f; std::memcpy(&f, buf, 4); v[k] = f; }
+      else if (t == "double" || t == "float64") { double d; std::memcpy(&d, buf, 8); v[k] = d; }
+      else if (n == 1) v[k] = static_cast<unsigned char>(buf[0]);
+      else if (n == 2) { uint16_t s; std::memcpy(&s, buf, 2); v[k] = s; }
+      else { int32_t s; std::memcpy(&s, buf, 4); v[k] = s; }
+    }
+    if (!in) throw Error(path.string(), "truncated vertex data");
+    Point3D p;
+    for (size_t k = 0; k < props.size(); ++k) {
+      const std::string& n = props[k].second;
+      if (n == "x") p.xyz.x() = v[k];
+      else if (n == "y") p.xyz.y() = v[k];
+      else if (n == "z") p.xyz.z() = v[k];
+      else if (n == "red" || n == "r") p.color[0] = static_cast<uint8_t>(v[k]);
+      else if (n == "green" || n == "g") p.color[1] = static_cast<uint8_t>(v[k]);
+      else if (n == "blue" || n == "b") p.color[2] = static_cast<uint8_t>(v[k]);
+    }
+    const int64_t id = rec.addPoint(p.xyz, {});
+    rec.points[id].color = p.color;
+  }
+  return rec;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+}  // namespace
+
+Reconstruction loadSceneSource(const fs::path& path) {
+  if (fs::is_regular_file(path)) {
+    std::string ext = path.extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+    if (ext == ".ply") return loadPly(path);
+    throw Error(path.string(), "not a model I can show (give a project folder, a COLMAP text model folder or a .ply)");
+  }
+  if (Project::exists(path)) {
+    const fs::path sparse = Project::open(path).sparseDir();
+    if (!fs::exists(sparse / "images.txt")) throw Error(path.string(), "project has no sparse model yet (run it first)");
+    return readColmapText(sparse);
+  }
+  if (fs::exists(path / "images.txt")) return readColmapText(path);
+  throw Error(path.string(), "no project, COLMAP text model or .ply here");
+}
+
+SceneBuilder::SceneBuilder(vtkRenderer* renderer) : renderer_(renderer) {
+  renderer_->SetBackground(style_.background.data());
+}
+
+void SceneBuilder::setStyle(const SceneStyle& style) {
+  style_ = style;
+  renderer_->SetBackground(style_.background.data());
+  if (points_) points_->GetProperty()->SetPointSize(style_.point_size);
+  if (cameras_) cameras_->SetVisibility(style_.show_cameras);
+}
+
+void SceneBuilder::clear() {
+  if (points_) renderer_->RemoveActor(points_);
+  if (cameras_) renderer_->RemoveActor(cameras_);
+  points_ = cameras_ = nullptr;
+  cell_to_image_.clear();
+}
+
+void SceneBuilder::show(const Reconstruction& rec) {
+  clear();
+  rec_ = rec;
+  // Points with their colours, drawn as vertices.
+  auto pts = vtkSmartPointer<vtkPoints>::New();
+  auto verts = vtkSmartPointer<vtkCellArray>::New();
+  auto colors = vtkSmartPointer<vtkUnsignedCharArray>::New();
+  colors->SetNumberOfComponents(3);
+  colors->SetName("colors");
+  std::vector<double> xs, ys, zs;
+  for (const auto& [id, p] : rec.points) {
+    const vtkIdType i = pts->InsertNextPoint(p.xyz.data());
+    verts->InsertNextCell(1, &i);
+    colors->InsertNextTypedTuple(p.color.data());
+    xs.push_back(p.xyz.x());
+    ys.push_back(p.xyz.y());
+    zs.push_back(p.xyz.z());
+  }
+  auto poly = vtkSmartPointer<vtkPolyData>::New();
+  poly->SetPoints(pts);
+  poly->SetVerts(verts);
+  poly->GetPointData()->SetScalars(colors);
+  auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+  mapper->SetInputData(poly);
+  mapper->SetColorModeToDirectScalars();
+  points_ = vtkSmartPointer<vtkActor>::New();
+  points_->SetMapper(mapper);
+  points_->GetProperty()->SetPointSize(style_.point_size);
+  points_->GetProperty()->SetLighting(false);
+  renderer_->AddActor(points_);
+
+  // The robust centre and size of the cloud.
+  centre_ = Eigen::Vector3d(median(xs), median(ys), median(zs));
+  std::vector<double> d;
+  for (const auto& [id, p] : rec.points) d.push_back((p.xyz - centre_).norm());
+  const double cloud_size = d.empty() ? 1.0 : std::max(1e-9, median(d));
+  if (!d.empty()) {
+    std::nth_element(d.begin(), d.begin() + d.size() * 9 / 10, d.end());
+    // Stray far points (sky, background) should not shrink the object to a speck.
+    radius_ = std::max(1e-9, std::min(d[d.size() * 9 / 10], 2.0 * cloud_size));
+  }
+
+  // Camera frustums, sized from the spacing of neighbouring cameras.
+  std::vector<const Image*> regs;
+  for (const auto& [id, img] : rec.images)
+    if (img.registered) regs.push_back(&img);
+  std::vector<double> nn;
+  Eigen::Vector3d up_sum = Eigen::Vector3d::Zero();
+  for (const Image* a : regs) {
+    double best = 1e300;
+    for (const Image* b : regs)
+      if (a != b) best = std::min(best, (a->center() - b->center()).norm());
+    if (best < 1e300) nn.push_back(best);
+    up_sum += -a->R().row(1).transpose();  // camera "up" is -y in the image convention
+  }
+  scale_ = nn.empty() ? 0.2 * cloud_size : std::min(0.6 * median(nn), 0.5 * cloud_size);
+  if (up_sum.norm() > 1e-9) up_ = up_sum.normalized();
+  if (!regs.empty()) {
+    auto cpts = vtkSmartPointer<vtkPoints>::New();
+    auto lines = vtkSmartPointer<vtkCellArray>::New();
+    for (const Image* img : regs) {
+      const Camera& cam = rec.cameras.at(img->camera_id);
+      const Eigen::Matrix3d Rt = img->R().transpose();
+      const Eigen::Vector3d C = img->center();
+      const double w = cam.width / (2.0 * cam.focalX()), h = cam.height / (2.0 * cam.focalY());
+      const Eigen::Vector3d corners[4] = {Eigen::Vector3d(-w, -h, 1), Eigen::Vector3d(w, -h, 1), Eigen::Vector3d(w, h, 1),
+                                          Eigen::Vector3d(-w, h, 1)};
+      const vtkIdType c0 = cpts->InsertNextPoint(C.data());
+      vtkIdType k[4];
+      for (int i = 0; i < 4; ++i) {
+        const Eigen::Vector3d p = C + scale_ * (Rt * corners[i]);
+        k[i] = cpts->InsertNextPoint(p.data());
+      }
+      for (int i = 0; i < 4; ++i) {
+        const vtkIdType side[2] = {c0, k[i]};
+        lines->InsertNextCell(2, side);
+        const vtkIdType rim[2] = {k[i], k[(i + 1) % 4]};
+        lines->InsertNextCell(2, rim);
+        cell_to_image_.push_back(img->image_id);
+        cell_to_image_.push_back(img->image_id);
+      }
+    }
+    auto cpoly = vtkSmartPointer<vtkPolyData>::New();
+    cpoly->SetPoints(cpts);
+    cpoly->SetLines(lines);
+    auto cmapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+    cmapper->SetInputData(cpoly);
+    cameras_ = vtkSmartPointer<vtkActor>::New();
+    cameras_->SetMapper(cmapper);
+    cameras_->GetProperty()->SetColor(style_.camera_color.data());
+    cameras_->GetProperty()->SetLineWidth(1.5);
+    cameras_->GetProperty()->SetLighting(false);
+    cameras_->SetVisibility(style_.show_cameras);
+    renderer_->AddActor(cameras_);
+  }
+  setView("iso");
+}
+
+int SceneBuilder::imageIdOfCameraCell(long cell) const {
+  return cell >= 0 && cell < static_cast<long>(cell_to_image_.size()) ? cell_to_image_[cell] : -1;
+}
+
+void SceneBuilder::fitView() {
+  // Frame the bulk of the cloud (not stray points, not the cameras far around it).
+  vtkCamera* cam = renderer_->GetActiveCamera();
+  double fp[3], pos[3];
+  cam->GetFocalPoint(fp);
+  cam->GetPosition(pos);
+  Eigen::Vector3d dir(pos[0] - fp[0], pos[1] - fp[1], pos[2] - fp[2]);
+  if (dir.norm() < 1e-12) dir = Eigen::Vector3d(0, 0, 1);
+  const double half = 0.5 * cam->GetViewAngle() * M_PI / 180.0;
+  const double dist = 1.15 * radius_ / std::sin(half);
+  const Eigen::Vector3d eye = centre_ + dist * dir.normalized();
+  cam->SetFocalPoint(centre_.data());
+  cam->SetPosition(eye.data());
+  renderer_->ResetCameraClippingRange();
+}
+
+void SceneBuilder::setView(const std::string& view) {
+  vtkCamera* cam = renderer_->GetActiveCamera();
+  // A frame built from the cameras' mean up direction, so "front" faces the way the photos do.
+  const Eigen::Vector3d up = up_;
+  Eigen::Vector3d forward = Eigen::Vector3d::Zero();
+  for (const auto& [id, img] : rec_.images)
+    if (img.registered) forward += img.R().row(2).transpose();
+  if (forward.norm() < 1e-9 || std::abs(forward.normalized().dot(up)) > 0.95) forward = up.unitOrthogonal();
+  forward = (forward - forward.dot(up) * up).normalized();
+  const Eigen::Vector3d right = forward.cross(up).normalized();
+  Eigen::Vector3d dir;  // from the focal point towards the eye
+  if (view == "front") dir = -forward;
+  else if (view == "top") dir = up + 0.01 * (-forward);
+  else if (view == "iso") dir = (-forward + 0.6 * up + 0.6 * right).normalized();
+  else if (view.rfind("camera:", 0) == 0) {
+    int n = -1;
+    try {
+      n = std::stoi(view.substr(7));
+    } catch (...) {
+    }
+    std::vector<const Image*> regs;
+    for (const auto& [id, img] : rec_.images)
+      if (img.registered) regs.push_back(&img);
+    if (n < 0 || n >= static_cast<int>(regs.size()))
+      throw Error("view '" + view + "'", "no such camera (the model has " + std::to_string(regs.size()) + ")");
+    const Image& img = *regs[n];
+    const Camera& c = rec_.cameras.at(img.camera_id);
+    const Eigen::Vector3d C = img.center(), z = img.R().row(2).transpose(), y = img.R().row(1).transpose();
+    cam->SetPosition(C.data());
+    const Eigen::Vector3d fp = C + z * std::max(1e-6, (centre_ - C).norm());
+    cam->SetFocalPoint(fp.data());
+    cam->SetViewUp((-y).eval().data());
+    cam->SetViewAngle(2.0 * std::atan(c.height / (2.0 * c.focalY())) * 180.0 / M_PI);
+    renderer_->ResetCameraClippingRange();
+    return;
+  } else {
+    throw Error("view '" + view + "'", "unknown (use front, iso, top or camera:N)");
+  }
+  const Eigen::Vector3d eye = centre_ + dir;
+  cam->SetFocalPoint(centre_.data());
+  cam->SetPosition(eye.data());
+  cam->SetViewUp(up.data());
+  cam->SetViewAngle(30);
+  fitView();
+}
+
+}  // namespace parallax

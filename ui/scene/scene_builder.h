@@ -1,0 +1,61 @@
+#pragma once
+// Turns core data (sparse model: points, cameras) into VTK actors. Knows nothing of widgets, so the
+// GUI viewport and the offscreen renderer (`parallax-cli render`) draw exactly the same scene.
+#include <array>
+#include <filesystem>
+#include <string>
+
+#include <vtkActor.h>
+#include <vtkSmartPointer.h>
+
+#include "scene/reconstruction.h"
+
+class vtkRenderer;
+class vtkActor;
+class vtkCamera;
+
+namespace parallax {
+
+struct SceneStyle {
+  double point_size = 3.0;
+  bool show_cameras = true;
+  std::array<double, 3> background{{0.10, 0.11, 0.13}};
+  std::array<double, 3> camera_color{{0.95, 0.75, 0.2}};
+};
+
+// Loads a sparse model from a project folder (its sparse/), a COLMAP text model folder, or a .ply
+// point cloud (x y z [red green blue]). Throws Error naming the path.
+Reconstruction loadSceneSource(const std::filesystem::path& path);
+
+class SceneBuilder {
+ public:
+  explicit SceneBuilder(vtkRenderer* renderer);
+  void setStyle(const SceneStyle& style);
+  const SceneStyle& style() const { return style_; }
+  // Replaces what is shown with this model.
+  void show(const Reconstruction& rec);
+  void clear();
+  // Views: "front", "iso", "top", or "camera:N" (the N-th registered image, from its own pose).
+  // Throws Error for an unknown view name.
+  void setView(const std::string& view);
+  void fitView();
+  vtkActor* pointsActor() const { return points_; }
+  vtkActor* camerasActor() const { return cameras_; }
+  // Median distance between neighbouring cameras, or the cloud's size: sizes the frustums.
+  double sceneScale() const { return scale_; }
+  // Image id of the camera frustum that owns a picked cell, -1 when none.
+  int imageIdOfCameraCell(long cell) const;
+
+ private:
+  vtkRenderer* renderer_;
+  SceneStyle style_;
+  vtkSmartPointer<vtkActor> points_, cameras_;
+  Reconstruction rec_;
+  std::vector<int> cell_to_image_;
+  double scale_ = 1.0;
+  double radius_ = 1.0;  // 90th percentile of point distances from the centre
+  Eigen::Vector3d centre_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d up_ = Eigen::Vector3d(0, -1, 0);
+};
+
+}  // namespace parallax

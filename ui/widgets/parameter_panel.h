@@ -1,0 +1,45 @@
+#pragma once
+// The parameter panel of one stage, generated from the stage's schema: a typed editor per
+// parameter with its help as tooltip, presets, reset to default. Values that do not validate are
+// refused with the reason; accepted values are written into the project (and so project.json).
+#include <QWidget>
+#include <functional>
+#include <map>
+
+#include "pipeline/pipeline.h"
+
+class QFormLayout;
+class QLabel;
+class QComboBox;
+
+namespace parallax::ui {
+
+class ParameterPanel : public QWidget {
+  Q_OBJECT
+ public:
+  ParameterPanel(const Pipeline& pipeline, QWidget* parent = nullptr);
+  // Shows the stage's parameters with the project's current values.
+  void showStage(Project* project, const std::string& stage);
+  const std::string& stage() const { return stage_; }
+  // Sets a parameter as if typed by the user; returns the refusal reason ("" when accepted).
+  QString setValueText(const std::string& param, const QString& text);
+  QWidget* editorFor(const std::string& param) const;
+
+ signals:
+  void parametersChanged(QString stage);  // the project was edited and saved
+
+ private:
+  void rebuild();
+  QString apply(const ParamSpec& spec, const nlohmann::json& value);
+  const Pipeline& pipeline_;
+  Project* project_ = nullptr;
+  std::string stage_;
+  QFormLayout* form_ = nullptr;
+  QLabel* title_ = nullptr;
+  QLabel* error_ = nullptr;
+  QComboBox* preset_ = nullptr;
+  std::map<std::string, QWidget*> editors_;
+  bool building_ = false;
+};
+
+}  // namespace parallax::ui

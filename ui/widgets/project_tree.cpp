@@ -1,0 +1,73 @@
+#include "widgets/project_tree.h"
+
+#include <QHeaderView>
+#include <set>
+
+namespace parallax::ui {
+
+namespace {
+const char* kKeys[][3] = {
+    // key, label, stage whose parameters the item shows
+    {"images", "Images", "import"},     {"cameras", "Cameras", "import"}, {"features", "Features", "features"},
+    {"match", "Matches", "match"},      {"sfm", "Sparse cloud", "sfm"},   {"dense", "Dense cloud", ""},
+    {"mesh", "Mesh", ""},               {"texture", "Texture", ""},
+};
+}
+
+ProjectTree::ProjectTree(QWidget* parent) : QTreeWidget(parent) {
+  setColumnCount(2);
+  setHeaderLabels({tr("Item"), tr("Status")});
+  header()->setSectionResizeMode(0, QHeaderView::ResizeToContents);
+  setRootIsDecorated(false);
+  for (const auto& k : kKeys) {
+    auto* it = new QTreeWidgetItem(this, {tr(k[1]), tr("—")});
+    it->setData(0, Qt::UserRole, QString(k[0]));
+    it->setData(0, Qt::UserRole + 1, QString(k[2]));
+  }
+  connect(this, &QTreeWidget::currentItemChanged, this, [this](QTreeWidgetItem* cur, QTreeWidgetItem*) {
+    if (cur) emit stageSelected(stageOf(cur));
+  });
+}
+
+QTreeWidgetItem* ProjectTree::item(const QString& key) const {
+  for (int i = 0; i < topLevelItemCount(); ++i)
+    if (topLevelItem(i)->data(0, Qt::UserRole).toString() == key) return topLevelItem(i);
+  return nullptr;
+}
+
+QString ProjectTree::stageOf(QTreeWidgetItem* item) { return item ? item->data(0, Qt::UserRole + 1).toString() : QString(); }
+
+void ProjectTree::refresh(const Project* p) {
+  auto set = [this](const char* key, const QString& text) { item(key)->setText(1, text); };
+  for (const auto& k : kKeys) item(k[0])->setText(1, tr("—"));
+  item("dense")->setText(1, tr("not available yet"));
+  item("mesh")->setText(1, tr("not available yet"));
+  item("texture")->setText(1, tr("not available yet"));
+  if (!p) return;
+  auto status = [&](const std::string& stage) -> const StageRecord* {
+    auto it = p->stages.find(stage);
+    return it == p->stages.end() ? nullptr : &it->second;
+  };
+  const int usable = p->usableImages();
+  if (p->images.empty()) set("images", tr("not imported"));
+  else set("images", tr("%1 usable / %2").arg(usable).arg(p->images.size()));
+  std::set<int> cams;
+  for (const auto& im : p->images)
+    if (im.usable()) cams.insert(im.camera_id);
+  set("cameras", p->images.empty() ? tr("—") : tr("%1 camera(s)").arg(cams.size()));
+  auto stale = [](const StageRecord* r) { return r && r->status == "stale" ? QObject::tr(" (out of date)") : QString(); };
+  if (const auto* r = status("features"); r && r->status != "never")
+    set("features", tr("%1 per image").arg(r->summary.value("features_per_image", 0.0), 0, 'f', 0) + stale(r));
+  else set("features", tr("not run"));
+  if (const auto* r = status("match"); r && r->status != "never")
+    set("match", tr("%1 verified pairs").arg(r->summary.value("verified_pairs", 0)) + stale(r));
+  else set("match", tr("not run"));
+  if (const auto* r = status("sfm"); r && r->status != "never")
+    set("sfm", tr("%1 / %2 registered, %3 points")
+                   .arg(r->summary.value("registered", 0))
+                   .arg(r->summary.value("images", 0))
+                   .arg(r->summary.value("points", 0)) + stale(r));
+  else set("sfm", tr("not run"));
+}
+
+}  // namespace parallax::ui

@@ -1,0 +1,23 @@
+#pragma once
+// The project tree: mirrors the project document (Images, Cameras, Features, Matches, Sparse cloud,
+// and the stages still to come), each item with its status and counts.
+#include <QTreeWidget>
+
+#include "project/project.h"
+
+namespace parallax::ui {
+
+class ProjectTree : public QTreeWidget {
+  Q_OBJECT
+ public:
+  explicit ProjectTree(QWidget* parent = nullptr);
+  void refresh(const Project* project);
+  // Item for a key: "images", "cameras", "features", "match", "sfm", "dense", "mesh", "texture".
+  QTreeWidgetItem* item(const QString& key) const;
+  static QString stageOf(QTreeWidgetItem* item);  // pipeline stage shown by the item ("" for none)
+
+ signals:
+  void stageSelected(QString stage);
+};
+
+}  // namespace parallax::ui

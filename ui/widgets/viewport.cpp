@@ -1,0 +1,108 @@
+#include "widgets/viewport.h"
+
+#include <QMouseEvent>
+#include <QVBoxLayout>
+#include <QVTKOpenGLNativeWidget.h>
+#include <vtkCellPicker.h>
+#include <vtkGenericOpenGLRenderWindow.h>
+#include <vtkRenderer.h>
+#include <vtkSmartPointer.h>
+
+#include "base/atomic_file.h"
+
+namespace parallax::ui {
+
+Viewport::Viewport(QWidget* parent) : QWidget(parent) {
+  auto* layout = new QVBoxLayout(this);
+  layout->setContentsMargins(0, 0, 0, 0);
+  widget_ = new QVTKOpenGLNativeWidget(this);
+  auto window = vtkSmartPointer<vtkGenericOpenGLRenderWindow>::New();
+  widget_->setRenderWindow(window);
+  auto renderer = vtkSmartPointer<vtkRenderer>::New();
+  window->AddRenderer(renderer);
+  renderer_ = renderer;
+  scene_ = std::make_unique<SceneBuilder>(renderer_);
+  layout->addWidget(widget_);
+  widget_->installEventFilter(this);
+  setMinimumSize(320, 240);
+}
+
+Viewport::~Viewport() = default;
+
+void Viewport::render() {
+  if (widget_->renderWindow()) widget_->renderWindow()->Render();
+  widget_->update();
+}
+
+void Viewport::showModel(const Reconstruction& rec) {
+  scene_->show(rec);
+  render();
+}
+
+void Viewport::clear() {
+  scene_->clear();
+  render();
+}
+
+void Viewport::setView(const QString& view) {
+  scene_->setView(view.toStdString());
+  render();
+}
+
+void Viewport::setPointSize(double size) {
+  SceneStyle s = scene_->style();
+  s.point_size = size;
+  scene_->setStyle(s);
+  render();
+}
+
+void Viewport::setBackground(const QColor& c) {
+  SceneStyle s = scene_->style();
+  s.background = {c.redF(), c.greenF(), c.blueF()};
+  scene_->setStyle(s);
+  render();
+}
+
+void Viewport::setCamerasVisible(bool on) {
+  SceneStyle s = scene_->style();
+  s.show_cameras = on;
+  scene_->setStyle(s);
+  render();
+}
+
+QImage Viewport::screenshot() {
+  render();
+  return widget_->grabFramebuffer();
+}
+
+bool Viewport::saveScreenshot(const QString& png_path) {
+  const QImage img = screenshot();
+  if (img.isNull()) return false;
+  const std::filesystem::path target = png_path.toStdString();
+  const std::filesystem::path tmp = tempPathFor(target).string() + ".png";
+  if (!img.save(QString::fromStdString(tmp.string()), "PNG")) return false;
+  commitAtomic(tmp, target);
+  return true;
+}
+
+bool Viewport::eventFilter(QObject* obj, QEvent* ev) {
+  // A click without drag on a frustum selects that camera.
+  static QPoint press;
+  if (obj == widget_ && ev->type() == QEvent::MouseButtonPress) press = static_cast<QMouseEvent*>(ev)->pos();
+  if (obj == widget_ && ev->type() == QEvent::MouseButtonRelease) {
+    auto* me = static_cast<QMouseEvent*>(ev);
+    if ((me->pos() - press).manhattanLength() < 4 && scene_->camerasActor()) {
+      auto picker = vtkSmartPointer<vtkCellPicker>::New();
+      picker->SetTolerance(0.01);
+      const double ratio = widget_->devicePixelRatioF();
+      picker->Pick(me->pos().x() * ratio, (widget_->height() - me->pos().y()) * ratio, 0, renderer_);
+      if (picker->GetActor() == scene_->camerasActor()) {
+        const int id = scene_->imageIdOfCameraCell(picker->GetCellId());
+        if (id >= 0) emit cameraClicked(id);
+      }
+    }
+  }
+  return QWidget::eventFilter(obj, ev);
+}
+
+}  // namespace parallax::ui

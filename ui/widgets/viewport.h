@@ -1,0 +1,45 @@
+#pragma once
+// The 3D viewport: a QVTKOpenGLNativeWidget showing the scene that ui/scene builds (the same
+// code the offscreen renderer uses). Clicking a camera frustum reports its image.
+#include <QImage>
+#include <QWidget>
+#include <memory>
+
+#include "scene/scene_builder.h"
+
+class QVTKOpenGLNativeWidget;
+class vtkRenderer;
+class vtkGenericOpenGLRenderWindow;
+
+namespace parallax::ui {
+
+class Viewport : public QWidget {
+  Q_OBJECT
+ public:
+  explicit Viewport(QWidget* parent = nullptr);
+  ~Viewport() override;
+  void showModel(const Reconstruction& rec);
+  void clear();
+  void setView(const QString& view);
+  void setPointSize(double size);
+  void setBackground(const QColor& c);
+  void setCamerasVisible(bool on);
+  QImage screenshot();  // what the viewport shows now
+  bool saveScreenshot(const QString& png_path);
+  SceneBuilder& scene() { return *scene_; }
+  QVTKOpenGLNativeWidget* vtkWidget() const { return widget_; }
+
+ signals:
+  void cameraClicked(int image_id);
+
+ protected:
+  bool eventFilter(QObject* obj, QEvent* ev) override;
+
+ private:
+  void render();
+  QVTKOpenGLNativeWidget* widget_;
+  vtkRenderer* renderer_;
+  std::unique_ptr<SceneBuilder> scene_;
+};
+
+}  // namespace parallax::ui
