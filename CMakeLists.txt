@@ -20,9 +20,12 @@ option(PARALLAX_NATIVE "Tune for the build machine's CPU (-march=native); packag
 option(PARALLAX_BUILD_TESTS "Build the tests" ON)
 option(PARALLAX_BUILD_GUI "Build the Qt/VTK desktop application" ON)
 
-set(PARALLAX_OPT_FLAGS -O3)
+# One set of code-generation flags for every target: Eigen's fixed-size types change layout with the
+# instruction set (alignment), so mixing -march=native and generic objects breaks the ABI.
+set(PARALLAX_OPT_FLAGS "")
+add_compile_options($<$<CONFIG:Release>:-O3>)
 if(PARALLAX_NATIVE)
-  list(APPEND PARALLAX_OPT_FLAGS -march=native)
+  add_compile_options(-march=native)
 endif()
 
 find_package(Threads REQUIRED)

@@ -26,3 +26,23 @@ add_dependencies(bad_input_test parallax-cli)
 parallax_test(dataset_sparse_test integration/test_datasets_sparse.cpp)
 set_tests_properties(dataset_sparse_test PROPERTIES TIMEOUT 1800)
 set_tests_properties(sample_sfm_test cli_test PROPERTIES TIMEOUT 600)
+
+# GUI tests run under Xvfb (Mesa software GL), as a user's desktop would.
+if(TARGET parallax_ui AND TARGET Qt5::Test)
+  set(CMAKE_AUTOMOC ON)
+  add_executable(gui_test gui/test_main_window.cpp)
+  target_link_libraries(gui_test PRIVATE parallax_ui parallax_testlib Qt5::Test)
+  vtk_module_autoinit(TARGETS gui_test MODULES VTK::RenderingOpenGL2 VTK::InteractionStyle VTK::GUISupportQt)
+  add_dependencies(gui_test parallax-cli)
+  find_program(XVFB_RUN xvfb-run)
+  if(XVFB_RUN)
+    add_test(NAME gui_test COMMAND ${XVFB_RUN} -a -s "-screen 0 1600x1200x24" $<TARGET_FILE:gui_test>)
+  else()
+    add_test(NAME gui_test COMMAND $<TARGET_FILE:gui_test>)
+  endif()
+  set_tests_properties(gui_test PROPERTIES TIMEOUT 900)
+endif()
+
+# The offscreen renderer with DISPLAY unset, on a real model.
+parallax_test(render_offscreen_test integration/test_render_offscreen.cpp)
+add_dependencies(render_offscreen_test parallax-cli)

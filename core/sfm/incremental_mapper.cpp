@@ -105,8 +105,11 @@ void IncrementalMapper::selfCalibrate() {
     }
     if (Fs.size() < 3) continue;
     const double maxdim = std::max(cam.width, cam.height);
-    const double f = estimateFocalFromFundamentals(Fs, cam.cx(), cam.cy(), 0.3 * maxdim, 5.0 * maxdim);
-    if (f > 0.35 * maxdim && f < 4.8 * maxdim) {
+    // Search the focal lengths of real lenses (fields of view of about 15 to 90 degrees); a minimum
+    // at the edge of that range is a failure of the method, not an answer.
+    const double lo = 0.5 * maxdim, hi = 4.0 * maxdim;
+    const double f = estimateFocalFromFundamentals(Fs, cam.cx(), cam.cy(), lo, hi);
+    if (f > 1.05 * lo && f < 0.95 * hi) {
       logInfo("camera ", cam_id, ": focal length self-calibrated from ", Fs.size(), " pairs: ", f, " px (prior was ",
               cam.focalX(), ")");
       cam.params[0] = f;

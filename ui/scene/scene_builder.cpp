@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include <Eigen/Eigenvalues>
 #include <vtkActor.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
@@ -199,8 +200,24 @@ void SceneBuilder::show(const Reconstruction& rec) {
     if (best < 1e300) nn.push_back(best);
     up_sum += -a->R().row(1).transpose();  // camera "up" is -y in the image convention
   }
-  scale_ = nn.empty() ? 0.2 * cloud_size : std::min(0.6 * median(nn), 0.5 * cloud_size);
+  scale_ = nn.empty() ? 0.1 * cloud_size : std::min(0.3 * median(nn), 0.15 * cloud_size);
   if (up_sum.norm() > 1e-9) up_ = up_sum.normalized();
+  // Photos taken around a subject lie near a plane whose normal is "up"; this survives photos held
+  // upside down (the temple ring has some), which spoil the mean of the cameras' own up vectors.
+  if (regs.size() >= 3) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const Image* img : regs) mean += img->center();
+    mean /= regs.size();
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (const Image* img : regs) cov += (img->center() - mean) * (img->center() - mean).transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+    const Eigen::Vector3d ev = es.eigenvalues();
+    if (ev(1) > 4 * ev(0)) {
+      Eigen::Vector3d n = es.eigenvectors().col(0);
+      if (n.dot(up_sum) < 0) n = -n;
+      up_ = n.normalized();
+    }
+  }
   if (!regs.empty()) {
     auto cpts = vtkSmartPointer<vtkPoints>::New();
     auto lines = vtkSmartPointer<vtkCellArray>::New();

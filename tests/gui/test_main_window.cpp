@@ -1,0 +1,211 @@
+// GUI tests (QtTest) under Xvfb: the new-project flow to a sparse model, the viewport's picture,
+// cancelling, the generated parameter panel, and the offscreen renderer against the viewport.
+#include <QApplication>
+#include <QElapsedTimer>
+#include <QImage>
+#include <QSignalSpy>
+#include <QSpinBox>
+#include <QSurfaceFormat>
+#include <QTest>
+#include <QVTKOpenGLNativeWidget.h>
+
+#include "base/atomic_file.h"
+#include "eval/synthetic_scene.h"
+#include "io/model_io.h"
+#include "support/test_support.h"
+#include "widgets/image_browser.h"
+#include "widgets/main_window.h"
+#include "widgets/parameter_panel.h"
+#include "widgets/project_tree.h"
+#include "widgets/viewport.h"
+
+using namespace parallax;
+using namespace parallax::test;
+using parallax::ui::MainWindow;
+
+namespace {
+
+struct PixelStats {
+  double coverage = 0;          // share of pixels that differ from the background
+  double r = 0, g = 0, b = 0;   // mean colour of those pixels
+};
+
+PixelStats stats(const QImage& in, const QColor& background) {
+  const QImage img = in.convertToFormat(QImage::Format_RGB888);
+  PixelStats s;
+  long n = 0;
+  for (int y = 0; y < img.height(); ++y)
+    for (int x = 0; x < img.width(); ++x) {
+      const QColor c = img.pixelColor(x, y);
+      if (std::abs(c.red() - background.red()) + std::abs(c.green() - background.green()) +
+              std::abs(c.blue() - background.blue()) < 24)
+        continue;
+      ++n;
+      s.r += c.red();
+      s.g += c.green();
+      s.b += c.blue();
+    }
+  if (n) { s.r /= n; s.g /= n; s.b /= n; }
+  s.coverage = static_cast<double>(n) / (img.width() * img.height());
+  return s;
+}
+
+const QColor kBackground(26, 28, 33);  // SceneStyle's default background (0.10, 0.11, 0.13)
+
+bool waitFinished(MainWindow& w, int timeout_ms, bool* ok = nullptr) {
+  QSignalSpy spy(&w, &MainWindow::runFinished);
+  if (!w.busy() && spy.count() == 0) {
+    // The run may already be over.
+  }
+  const bool got = spy.wait(timeout_ms);
+  if (got && ok) *ok = spy.takeFirst().at(0).toBool();
+  return got;
+}
+
+void saveShot(const QImage& img, const char* name) {
+  if (const char* dir = std::getenv("PARALLAX_SCREENSHOT_DIR")) img.save(QString(dir) + "/" + name);
+}
+
+}  // namespace
+
+class GuiTest : public QObject {
+  Q_OBJECT
+ private:
+  std::unique_ptr<TempDir> dir_;
+  fs::path images_, project_;
+
+ private slots:
+  void initTestCase() {
+    dir_ = std::make_unique<TempDir>("gui");
+    SampleOptions opt;
+    opt.views = 12;
+    writeSyntheticSample(dir_->path() / "scene", opt, Progress());
+    images_ = dir_->path() / "scene" / "images";
+    project_ = dir_->path() / "project";
+  }
+
+  void newProjectFlowRunsToSparseModel() {
+    MainWindow w;
+    w.resize(1200, 800);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QVERIFY(w.createProject(QString::fromStdString(images_.string()), QString::fromStdString(project_.string()), "fast"));
+    QSignalSpy spy(&w, &MainWindow::runFinished);
+    w.runAll();
+    QVERIFY(spy.wait(300000));
+    QCOMPARE(spy.first().at(0).toBool(), true);
+    // The tree mirrors the project's counts.
+    QCOMPARE(w.tree()->item("images")->text(1), QString("12 usable / 12"));
+    QVERIFY2(w.tree()->item("sfm")->text(1).startsWith("12 / 12 registered"), qPrintable(w.tree()->item("sfm")->text(1)));
+    QCOMPARE(w.tree()->item("cameras")->text(1), QString("1 camera(s)"));
+    // The viewport shows the cloud in its colours.
+    QTest::qWait(200);
+    const QImage shot = w.viewport()->screenshot();
+    saveShot(w.grab().toImage(), "main_window.png");
+    saveShot(shot, "viewport.png");
+    const PixelStats s = stats(shot, kBackground);
+    QVERIFY2(s.coverage > 0.02, qPrintable(QString("coverage %1").arg(s.coverage)));
+    const Reconstruction rec = readColmapText(project_ / "sparse");
+    double r = 0, g = 0, b = 0;
+    for (const auto& [id, p] : rec.points) { r += p.color[0]; g += p.color[1]; b += p.color[2]; }
+    r /= rec.points.size(); g /= rec.points.size(); b /= rec.points.size();
+    // Camera frustums (yellow) and blending shift the mean a little; the cloud's colours dominate.
+    QVERIFY2(std::abs(s.r - r) < 60 && std::abs(s.g - g) < 60 && std::abs(s.b - b) < 60,
+             qPrintable(QString("screen %1 %2 %3 vs cloud %4 %5 %6").arg(s.r).arg(s.g).arg(s.b).arg(r).arg(g).arg(b)));
+    // The image browser draws keypoints and verified matches.
+    w.images()->showImage(1);
+    QVERIFY(w.images()->keypointsShown() > 500);
+    w.images()->showImage(1, 2);
+    QVERIFY(w.images()->matchesShown() > 50);
+    saveShot(w.images()->currentPicture(), "matches.png");
+  }
+
+  void cancelLeavesProjectUnchanged() {
+    MainWindow w;
+    w.show();
+    QVERIFY(w.openProject(QString::fromStdString(project_.string())));
+    const std::string json_before = readTextFile(project_ / "project.json");
+    const std::string images_before = readTextFile(project_ / "sparse" / "images.txt");
+    QSignalSpy spy(&w, &MainWindow::runFinished);
+    w.runStages({"features", "match", "sfm"}, /*force=*/true);
+    QTest::qWait(400);  // well inside the features stage
+    QVERIFY(w.busy());
+    QElapsedTimer t;
+    t.start();
+    w.cancel();
+    QVERIFY(spy.wait(5000));
+    QVERIFY2(t.elapsed() < 1000, qPrintable(QString("idle after %1 ms").arg(t.elapsed())));
+    QCOMPARE(spy.first().at(1).toBool(), true);  // cancelled
+    QVERIFY(!w.busy());
+    QCOMPARE(readTextFile(project_ / "project.json"), json_before);
+    QCOMPARE(readTextFile(project_ / "sparse" / "images.txt"), images_before);
+    QVERIFY(w.tree()->item("sfm")->text(1).startsWith("12 / 12 registered"));
+  }
+
+  void parameterPanelWritesProjectAndCliSeesIt() {
+    MainWindow w;
+    w.show();
+    QVERIFY(w.openProject(QString::fromStdString(project_.string())));
+    w.parameters()->showStage(w.project(), "features");
+    auto* box = qobject_cast<QSpinBox*>(w.parameters()->editorFor("max_features"));
+    QVERIFY(box);
+    QVERIFY(!box->toolTip().isEmpty());
+    // An invalid value is refused with the reason, and nothing is written.
+    const std::string before = readTextFile(project_ / "project.json");
+    const QString why = w.parameters()->setValueText("max_features", "5");
+    QVERIFY2(why.contains("between"), qPrintable(why));
+    QCOMPARE(readTextFile(project_ / "project.json"), before);
+    // A valid one lands in project.json ...
+    QCOMPARE(w.parameters()->setValueText("max_features", "3000"), QString());
+    const auto j = nlohmann::json::parse(readTextFile(project_ / "project.json"));
+    QCOMPARE(j["stages"]["features"]["params"]["max_features"].get<int>(), 3000);
+    // ... and the CLI runs with it.
+    std::string out;
+    QCOMPARE(runCommand(cliPath() + " features " + project_.string(), &out), 0);
+    const auto j2 = nlohmann::json::parse(readTextFile(project_ / "project.json"));
+    QCOMPARE(j2["stages"]["features"]["used_params"]["max_features"].get<int>(), 3000);
+  }
+
+  void offscreenRenderMatchesViewport() {
+    fs::path temple = requireDataset("middlebury_temple_sparse_ring");
+    if (temple.empty()) {
+      if (inCI()) QFAIL("middlebury_temple_sparse_ring missing (required in CI)");
+      QSKIP("middlebury_temple_sparse_ring not found (set PARALLAX_DATASETS)");
+    }
+    const fs::path proj = dir_->path() / "temple";
+    runAll(temple, proj);
+    MainWindow w;
+    w.show();
+    QVERIFY(w.openProject(QString::fromStdString(proj.string())));
+    w.viewport()->vtkWidget()->setFixedSize(640, 480);
+    QTest::qWait(300);
+    w.viewport()->setView("iso");
+    const QImage gui = w.viewport()->screenshot();
+    QCOMPARE(gui.width(), 640);
+    std::string out;
+    const fs::path png = dir_->path() / "temple_offscreen.png";
+    QCOMPARE(runCommand("env -u DISPLAY " + cliPath() + " render " + proj.string() + " --out " + png.string() +
+                            " --view iso --size 640x480", &out), 0);
+    const QImage off(QString::fromStdString(png.string()));
+    QVERIFY(!off.isNull());
+    saveShot(off, "temple_offscreen.png");
+    saveShot(gui, "temple_viewport.png");
+    const PixelStats a = stats(gui, kBackground), b = stats(off, kBackground);
+    QVERIFY2(b.coverage > 0.01, qPrintable(QString("offscreen coverage %1").arg(b.coverage)));
+    QVERIFY2(std::abs(a.coverage - b.coverage) < 0.35 * std::max(a.coverage, b.coverage),
+             qPrintable(QString("coverage gui %1 offscreen %2").arg(a.coverage).arg(b.coverage)));
+    QVERIFY2(std::abs(a.r - b.r) < 25 && std::abs(a.g - b.g) < 25 && std::abs(a.b - b.b) < 25,
+             qPrintable(QString("mean colour gui %1 %2 %3 offscreen %4 %5 %6").arg(a.r).arg(a.g).arg(a.b).arg(b.r).arg(b.g).arg(b.b)));
+  }
+
+  void cleanupTestCase() { dir_.reset(); }
+};
+
+int main(int argc, char** argv) {
+  QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
+  QApplication app(argc, argv);
+  GuiTest t;
+  return QTest::qExec(&t, argc, argv);
+}
+
+#include "test_main_window.moc"

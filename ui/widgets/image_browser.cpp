@@ -1,0 +1,144 @@
+#include "widgets/image_browser.h"
+
+#include <QComboBox>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QListWidget>
+#include <QPainter>
+#include <QVBoxLayout>
+
+#include <opencv2/imgproc.hpp>
+
+#include "io/database.h"
+#include "io/image_metadata.h"
+
+namespace parallax::ui {
+
+namespace {
+QImage toQImage(const cv::Mat& bgr) {
+  QImage img(bgr.data, bgr.cols, bgr.rows, static_cast<int>(bgr.step), QImage::Format_BGR888);
+  return img.copy();
+}
+}  // namespace
+
+ImageBrowser::ImageBrowser(QWidget* parent) : QWidget(parent) {
+  auto* layout = new QHBoxLayout(this);
+  thumbs_ = new QListWidget(this);
+  thumbs_->setViewMode(QListView::IconMode);
+  thumbs_->setIconSize(QSize(96, 72));
+  thumbs_->setResizeMode(QListView::Adjust);
+  thumbs_->setMaximumWidth(260);
+  layout->addWidget(thumbs_);
+  auto* right = new QVBoxLayout;
+  auto* row = new QHBoxLayout;
+  row->addWidget(new QLabel(tr("Matches with:"), this));
+  partner_ = new QComboBox(this);
+  row->addWidget(partner_, 1);
+  right->addLayout(row);
+  view_ = new QLabel(this);
+  view_->setAlignment(Qt::AlignCenter);
+  view_->setMinimumSize(320, 200);
+  right->addWidget(view_, 1);
+  caption_ = new QLabel(this);
+  right->addWidget(caption_);
+  layout->addLayout(right, 1);
+  connect(thumbs_, &QListWidget::currentRowChanged, this, [this](int row) {
+    if (row < 0 || !project_) return;
+    showImage(thumbs_->item(row)->data(Qt::UserRole).toInt(), -1);
+  });
+  connect(partner_, QOverload<int>::of(&QComboBox::currentIndexChanged), this, [this](int idx) {
+    if (idx < 0 || current_ < 0) return;
+    showImage(current_, partner_->itemData(idx).toInt());
+  });
+}
+
+void ImageBrowser::setProject(const Project* project) {
+  project_ = project;
+  thumbs_->clear();
+  if (!project_) return;
+  for (const auto& im : project_->images) {
+    if (!im.usable()) continue;
+    auto* item = new QListWidgetItem(QString::fromStdString(im.name), thumbs_);
+    item->setData(Qt::UserRole, im.image_id);
+    try {
+      cv::Mat m = loadImageColor(project_->imageDir() / im.name);
+      cv::Mat small;
+      const double s = 96.0 / std::max(m.cols, m.rows);
+      cv::resize(m, small, cv::Size(), s, s, cv::INTER_AREA);
+      item->setIcon(QIcon(QPixmap::fromImage(toQImage(small))));
+    } catch (const std::exception&) {
+    }
+  }
+}
+
+QImage ImageBrowser::currentPicture() const { return view_->pixmap(Qt::ReturnByValue).toImage(); }
+
+void ImageBrowser::showImage(int image_id, int other) {
+  if (!project_) return;
+  keypoints_shown_ = matches_shown_ = 0;
+  const ProjectImage* a = nullptr;
+  const ProjectImage* b = nullptr;
+  for (const auto& im : project_->images) {
+    if (im.image_id == image_id) a = &im;
+    if (im.image_id == other) b = &im;
+  }
+  if (!a) return;
+  if (current_ != image_id) {
+    current_ = image_id;
+    const QSignalBlocker block(partner_);
+    partner_->clear();
+    partner_->addItem(tr("(keypoints only)"), -1);
+    for (const auto& im : project_->images)
+      if (im.usable() && im.image_id != image_id) partner_->addItem(QString::fromStdString(im.name), im.image_id);
+  }
+  std::vector<Keypoint> ka, kb;
+  std::vector<FeatureMatch> inliers;
+  try {
+    Database db(project_->databasePath());
+    ka = db.readKeypoints(a->image_id);
+    if (b) {
+      kb = db.readKeypoints(b->image_id);
+      for (const auto& [key, g] : db.readAllTwoViewGeometries()) {
+        if (key == std::make_pair(std::min(a->image_id, b->image_id), std::max(a->image_id, b->image_id))) {
+          inliers = g.inliers;
+          if (a->image_id > b->image_id)
+            for (auto& m : inliers) std::swap(m.first, m.second);
+        }
+      }
+    }
+  } catch (const std::exception&) {
+  }
+  QImage ia, ib;
+  try {
+    ia = toQImage(loadImageColor(project_->imageDir() / a->name));
+    if (b) ib = toQImage(loadImageColor(project_->imageDir() / b->name));
+  } catch (const std::exception& e) {
+    caption_->setText(QString::fromStdString(e.what()));
+    return;
+  }
+  QImage canvas(ia.width() + (b ? ib.width() : 0), std::max(ia.height(), b ? ib.height() : 0), QImage::Format_RGB888);
+  canvas.fill(Qt::black);
+  QPainter p(&canvas);
+  p.drawImage(0, 0, ia);
+  if (b) p.drawImage(ia.width(), 0, ib);
+  p.setRenderHint(QPainter::Antialiasing);
+  const double pen = std::max(1.0, ia.width() / 600.0);
+  if (!b) {
+    p.setPen(QPen(QColor(80, 255, 80), pen));
+    for (const auto& k : ka) p.drawEllipse(QPointF(k.x, k.y), std::max(2.0, 2.0 * k.scale), std::max(2.0, 2.0 * k.scale));
+    keypoints_shown_ = static_cast<int>(ka.size());
+    caption_->setText(tr("%1: %2 keypoints").arg(QString::fromStdString(a->name)).arg(ka.size()));
+  } else {
+    p.setPen(QPen(QColor(255, 210, 60), pen));
+    for (const auto& m : inliers) {
+      if (m.first >= ka.size() || m.second >= kb.size()) continue;
+      p.drawLine(QPointF(ka[m.first].x, ka[m.first].y), QPointF(kb[m.second].x + ia.width(), kb[m.second].y));
+      ++matches_shown_;
+    }
+    caption_->setText(tr("%1 - %2: %3 verified matches").arg(QString::fromStdString(a->name), QString::fromStdString(b->name)).arg(matches_shown_));
+  }
+  p.end();
+  view_->setPixmap(QPixmap::fromImage(canvas).scaled(view_->size(), Qt::KeepAspectRatio, Qt::SmoothTransformation));
+}
+
+}  // namespace parallax::ui

@@ -1,0 +1,35 @@
+#pragma once
+// Image browser: thumbnails of the project's photos; the selected photo with its keypoints; the
+// verified matches between two photos side by side.
+#include <QWidget>
+
+#include "project/project.h"
+
+class QListWidget;
+class QLabel;
+class QComboBox;
+
+namespace parallax::ui {
+
+class ImageBrowser : public QWidget {
+  Q_OBJECT
+ public:
+  explicit ImageBrowser(QWidget* parent = nullptr);
+  void setProject(const Project* project);
+  // Shows one image with its keypoints; with other_image_id >= 0 the verified matches of the pair.
+  void showImage(int image_id, int other_image_id = -1);
+  int keypointsShown() const { return keypoints_shown_; }
+  int matchesShown() const { return matches_shown_; }
+  QImage currentPicture() const;
+
+ private:
+  const Project* project_ = nullptr;
+  QListWidget* thumbs_;
+  QComboBox* partner_;
+  QLabel* view_;
+  QLabel* caption_;
+  int keypoints_shown_ = 0, matches_shown_ = 0;
+  int current_ = -1;
+};
+
+}  // namespace parallax::ui

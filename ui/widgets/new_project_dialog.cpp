@@ -1,0 +1,88 @@
+#include "widgets/new_project_dialog.h"
+
+#include <QComboBox>
+#include <QDialogButtonBox>
+#include <QDir>
+#include <QDragEnterEvent>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QFormLayout>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QLineEdit>
+#include <QMimeData>
+#include <QPushButton>
+
+#include "io/image_metadata.h"
+
+namespace parallax::ui {
+
+NewProjectDialog::NewProjectDialog(QWidget* parent) : QDialog(parent) {
+  setWindowTitle(tr("New project"));
+  setAcceptDrops(true);
+  auto* form = new QFormLayout(this);
+  auto* intro = new QLabel(tr("Choose the folder with your photos (or drop it here). Take 10 or more photos "
+                              "around the object, each overlapping the next by more than half."), this);
+  intro->setWordWrap(true);
+  form->addRow(intro);
+  images_ = new QLineEdit(this);
+  images_->setObjectName("imagesDir");
+  auto* browse = new QPushButton(tr("Browse..."), this);
+  auto* row = new QHBoxLayout;
+  row->addWidget(images_, 1);
+  row->addWidget(browse);
+  form->addRow(tr("Photos:"), row);
+  count_ = new QLabel(this);
+  form->addRow(QString(), count_);
+  project_ = new QLineEdit(this);
+  project_->setObjectName("projectDir");
+  form->addRow(tr("Project folder:"), project_);
+  preset_ = new QComboBox(this);
+  preset_->setObjectName("preset");
+  preset_->addItems({"fast", "balanced", "high"});
+  preset_->setCurrentText("balanced");
+  preset_->setToolTip(tr("fast: quick preview; balanced: good for most; high: most detail, slowest"));
+  form->addRow(tr("Quality:"), preset_);
+  auto* buttons = new QDialogButtonBox(this);
+  buttons->addButton(tr("Create and run"), QDialogButtonBox::AcceptRole);
+  buttons->addButton(QDialogButtonBox::Cancel);
+  form->addRow(buttons);
+  connect(buttons, &QDialogButtonBox::accepted, this, &QDialog::accept);
+  connect(buttons, &QDialogButtonBox::rejected, this, &QDialog::reject);
+  connect(browse, &QPushButton::clicked, this, [this] {
+    const QString d = QFileDialog::getExistingDirectory(this, tr("Folder of photos"), images_->text());
+    if (!d.isEmpty()) setImagesDir(d);
+  });
+  connect(images_, &QLineEdit::textChanged, this, [this] { updateCount(); });
+}
+
+QString NewProjectDialog::imagesDir() const { return images_->text(); }
+QString NewProjectDialog::projectDir() const { return project_->text(); }
+QString NewProjectDialog::preset() const { return preset_->currentText(); }
+
+void NewProjectDialog::setImagesDir(const QString& dir) {
+  images_->setText(dir);
+  if (project_->text().isEmpty()) project_->setText(QDir::cleanPath(dir) + "-parallax");
+}
+
+void NewProjectDialog::updateCount() {
+  const QDir d(images_->text());
+  int n = 0;
+  for (const QFileInfo& f : d.entryInfoList(QDir::Files))
+    if (isImageExtension(f.fileName().toStdString())) ++n;
+  count_->setText(d.exists() ? tr("%1 photos found").arg(n) : tr("folder not found"));
+}
+
+void NewProjectDialog::dragEnterEvent(QDragEnterEvent* e) {
+  if (e->mimeData()->hasUrls()) e->acceptProposedAction();
+}
+
+void NewProjectDialog::dropEvent(QDropEvent* e) {
+  for (const QUrl& u : e->mimeData()->urls()) {
+    QFileInfo fi(u.toLocalFile());
+    setImagesDir(fi.isDir() ? fi.absoluteFilePath() : fi.absolutePath());
+    break;
+  }
+}
+
+}  // namespace parallax::ui
