@@ -52,7 +52,9 @@ for ds in "${SETS[@]}"; do
       "$(max_mem "$WORK/colmap_$ds.time")" "$(max_mem "$WORK/parallax_$ds.time")"
   # COLMAP's mapper on Parallax's own database: the database is COLMAP-readable.
   mkdir -p "$p/colmap_check"
-  if colmap mapper --database_path "$p/database.db" --image_path "$img" --output_path "$p/colmap_check" > "$WORK/check_$ds.log" 2>&1 \
+  # (COLMAP's default initial pair needs 100 inliers and 16 deg; small photo sets have fewer.)
+  if colmap mapper --database_path "$p/database.db" --image_path "$img" --output_path "$p/colmap_check" \
+       --Mapper.init_min_num_inliers 30 --Mapper.init_min_tri_angle 8 --Mapper.min_model_size 3 > "$WORK/check_$ds.log" 2>&1 \
      && [ -d "$p/colmap_check/0" ]; then
     echo "    colmap mapper read Parallax's database.db: ok"
   else

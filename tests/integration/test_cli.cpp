@@ -66,7 +66,9 @@ TEST(Cli, RunEverydayFormWithPresetAndOverrides) {
     fs::create_directories(dir / "colmap_sparse");
     const int rc = runCommand("QT_QPA_PLATFORM=offscreen colmap mapper --database_path " + (proj / "database.db").string() +
                                   " --image_path " + (dir / "scene" / "images").string() + " --output_path " +
-                                  (dir / "colmap_sparse").string(), &out);
+                                  (dir / "colmap_sparse").string() +
+                                  // COLMAP's default initial pair needs 100 inliers; 12 small views have fewer.
+                                  " --Mapper.init_min_num_inliers 30 --Mapper.init_min_tri_angle 8 --Mapper.min_model_size 3", &out);
     EXPECT_EQ(rc, 0) << out;
     EXPECT_TRUE(fs::exists(dir / "colmap_sparse" / "0" / "images.bin")) << out;
   } else {
