@@ -52,3 +52,18 @@ if(PARALLAX_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# Desktop integration and the Debian package (cpack -G DEB in a build configured with
+# -DPARALLAX_NATIVE=OFF, so the binaries run on any x86-64 machine).
+install(FILES resources/parallax.desktop DESTINATION share/applications)
+install(FILES resources/icons/parallax.svg DESTINATION share/icons/hicolor/scalable/apps)
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME parallax)
+set(CPACK_PACKAGE_VENDOR "Parallax")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Turns a folder of photos into a 3D model (structure from motion, CPU only)")
+set(CPACK_PACKAGE_CONTACT "Parallax developers <parallax@localhost>")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION graphics)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)  # runtime dependencies from the linked libraries
+include(CPack)

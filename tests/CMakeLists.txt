@@ -46,3 +46,7 @@ endif()
 # The offscreen renderer with DISPLAY unset, on a real model.
 parallax_test(render_offscreen_test integration/test_render_offscreen.cpp)
 add_dependencies(render_offscreen_test parallax-cli)
+
+# The Debian package: built, installed with apt, run (builds a second, generic-CPU tree).
+add_test(NAME package_deb_test COMMAND ${PROJECT_SOURCE_DIR}/packaging/deb-test.sh)
+set_tests_properties(package_deb_test PROPERTIES TIMEOUT 2400 RUN_SERIAL TRUE)

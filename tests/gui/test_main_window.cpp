@@ -113,11 +113,15 @@ class GuiTest : public QObject {
     QVERIFY2(std::abs(s.r - r) < 60 && std::abs(s.g - g) < 60 && std::abs(s.b - b) < 60,
              qPrintable(QString("screen %1 %2 %3 vs cloud %4 %5 %6").arg(s.r).arg(s.g).arg(s.b).arg(r).arg(g).arg(b)));
     // The image browser draws keypoints and verified matches.
+    w.showImagesTab();
+    QTest::qWait(100);
     w.images()->showImage(1);
     QVERIFY(w.images()->keypointsShown() > 500);
     w.images()->showImage(1, 2);
     QVERIFY(w.images()->matchesShown() > 50);
-    saveShot(w.images()->currentPicture(), "matches.png");
+    QTest::qWait(100);
+    saveShot(w.grab().toImage(), "image_browser.png");
+    w.show3DTab();
   }
 
   void cancelLeavesProjectUnchanged() {

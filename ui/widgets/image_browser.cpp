@@ -91,6 +91,10 @@ void ImageBrowser::showImage(int image_id, int other) {
     for (const auto& im : project_->images)
       if (im.usable() && im.image_id != image_id) partner_->addItem(QString::fromStdString(im.name), im.image_id);
   }
+  {
+    const QSignalBlocker block(partner_);
+    partner_->setCurrentIndex(std::max(0, partner_->findData(other)));
+  }
   std::vector<Keypoint> ka, kb;
   std::vector<FeatureMatch> inliers;
   try {

@@ -179,6 +179,9 @@ void MainWindow::buildMenus() {
 
 bool MainWindow::busy() const { return runner_->busy(); }
 
+void MainWindow::showImagesTab() { tabs_->setCurrentWidget(browser_); }
+void MainWindow::show3DTab() { tabs_->setCurrentWidget(viewport_); }
+
 void MainWindow::appendLog(const QString& line) { log_->appendPlainText(line); }
 
 bool MainWindow::openProject(const QString& dir) {

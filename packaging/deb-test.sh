@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Builds the .deb (generic x86-64 code, no -march=native), installs it with apt, checks that both
+# executables, the desktop entry and the icon are installed and that parallax-cli runs, then
+# removes the package again.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BUILD=${DEB_BUILD_DIR:-build-deb}
+if [ ! -f "$BUILD/build.ninja" ]; then
+  cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release -DPARALLAX_NATIVE=OFF -DPARALLAX_BUILD_TESTS=OFF
+fi
+cmake --build "$BUILD" -j "$(nproc)"
+rm -f "$BUILD"/parallax_*.deb
+(cd "$BUILD" && cpack -G DEB >/dev/null)
+DEB=$(ls "$BUILD"/parallax_*.deb)
+echo "package: $DEB"
+dpkg-deb -f "$DEB" Depends | tr ',' '\n' | sed 's/^ */  depends: /' | head -40
+SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO=sudo
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get install -y -qq "./$DEB" >/dev/null
+trap '$SUDO apt-get remove -y -qq parallax >/dev/null || true' EXIT
+test -x /usr/bin/parallax-cli
+test -x /usr/bin/parallax
+test -f /usr/share/applications/parallax.desktop
+test -f /usr/share/icons/hicolor/scalable/apps/parallax.svg
+version=$(/usr/bin/parallax-cli --version)
+echo "installed: $version"
+case "$version" in
+  "parallax-cli "*) echo "deb-test: ok" ;;
+  *) echo "deb-test: unexpected version output"; exit 1 ;;
+esac
