@@ -138,7 +138,7 @@ BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& opt, const 
 
   ceres::Solver::Options so;
   so.max_num_iterations = opt.max_iterations;
-  so.num_threads = opt.num_threads > 0 ? opt.num_threads : defaultThreadCount();
+  so.num_threads = opt.num_threads > 0 ? opt.num_threads : ThreadPool::global().size();
   so.function_tolerance = 1e-6;
   so.gradient_tolerance = 1e-10;
   so.parameter_tolerance = 1e-8;

@@ -14,7 +14,9 @@ struct BundleOptions {
   bool refine_k2 = true;          // with refine_distortion; false keeps k2 fixed
   double loss_scale = 1.0;  // pixels
   int max_iterations = 100;
-  int num_threads = 0;      // 0 = all cores
+  // One thread: Ceres's threaded Schur elimination sums in varying order (results differ in the
+  // last bits from run to run) and measured no faster here (fountain: 16.3 s vs 16.2 s).
+  int num_threads = 1;      // 0 = the global pool's size
   bool fix_gauge = true;    // hold the first image and one translation coordinate of the second
 };
 

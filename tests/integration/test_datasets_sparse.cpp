@@ -83,3 +83,22 @@ TEST(DatasetSparse, BundlerKermit) {
   EXPECT_LE(r.summary["mean_reprojection_error_px"].get<double>(), 0.8);
   EXPECT_GT(r.summary["points"].get<int>(), 500);
 }
+
+TEST(DatasetSparse, DisconnectedPhotoSetsGiveSeparateModels) {
+  PARALLAX_REQUIRE_DATASET(kermit, "bundler_kermit");
+  PARALLAX_REQUIRE_DATASET(temple, "middlebury_temple_sparse_ring");
+  TempDir dir("twosets");
+  fs::create_directories(dir / "imgs");
+  for (const auto& d : {kermit, temple})
+    for (const auto& e : fs::directory_iterator(d))
+      if (e.path().extension() == ".jpg" || e.path().extension() == ".png") fs::copy_file(e.path(), dir / "imgs" / e.path().filename());
+  // Two unrelated objects: the photos of one share no matches with the other's.
+  Project p = runAll(dir / "imgs", dir / "p", {{"import", {{"camera_mode", "per-model"}}}});
+  const auto& s = p.stages.at("sfm").summary;
+  EXPECT_EQ(s["models"].get<int>(), 2);
+  EXPECT_EQ(s["registered"].get<int>(), 16);  // the larger model first: the temple
+  ASSERT_TRUE(s.contains("other_models"));
+  EXPECT_EQ(s["other_models"][0]["registered"].get<int>(), 11);
+  EXPECT_TRUE(fs::exists(dir / "p" / "sparse" / "models" / "1" / "images.txt"));
+  EXPECT_EQ(s["unregistered"].size(), 11u);  // kermit's photos are not in the main model
+}

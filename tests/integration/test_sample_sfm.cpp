@@ -45,6 +45,10 @@ TEST_F(SampleSfm, AllViewsRegisteredWithTightErrors) {
   // Re-running with nothing changed skips every stage.
   Pipeline pipeline;
   for (const auto& name : pipeline.stageNames()) EXPECT_TRUE(pipeline.runStage(p, name, {}, Progress()).skipped) << name;
+  // Forced again with the same seed: the very same model.
+  const std::string first = readTextFile(proj / "sparse" / "images.txt");
+  pipeline.runStage(p, "sfm", {}, Progress(), /*force=*/true);
+  EXPECT_EQ(readTextFile(proj / "sparse" / "images.txt"), first);
 }
 
 TEST_F(SampleSfm, CancelledStageLeavesProjectAsItWas) {

@@ -1,5 +1,7 @@
 #include "widgets/image_browser.h"
 
+#include <algorithm>
+
 #include <QComboBox>
 #include <QHBoxLayout>
 #include <QLabel>
@@ -84,12 +86,24 @@ void ImageBrowser::showImage(int image_id, int other) {
   }
   if (!a) return;
   if (current_ != image_id) {
+    // The images this one matched with, most verified matches first.
     current_ = image_id;
     const QSignalBlocker block(partner_);
     partner_->clear();
     partner_->addItem(tr("(keypoints only)"), -1);
-    for (const auto& im : project_->images)
-      if (im.usable() && im.image_id != image_id) partner_->addItem(QString::fromStdString(im.name), im.image_id);
+    std::vector<std::pair<int, int>> partners;  // (matches, image id)
+    try {
+      Database db(project_->databasePath());
+      for (const auto& [key, g] : db.readAllTwoViewGeometries()) {
+        if (key.first == image_id) partners.push_back({static_cast<int>(g.inliers.size()), key.second});
+        if (key.second == image_id) partners.push_back({static_cast<int>(g.inliers.size()), key.first});
+      }
+    } catch (const std::exception&) {
+    }
+    std::sort(partners.rbegin(), partners.rend());
+    for (const auto& [n, id] : partners)
+      for (const auto& im : project_->images)
+        if (im.image_id == id) partner_->addItem(tr("%1 (%2 matches)").arg(QString::fromStdString(im.name)).arg(n), id);
   }
   {
     const QSignalBlocker block(partner_);
