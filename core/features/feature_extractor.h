@@ -16,7 +16,7 @@ FeatureType featureTypeFromName(const std::string& name);
 struct FeatureOptions {
   FeatureType type = FeatureType::Sift;
   int max_features = 8000;
-  int max_image_size = 2000;  // long side; larger images are downscaled for detection
+  int max_image_size = 1800;  // long side; larger images are downscaled for detection
   bool root_sift = true;
   double contrast_threshold = 0.02;
   double edge_threshold = 10;

@@ -43,7 +43,7 @@ TEST(Cli, RunEverydayFormWithPresetAndOverrides) {
   EXPECT_EQ(j["preset"], "fast");
   EXPECT_EQ(j["stages"]["features"]["params"]["max_features"], 3000);
   EXPECT_EQ(j["stages"]["features"]["used_params"]["max_features"], 3000);
-  EXPECT_EQ(j["stages"]["features"]["used_params"]["max_image_size"], 1600);  // the fast preset's value
+  EXPECT_EQ(j["stages"]["features"]["used_params"]["max_image_size"], 1400);  // the fast preset's value
   const auto s = nlohmann::json::parse(readTextFile(proj / "sparse" / "summary.json"));
   EXPECT_EQ(s["registered"], 12);
   // A second run finds everything up to date.

@@ -3,6 +3,9 @@
 
 #include <iostream>
 
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
 #include "eval/pose_eval.h"
 #include "io/model_io.h"
 #include "support/test_support.h"
@@ -46,26 +49,25 @@ TEST(DatasetSparse, MiddleburyTempleSparseRing) {
   EXPECT_LE(ev.centre_rms_percent, 0.3);
 }
 
-TEST(DatasetSparse, StrechaFountainP11) {
-  PARALLAX_REQUIRE_DATASET(d, "strecha_fountain-P11");
-  const Result r = reconstruct(d / "images", "fountain");
-  EXPECT_EQ(r.summary["registered"].get<int>(), 11);
+// Strecha's benchmark: every image registered, centres within 1 % of the scene extent.
+static void checkStrecha(const fs::path& d, const std::string& tag, int images) {
+  const Result r = reconstruct(d / "images", tag);
+  EXPECT_EQ(r.summary["registered"].get<int>(), images);
   const PoseEvaluation ev = evaluatePoses(r.rec, readGroundTruth(d / "gt_dense_cameras", "strecha"));
-  report("fountain", ev);
-  EXPECT_EQ(ev.registered, 11);
+  report(tag, ev);
+  EXPECT_EQ(ev.registered, images);
   EXPECT_LE(ev.centre_rms_percent, 1.0);
   EXPECT_LE(ev.rotation_mean_deg, 0.5);
 }
 
+TEST(DatasetSparse, StrechaFountainP11) {
+  PARALLAX_REQUIRE_DATASET(d, "strecha_fountain-P11");
+  checkStrecha(d, "fountain", 11);
+}
+
 TEST(DatasetSparse, StrechaHerzJesusP8) {
   PARALLAX_REQUIRE_DATASET(d, "strecha_Herz-Jesus-P8");
-  const Result r = reconstruct(d / "images", "herzjesus");
-  EXPECT_EQ(r.summary["registered"].get<int>(), 8);
-  const PoseEvaluation ev = evaluatePoses(r.rec, readGroundTruth(d / "gt_dense_cameras", "strecha"));
-  report("herzjesus", ev);
-  EXPECT_EQ(ev.registered, 8);
-  EXPECT_LE(ev.centre_rms_percent, 1.0);
-  EXPECT_LE(ev.rotation_mean_deg, 0.5);
+  checkStrecha(d, "herzjesus", 8);
 }
 
 TEST(DatasetSparse, SceauxCastle) {
@@ -101,4 +103,23 @@ TEST(DatasetSparse, DisconnectedPhotoSetsGiveSeparateModels) {
   EXPECT_EQ(s["other_models"][0]["registered"].get<int>(), 11);
   EXPECT_TRUE(fs::exists(dir / "p" / "sparse" / "models" / "1" / "images.txt"));
   EXPECT_EQ(s["unregistered"].size(), 11u);  // kermit's photos are not in the main model
+}
+
+TEST(DatasetSparse, MixedImageSizesGetTheirOwnCameraAndRegister) {
+  PARALLAX_REQUIRE_DATASET(kermit, "bundler_kermit");
+  TempDir dir("mixed");
+  fs::create_directories(dir / "imgs");
+  for (const auto& e : fs::directory_iterator(kermit))
+    if (e.path().extension() == ".jpg") fs::copy_file(e.path(), dir / "imgs" / e.path().filename());
+  // One photo at another size (PNG, so without EXIF): its own camera, focal from the fallback.
+  const cv::Mat img = cv::imread((kermit / "kermit005.jpg").string());
+  cv::Mat small;
+  cv::resize(img, small, cv::Size(), 0.75, 0.75, cv::INTER_AREA);
+  fs::remove(dir / "imgs" / "kermit005.jpg");
+  cv::imwrite((dir / "imgs" / "kermit005.png").string(), small);
+  Project p = runAll(dir / "imgs", dir / "p");
+  EXPECT_EQ(p.stages.at("import").summary["cameras"].get<int>(), 2);
+  EXPECT_EQ(p.stages.at("sfm").summary["registered"].get<int>(), 11);
+  const Reconstruction rec = readColmapText(dir / "p" / "sparse");
+  EXPECT_EQ(rec.cameras.size(), 2u);
 }

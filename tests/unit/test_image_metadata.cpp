@@ -1,0 +1,75 @@
+#include <gtest/gtest.h>
+
+#include <exiv2/exiv2.hpp>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "io/image_metadata.h"
+#include "support/test_support.h"
+
+using namespace parallax;
+using namespace parallax::test;
+
+namespace {
+fs::path writeJpegWithExif(const TempDir& dir, const std::string& name, int orientation, const std::string& model,
+                           double focal_mm, int focal35) {
+  cv::Mat img(300, 400, CV_8UC3, cv::Scalar(40, 90, 200));
+  cv::rectangle(img, {20, 20}, {120, 60}, cv::Scalar(255, 255, 255), -1);
+  const fs::path p = dir / name;
+  cv::imwrite(p.string(), img);
+  auto image = Exiv2::ImageFactory::open(p.string());
+  image->readMetadata();
+  Exiv2::ExifData& exif = image->exifData();
+  exif["Exif.Image.Orientation"] = static_cast<uint16_t>(orientation);
+  exif["Exif.Image.Make"] = std::string("Canon");
+  exif["Exif.Image.Model"] = model;
+  if (focal_mm > 0) exif["Exif.Photo.FocalLength"] = Exiv2::Rational(static_cast<int>(focal_mm * 10), 10);
+  if (focal35 > 0) exif["Exif.Photo.FocalLengthIn35mmFilm"] = static_cast<uint16_t>(focal35);
+  image->setExifData(exif);
+  image->writeMetadata();
+  return p;
+}
+}  // namespace
+
+TEST(ImageMetadata, OrientationFocalPriorsAndFallback) {
+  TempDir dir("exif");
+  // Orientation 6 (rotate 90 deg): the decoded picture is portrait.
+  const auto rotated = readImageMetadata(writeJpegWithExif(dir, "r.jpg", 6, "Canon EOS 5D", 0, 0));
+  EXPECT_EQ(rotated.orientation, 6);
+  EXPECT_EQ(rotated.width, 300);
+  EXPECT_EQ(rotated.height, 400);
+  // 35 mm equivalent wins: 36 mm film side = long image side.
+  const auto m35 = readImageMetadata(writeJpegWithExif(dir, "a.jpg", 1, "Canon EOS 5D", 24, 36));
+  FocalPrior p = focalPrior(m35);
+  EXPECT_TRUE(p.from_exif);
+  EXPECT_EQ(p.source, "35mm-equivalent");
+  EXPECT_NEAR(p.focal_px, 400.0, 1e-9);
+  // Focal in mm with a known sensor (EOS 5D: 35.8 mm wide).
+  const auto mm = readImageMetadata(writeJpegWithExif(dir, "b.jpg", 1, "Canon EOS 5D", 50, 0));
+  p = focalPrior(mm);
+  EXPECT_EQ(p.source, "sensor table");
+  EXPECT_NEAR(p.focal_px, 50.0 / 35.8 * 400, 1e-6);
+  // Unknown camera, no 35 mm value: the 1.2 * max(w, h) guess, flagged as not from EXIF.
+  const auto unknown = readImageMetadata(writeJpegWithExif(dir, "c.jpg", 1, "Mystery Cam 3000", 8, 0));
+  p = focalPrior(unknown);
+  EXPECT_FALSE(p.from_exif);
+  EXPECT_NEAR(p.focal_px, 480.0, 1e-9);
+  EXPECT_GT(sensorWidthMM("NIKON CORPORATION", "NIKON D800"), 35);
+}
+
+TEST(ImageMetadata, BrokenFilesNameTheProblem) {
+  TempDir dir("broken");
+  std::ofstream(dir / "empty.jpg").close();
+  std::ofstream(dir / "text.png") << "hello";
+  for (const auto& [name, problem] : std::vector<std::pair<std::string, std::string>>{
+           {"empty.jpg", "file is empty"}, {"text.png", "not a readable image"}, {"missing.jpg", "does not exist"}}) {
+    try {
+      readImageMetadata(dir / name);
+      FAIL() << name;
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(problem), std::string::npos) << e.what();
+    }
+  }
+}
