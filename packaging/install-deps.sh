@@ -9,7 +9,7 @@ PKGS=(
   nlohmann-json3-dev libcli11-dev libgtest-dev libtbb-dev
   libcgal-dev libopenmesh-dev libassimp-dev
   qtbase5-dev libvtk9-dev libvtk9-qt-dev libosmesa6-dev
-  xvfb xauth
+  xvfb xauth libgl1-mesa-dri fonts-dejavu-core
 )
 
 missing=()

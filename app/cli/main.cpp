@@ -97,6 +97,7 @@ int main(int argc, char** argv) {
     return kUsage;
   }
   setLogLevel(verbose ? LogLevel::Debug : quiet ? LogLevel::Warning : LogLevel::Info);
+  ProgressPrinter::setQuiet(quiet);
   if (threads > 0) ThreadPool::setGlobalThreads(threads);
 
   try {

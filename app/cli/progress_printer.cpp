@@ -8,10 +8,17 @@
 
 namespace parallax::cli {
 
+namespace {
+bool g_quiet = false;
+}
+
+void ProgressPrinter::setQuiet(bool quiet) { g_quiet = quiet; }
+
 ProgressPrinter::ProgressPrinter(std::string stage) : stage_(std::move(stage)), tty_(::isatty(2) != 0) {}
 ProgressPrinter::~ProgressPrinter() { finish(); }
 
 void ProgressPrinter::update(double fraction, const std::string& message) {
+  if (g_quiet) return;
   std::lock_guard<std::mutex> lock(m_);
   const int pct = static_cast<int>(fraction * 100 + 0.5);
   if (tty_) {

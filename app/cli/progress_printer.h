@@ -13,6 +13,7 @@ class ProgressPrinter {
   ~ProgressPrinter();
   void update(double fraction, const std::string& message);
   void finish();
+  static void setQuiet(bool quiet);  // -q: no progress output at all
 
  private:
   std::string stage_;

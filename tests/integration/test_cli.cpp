@@ -74,4 +74,16 @@ TEST(Cli, RunEverydayFormWithPresetAndOverrides) {
   } else {
     std::cout << "[   NOTE   ] colmap not installed: skipped the colmap-mapper-reads-our-database check\n";
   }
+  // Ctrl-C (SIGINT) during the features stage (~1 s here): exit 130, and the project file, the
+  // database and the model are as they were; the next run finds everything up to date.
+  const std::string json_before = readTextFile(proj / "project.json");
+  const std::string model_before = readTextFile(proj / "sparse" / "images.txt");
+  const auto db_before = fs::file_size(proj / "database.db");
+  const int rc = runCommand("timeout --preserve-status -s INT 0.5 " + cliPath() + " features " + proj.string() + " --force", &out);
+  EXPECT_EQ(rc, 130) << out;
+  EXPECT_NE(out.find("cancelled"), std::string::npos) << out;
+  EXPECT_EQ(readTextFile(proj / "project.json"), json_before);
+  EXPECT_EQ(readTextFile(proj / "sparse" / "images.txt"), model_before);
+  EXPECT_EQ(fs::file_size(proj / "database.db"), db_before);
+  EXPECT_EQ(runCommand(cliPath() + " run --project " + proj.string() + " -q", &out), 0) << out;
 }
