@@ -4,7 +4,7 @@
 set -euo pipefail
 
 PKGS=(
-  build-essential cmake ninja-build ccache pkg-config
+  build-essential cmake ninja-build ccache pkg-config file
   libopencv-dev libeigen3-dev libceres-dev libsqlite3-dev libexiv2-dev
   nlohmann-json3-dev libcli11-dev libgtest-dev libtbb-dev
   libcgal-dev libopenmesh-dev libassimp-dev
