@@ -202,6 +202,33 @@ class GuiTest : public QObject {
              qPrintable(QString("mean colour gui %1 %2 %3 offscreen %4 %5 %6").arg(a.r).arg(a.g).arg(a.b).arg(b.r).arg(b.g).arg(b.b)));
   }
 
+  void unregisteredPhotosAreNamedWithAReason() {
+    fs::path kermit = requireDataset("bundler_kermit"), temple = requireDataset("middlebury_temple_sparse_ring");
+    if (kermit.empty() || temple.empty()) {
+      if (inCI()) QFAIL("bundler_kermit / middlebury_temple_sparse_ring missing (required in CI)");
+      QSKIP("data sets not found (set PARALLAX_DATASETS)");
+    }
+    // Temple photos plus two unrelated kermit photos: those two cannot join the temple's model.
+    const fs::path imgs = dir_->path() / "mixed";
+    fs::create_directories(imgs);
+    for (const auto& e : fs::directory_iterator(temple))
+      if (e.path().extension() == ".png") fs::copy_file(e.path(), imgs / e.path().filename());
+    fs::copy_file(kermit / "kermit000.jpg", imgs / "kermit000.jpg");
+    fs::copy_file(kermit / "kermit001.jpg", imgs / "kermit001.jpg");
+    MainWindow w;
+    w.show();
+    QVERIFY(w.createProject(QString::fromStdString(imgs.string()), QString::fromStdString((dir_->path() / "mixedp").string()), "balanced"));
+    QSignalSpy spy(&w, &MainWindow::runFinished);
+    w.runAll();
+    QVERIFY(spy.wait(300000));
+    QVERIFY(w.tree()->item("sfm")->text(1).startsWith("16 / 18 registered"));
+    QVERIFY2(w.statusText().contains("2 photo(s) not registered"), qPrintable(w.statusText()));
+    QTest::qWait(50);  // queued log lines
+    const QString log = w.logText();
+    QVERIFY2(log.contains("could not be placed: kermit000.jpg, kermit001.jpg"), qPrintable(log.right(600)));
+    QVERIFY(log.contains("too little overlap"));
+  }
+
   void cleanupTestCase() { dir_.reset(); }
 };
 

@@ -179,6 +179,9 @@ void MainWindow::buildMenus() {
 
 bool MainWindow::busy() const { return runner_->busy(); }
 
+QString MainWindow::logText() const { return log_->toPlainText(); }
+QString MainWindow::statusText() const { return status_->text(); }
+
 void MainWindow::showImagesTab() { tabs_->setCurrentWidget(browser_); }
 void MainWindow::show3DTab() { tabs_->setCurrentWidget(viewport_); }
 

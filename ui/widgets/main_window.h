@@ -41,6 +41,8 @@ class MainWindow : public QMainWindow {
   Viewport* viewport() const { return viewport_; }
   ImageBrowser* images() const { return browser_; }
   QString lastMessage() const { return last_message_; }
+  QString logText() const;
+  QString statusText() const;
   void showImagesTab();
   void show3DTab();
 
