@@ -54,8 +54,27 @@ ImageBrowser::ImageBrowser(QWidget* parent) : QWidget(parent) {
   });
 }
 
+void ImageBrowser::loadGeometries() {
+  geometries_.clear();
+  if (!project_) return;
+  try {
+    Database db(project_->databasePath());
+    geometries_ = db.readAllTwoViewGeometries();
+  } catch (const std::exception&) {
+  }
+}
+
 void ImageBrowser::setProject(const Project* project) {
   project_ = project;
+  current_ = -1;
+  loadGeometries();
+  std::vector<std::string> names;
+  if (project_)
+    for (const auto& im : project_->images)
+      if (im.usable()) names.push_back(im.name);
+  // Decoding every photo for its thumbnail is slow: only when the set of photos changed.
+  if (names == shown_names_ && thumbs_->count() == static_cast<int>(names.size())) return;
+  shown_names_ = names;
   thumbs_->clear();
   if (!project_) return;
   for (const auto& im : project_->images) {
@@ -92,13 +111,9 @@ void ImageBrowser::showImage(int image_id, int other) {
     partner_->clear();
     partner_->addItem(tr("(keypoints only)"), -1);
     std::vector<std::pair<int, int>> partners;  // (matches, image id)
-    try {
-      Database db(project_->databasePath());
-      for (const auto& [key, g] : db.readAllTwoViewGeometries()) {
-        if (key.first == image_id) partners.push_back({static_cast<int>(g.inliers.size()), key.second});
-        if (key.second == image_id) partners.push_back({static_cast<int>(g.inliers.size()), key.first});
-      }
-    } catch (const std::exception&) {
+    for (const auto& [key, g] : geometries_) {
+      if (key.first == image_id) partners.push_back({static_cast<int>(g.inliers.size()), key.second});
+      if (key.second == image_id) partners.push_back({static_cast<int>(g.inliers.size()), key.first});
     }
     std::sort(partners.rbegin(), partners.rend());
     for (const auto& [n, id] : partners)
@@ -116,12 +131,11 @@ void ImageBrowser::showImage(int image_id, int other) {
     ka = db.readKeypoints(a->image_id);
     if (b) {
       kb = db.readKeypoints(b->image_id);
-      for (const auto& [key, g] : db.readAllTwoViewGeometries()) {
-        if (key == std::make_pair(std::min(a->image_id, b->image_id), std::max(a->image_id, b->image_id))) {
-          inliers = g.inliers;
-          if (a->image_id > b->image_id)
-            for (auto& m : inliers) std::swap(m.first, m.second);
-        }
+      auto it = geometries_.find({std::min(a->image_id, b->image_id), std::max(a->image_id, b->image_id)});
+      if (it != geometries_.end()) {
+        inliers = it->second.inliers;
+        if (a->image_id > b->image_id)
+          for (auto& m : inliers) std::swap(m.first, m.second);
       }
     }
   } catch (const std::exception&) {

@@ -3,6 +3,11 @@
 // verified matches between two photos side by side.
 #include <QWidget>
 
+#include <map>
+#include <string>
+#include <vector>
+
+#include "io/database.h"
 #include "project/project.h"
 
 class QListWidget;
@@ -23,7 +28,10 @@ class ImageBrowser : public QWidget {
   QImage currentPicture() const;
 
  private:
+  void loadGeometries();
   const Project* project_ = nullptr;
+  std::vector<std::string> shown_names_;  // thumbnails on screen, to skip re-decoding them
+  std::map<std::pair<int, int>, TwoViewGeometry> geometries_;  // verified pairs, read once per refresh
   QListWidget* thumbs_;
   QComboBox* partner_;
   QLabel* view_;

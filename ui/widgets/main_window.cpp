@@ -241,11 +241,13 @@ void MainWindow::cancel() {
 
 void MainWindow::refresh() {
   tree_->refresh(project_.get());
+  if (!project_) browser_->setProject(nullptr);
   setWindowTitle(project_ ? "Parallax - " + QString::fromStdString(project_->dir().filename().string()) : "Parallax");
   if (!project_) return;
   params_->showStage(project_.get(), params_->stage().empty() ? "features" : params_->stage());
-  auto it = project_->stages.find("import");
-  if (it != project_->stages.end() && it->second.status == "done") browser_->setProject(project_.get());
+  // Always hand over the current object (project_ is replaced after each stage); the browser only
+  // re-decodes thumbnails when the photos changed.
+  browser_->setProject(project_.get());
   showSparse();
 }
 
@@ -254,10 +256,15 @@ void MainWindow::showSparse() {
   auto it = project_->stages.find("sfm");
   if (it == project_->stages.end() || it->second.status == "never") {
     viewport_->clear();
+    shown_model_.clear();
     return;
   }
+  // Reload only a model the viewport does not show yet, so a parameter change keeps the user's view.
+  const std::string key = project_->dir().string() + "|" + it->second.fingerprint + "|" + std::to_string(it->second.seconds);
+  if (key == shown_model_) return;
   try {
     viewport_->showModel(readColmapText(project_->sparseDir()));
+    shown_model_ = key;
   } catch (const std::exception& e) {
     appendLog(QString::fromStdString(std::string("cannot show the sparse model: ") + e.what()));
   }

@@ -73,6 +73,7 @@ class MainWindow : public QMainWindow {
   StageRunner* runner_;
   class QMenu* recent_menu_ = nullptr;
   QString last_message_;
+  std::string shown_model_;  // fingerprint of the sparse model in the viewport
 };
 
 }  // namespace parallax::ui
