@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
   auto* c_eval = app.add_subcommand("eval-poses", "compare a model's cameras with ground truth");
   c_eval->add_option("model", src, "project folder or COLMAP text model folder")->required();
   c_eval->add_option("--gt", gt, "ground-truth file or folder")->required();
-  c_eval->add_option("--gt-format", gt_format, "middlebury | strecha | kitti | colmap")->required();
+  c_eval->add_option("--gt-format", gt_format, "middlebury | strecha | kitti | robovision | colmap")->required();
   c_eval->add_option("--json", json_out, "also write the result as JSON here");
 
   std::string sample_dir;

@@ -75,6 +75,25 @@ GroundTruth readKitti(const fs::path& p) {
   return gt;
 }
 
+// Robovision ring: images/extrinsics_cameraNN.txt holds one line, 3x4 [R|T] camera -> world.
+GroundTruth readRobovision(const fs::path& dir) {
+  GroundTruth gt;
+  if (!fs::is_directory(dir)) throw Error(dir.string(), "robovision ground truth must be the images folder");
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string fn = e.path().filename().string();
+    if (fn.rfind("extrinsics_camera", 0) != 0) continue;
+    std::ifstream in(e.path());
+    double v[12];
+    for (double& x : v)
+      if (!(in >> x)) throw Error(e.path().string(), "expected 12 numbers");
+    Eigen::Matrix3d Rcw;
+    Rcw << v[0], v[1], v[2], v[4], v[5], v[6], v[8], v[9], v[10];
+    const std::string id = fn.substr(17, fn.size() - 17 - 4);  // "NN"
+    gt["image_camera" + id + ".png"] = {Rcw.transpose(), Eigen::Vector3d(v[3], v[7], v[11])};
+  }
+  return gt;
+}
+
 GroundTruth readColmapGt(const fs::path& dir) {
   const Reconstruction rec = readColmapText(dir);
   GroundTruth gt;
@@ -92,7 +111,8 @@ GroundTruth readGroundTruth(const fs::path& path, const std::string& format) {
   if (format == "strecha") return readStrecha(path);
   if (format == "kitti") return readKitti(path);
   if (format == "colmap") return readColmapGt(path);
-  throw Error("ground-truth format '" + format + "'", "unknown (use middlebury, strecha, kitti or colmap)");
+  if (format == "robovision") return readRobovision(path);
+  throw Error("ground-truth format '" + format + "'", "unknown (use middlebury, strecha, kitti, robovision or colmap)");
 }
 
 PoseEvaluation evaluatePoses(const Reconstruction& rec, const GroundTruth& gt) {

@@ -20,7 +20,8 @@ struct GtPose {
 };
 using GroundTruth = std::map<std::string, GtPose>;  // by image file name (no folder)
 
-// format: middlebury (templeSR_par.txt), strecha (folder of *.camera), kitti (poses.txt; names
+// format: middlebury (templeSR_par.txt), strecha (folder of *.camera), robovision (folder with
+// extrinsics_cameraNN.txt), kitti (poses.txt; names
 // 000000.png ...), colmap (folder with images.txt).
 GroundTruth readGroundTruth(const std::filesystem::path& path, const std::string& format);
 

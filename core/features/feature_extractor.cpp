@@ -44,6 +44,32 @@ cv::Mat quantize(const cv::Mat& desc_f, bool root) {
   return out;
 }
 
+// Linear stretch of the 1st..99th percentile to 0..255 (8-bit grey in, 8-bit grey out).
+cv::Mat stretchContrast(const cv::Mat& grey) {
+  if (grey.type() != CV_8U) return grey;
+  int hist[256] = {0};
+  for (int y = 0; y < grey.rows; ++y) {
+    const uint8_t* row = grey.ptr<uint8_t>(y);
+    for (int x = 0; x < grey.cols; ++x) ++hist[row[x]];
+  }
+  const double total = static_cast<double>(grey.total());
+  int lo = 0, hi = 255;
+  double acc = 0;
+  for (int v = 0; v < 256; ++v) {
+    acc += hist[v];
+    if (acc >= 0.01 * total) { lo = v; break; }
+  }
+  acc = 0;
+  for (int v = 255; v >= 0; --v) {
+    acc += hist[v];
+    if (acc >= 0.01 * total) { hi = v; break; }
+  }
+  if (hi - lo < 8 || (lo <= 2 && hi >= 253)) return grey;  // flat, or already full range
+  cv::Mat out;
+  grey.convertTo(out, CV_8U, 255.0 / (hi - lo), -255.0 * lo / (hi - lo));
+  return out;
+}
+
 }  // namespace
 
 ImageFeatures extractFeatures(const cv::Mat& image, const FeatureOptions& opt) {
@@ -52,6 +78,7 @@ ImageFeatures extractFeatures(const cv::Mat& image, const FeatureOptions& opt) {
   else if (image.channels() == 4) cv::cvtColor(image, grey, cv::COLOR_BGRA2GRAY);
   else grey = image;
 
+  if (opt.normalize_contrast) grey = stretchContrast(grey);
   const int long_side = std::max(grey.cols, grey.rows);
   double scale = 1.0;  // full-res = (small + 0.5) * scale - 0.5
   cv::Mat work = grey;

@@ -20,6 +20,9 @@ struct FeatureOptions {
   bool root_sift = true;
   double contrast_threshold = 0.02;
   double edge_threshold = 10;
+  // Stretch the 1st..99th intensity percentiles to the full range first: SIFT's contrast threshold
+  // is absolute, so dark or hazy photos otherwise yield almost no features.
+  bool normalize_contrast = true;
 };
 
 struct ImageFeatures {

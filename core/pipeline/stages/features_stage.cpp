@@ -27,6 +27,7 @@ class FeaturesStage : public Stage {
             {"max_image_size", ParamType::Int, 1800, 200, 20000, "px", "images with a longer side are downscaled for detection (memory grows with its square)", {}, 1400, 3200},
             {"root_sift", ParamType::Bool, true, 0, 0, "", "RootSIFT descriptors (Hellinger kernel), better matching"},
             {"contrast_threshold", ParamType::Float, 0.02, 0.001, 0.2, "", "SIFT contrast threshold: lower finds more features in flat images"},
+            {"normalize_contrast", ParamType::Bool, true, 0, 0, "", "stretch each photo's brightness range before detection (dark or hazy photos)"},
         }};
     return s;
   }
@@ -38,6 +39,7 @@ class FeaturesStage : public Stage {
     opt.max_image_size = params.at("max_image_size").get<int>();
     opt.root_sift = params.at("root_sift").get<bool>();
     opt.contrast_threshold = params.at("contrast_threshold").get<double>();
+    opt.normalize_contrast = params.at("normalize_contrast").get<bool>();
 
     std::vector<const ProjectImage*> todo;
     for (const auto& im : project.images)
