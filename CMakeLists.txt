@@ -22,7 +22,6 @@ option(PARALLAX_BUILD_GUI "Build the Qt/VTK desktop application" ON)
 
 # One set of code-generation flags for every target: Eigen's fixed-size types change layout with the
 # instruction set (alignment), so mixing -march=native and generic objects breaks the ABI.
-set(PARALLAX_OPT_FLAGS "")
 add_compile_options($<$<CONFIG:Release>:-O3>)
 if(PARALLAX_NATIVE)
   add_compile_options(-march=native)

@@ -11,7 +11,6 @@ target_compile_definitions(parallax_testlib PUBLIC
 function(parallax_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE parallax_testlib GTest::gtest_main)
-  target_compile_options(${name} PRIVATE ${PARALLAX_OPT_FLAGS})
   add_test(NAME ${name} COMMAND ${name})
 endfunction()
 

@@ -1,7 +1,7 @@
 # parallax_scene: VTK scene building shared by the GUI viewport and the offscreen renderer (no Qt).
 add_library(parallax_scene STATIC scene/scene_builder.cpp scene/offscreen_renderer.cpp)
 target_include_directories(parallax_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_options(parallax_scene PRIVATE ${PARALLAX_OPT_FLAGS} -Wall -Wno-unused-parameter)
+target_compile_options(parallax_scene PRIVATE -Wall -Wno-unused-parameter)
 target_link_libraries(parallax_scene PUBLIC parallax_core VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore
   VTK::RenderingOpenGL2 VTK::IOImage VTK::InteractionStyle)
 vtk_module_autoinit(TARGETS parallax_scene MODULES VTK::RenderingOpenGL2 VTK::InteractionStyle)
@@ -14,7 +14,7 @@ if(PARALLAX_BUILD_GUI)
       add_library(parallax_ui STATIC ${UI_SOURCES} ${PROJECT_SOURCE_DIR}/resources/parallax.qrc)
       set_target_properties(parallax_ui PROPERTIES AUTORCC ON)
       target_include_directories(parallax_ui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-      target_compile_options(parallax_ui PRIVATE ${PARALLAX_OPT_FLAGS} -Wall -Wno-unused-parameter)
+      target_compile_options(parallax_ui PRIVATE -Wall -Wno-unused-parameter)
       target_link_libraries(parallax_ui PUBLIC parallax_scene Qt5::Widgets Qt5::Concurrent VTK::GUISupportQt)
       vtk_module_autoinit(TARGETS parallax_ui MODULES VTK::RenderingOpenGL2 VTK::InteractionStyle VTK::GUISupportQt)
     endif()

@@ -33,7 +33,6 @@ struct TwoViewGeometry {
   TwoViewConfig config = TwoViewConfig::Undefined;
   std::vector<FeatureMatch> inliers;
   Eigen::Matrix3d F = Eigen::Matrix3d::Zero(), E = Eigen::Matrix3d::Zero(), H = Eigen::Matrix3d::Zero();
-  int h_inliers = 0;  // inlier count of the homography, kept in memory for SfM's initial pair choice
 };
 
 struct DbImage {

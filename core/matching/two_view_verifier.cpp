@@ -81,7 +81,6 @@ TwoViewGeometry verifyPair(const std::vector<Keypoint>& k1, const std::vector<Ke
   } catch (const cv::Exception&) {
   }
   const int nH = maskH.empty() ? 0 : cv::countNonZero(maskH);
-  g.h_inliers = nH;
 
   // Calibrated when E explains nearly as many matches as F (COLMAP's rule of thumb).
   if (nE > 0 && nE >= 0.95 * nF) {

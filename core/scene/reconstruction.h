@@ -35,7 +35,6 @@ struct Image {
   bool registered = false;
   std::vector<Eigen::Vector2d> points2d;       // OpenCV pixel convention
   std::vector<int64_t> point3d_ids;            // per 2D point, -1 if none
-  std::vector<std::array<uint8_t, 3>> colors;  // per 2D point (optional)
 
   Eigen::Matrix3d R() const { return q.toRotationMatrix(); }
   Eigen::Vector3d center() const { return -(R().transpose() * t); }
@@ -63,7 +62,6 @@ class Reconstruction {
   bool projectPoint(const Eigen::Vector3d& X, const Image& img, Eigen::Vector2d* px, double* depth = nullptr) const;
   // Applies x' = s R x + t to the world (points and camera poses).
   void transform(double s, const Eigen::Matrix3d& R, const Eigen::Vector3d& t);
-  // Keeps only registered images' observations; drops unregistered images' pose flags.
   void normalize();  // centre the points at origin with unit median distance (stable numbers for BA)
 
  private:

@@ -142,13 +142,7 @@ BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& opt, const 
   so.function_tolerance = 1e-6;
   so.gradient_tolerance = 1e-10;
   so.parameter_tolerance = 1e-8;
-  const char* forced = std::getenv("PARALLAX_BA_SOLVER");
-  if (forced && std::string(forced) == "iterative") {
-    so.linear_solver_type = ceres::ITERATIVE_SCHUR;
-    so.preconditioner_type = ceres::SCHUR_JACOBI;
-  } else if (forced && std::string(forced) == "sparse") {
-    so.linear_solver_type = ceres::SPARSE_SCHUR;
-  } else if (poses.size() <= 60) {
+  if (poses.size() <= 60) {
     so.linear_solver_type = ceres::DENSE_SCHUR;
   } else if (ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)) {
     so.linear_solver_type = ceres::SPARSE_SCHUR;
@@ -164,8 +158,6 @@ BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& opt, const 
   if (std::getenv("PARALLAX_BA_REPORT")) logInfo(s.FullReport());
   logDebug("BA: ", poses.size(), " images, ", summary.residuals, " residuals, ", summary.iterations, " iterations, ",
            s.total_time_in_seconds, " s (", s.termination_type == ceres::CONVERGENCE ? "converged" : "stopped", ")");
-  summary.initial_rms = std::sqrt(2 * s.initial_cost / summary.residuals / 2);
-  summary.final_rms = std::sqrt(2 * s.final_cost / summary.residuals / 2);
 
   for (auto& [id, pose] : poses)
     if (variable.count(id)) fromArray(pose.data(), rec.images.at(id));

@@ -24,7 +24,6 @@ struct BundleSummary {
   bool converged = false;
   int residuals = 0;
   int iterations = 0;
-  double initial_rms = 0, final_rms = 0;
 };
 
 // Optimises the poses of variable_images and the points they see; constant_images contribute their

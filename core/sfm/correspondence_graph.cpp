@@ -28,11 +28,4 @@ std::vector<int> CorrespondenceGraph::imageIds() const {
   return ids;
 }
 
-int CorrespondenceGraph::numNeighbors(int image_id) const {
-  int n = 0;
-  for (const auto& [key, info] : pairs_)
-    if ((key.first == image_id || key.second == image_id) && info.num_inliers > 0) ++n;
-  return n;
-}
-
 }  // namespace parallax

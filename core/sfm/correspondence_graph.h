@@ -31,8 +31,6 @@ class CorrespondenceGraph {
   const std::map<std::pair<int, int>, PairInfo>& pairs() const { return pairs_; }
   const std::vector<FeatureMatch>& pairInliers(int a, int b) const { return inliers_.at({a, b}); }
   std::vector<int> imageIds() const;
-  // Number of images each image shares at least min_inliers verified matches with.
-  int numNeighbors(int image_id) const;
 
  private:
   std::map<int, std::vector<std::vector<Correspondence>>> corr_;

@@ -52,16 +52,6 @@ PixelStats stats(const QImage& in, const QColor& background) {
 
 const QColor kBackground(26, 28, 33);  // SceneStyle's default background (0.10, 0.11, 0.13)
 
-bool waitFinished(MainWindow& w, int timeout_ms, bool* ok = nullptr) {
-  QSignalSpy spy(&w, &MainWindow::runFinished);
-  if (!w.busy() && spy.count() == 0) {
-    // The run may already be over.
-  }
-  const bool got = spy.wait(timeout_ms);
-  if (got && ok) *ok = spy.takeFirst().at(0).toBool();
-  return got;
-}
-
 void saveShot(const QImage& img, const char* name) {
   if (const char* dir = std::getenv("PARALLAX_SCREENSHOT_DIR")) img.save(QString(dir) + "/" + name);
 }
