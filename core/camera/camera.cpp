@@ -43,15 +43,19 @@ Camera Camera::makeRadial(int width, int height, double focal) {
   return c;
 }
 
+namespace {
+// Models with separate fx, fy put the principal point at params[2..3], the others at [1..2].
+int principalPointIndex(CameraModel m) { return (m == CameraModel::Pinhole || m == CameraModel::OpenCV) ? 2 : 1; }
+}  // namespace
+
 double Camera::focalX() const { return params[0]; }
-double Camera::focalY() const {
-  return (model == CameraModel::Pinhole || model == CameraModel::OpenCV) ? params[1] : params[0];
-}
-double Camera::cx() const {
-  return (model == CameraModel::Pinhole || model == CameraModel::OpenCV) ? params[2] : params[1];
-}
-double Camera::cy() const {
-  return (model == CameraModel::Pinhole || model == CameraModel::OpenCV) ? params[3] : params[2];
+double Camera::focalY() const { return principalPointIndex(model) == 2 ? params[1] : params[0]; }
+double Camera::cx() const { return params[principalPointIndex(model)]; }
+double Camera::cy() const { return params[principalPointIndex(model) + 1]; }
+
+void Camera::shiftPrincipalPoint(double d) {
+  params[principalPointIndex(model)] += d;
+  params[principalPointIndex(model) + 1] += d;
 }
 
 namespace {

@@ -7,6 +7,9 @@
 
 namespace parallax {
 
+// COLMAP's files put the top-left pixel's centre at (0.5, 0.5); add this when writing for COLMAP.
+constexpr double kColmapPixelShift = 0.5;
+
 // Ids follow COLMAP's camera model numbering.
 enum class CameraModel : int { SimplePinhole = 0, Pinhole = 1, SimpleRadial = 2, Radial = 3, OpenCV = 4 };
 
@@ -27,6 +30,8 @@ struct Camera {
   double focalY() const;
   double cx() const;
   double cy() const;
+  // Moves the principal point by d pixels in x and y (+kColmapPixelShift: to COLMAP's convention).
+  void shiftPrincipalPoint(double d);
   // Normalised image plane (z = 1) -> pixel, applying distortion.
   Eigen::Vector2d project(const Eigen::Vector2d& normalized) const;
   // Pixel -> normalised image plane, removing distortion (fixed-point iterations).

@@ -13,6 +13,7 @@
 #include "base/atomic_file.h"
 #include "base/error.h"
 #include "base/thread_pool.h"
+#include "io/model_io.h"
 
 namespace parallax {
 
@@ -216,20 +217,26 @@ int writeSyntheticSample(const fs::path& dir, const SampleOptions& opt, const Pr
     commitAtomic(tmp, out);
     progress.report(static_cast<double>(v + 1) / views.size(), "rendered " + view.name);
   });
-  // Ground truth in COLMAP text form (COLMAP pixel convention: principal point + 0.5).
-  writeFileAtomic(gt_dir / "cameras.txt", [&](std::ostream& os) {
-    os << std::setprecision(17) << "1 PINHOLE " << opt.width << " " << opt.height << " " << opt.focal << " " << opt.focal
-       << " " << cx + 0.5 << " " << cy + 0.5 << "\n";
-  });
-  writeFileAtomic(gt_dir / "images.txt", [&](std::ostream& os) {
-    os << std::setprecision(17);
-    for (int v = 0; v < opt.views; ++v) {
-      const Eigen::Quaterniond q(views[v].R);
-      os << v + 1 << " " << q.w() << " " << q.x() << " " << q.y() << " " << q.z() << " " << views[v].t.x() << " "
-         << views[v].t.y() << " " << views[v].t.z() << " 1 " << views[v].name << "\n\n";
-    }
-  });
-  writeTextAtomic(gt_dir / "points3D.txt", "");
+  // Ground truth as a COLMAP text model, written by the same code as every model.
+  Reconstruction truth;
+  Camera cam;
+  cam.camera_id = 1;
+  cam.model = CameraModel::Pinhole;
+  cam.width = opt.width;
+  cam.height = opt.height;
+  cam.params = {opt.focal, opt.focal, cx, cy};
+  truth.cameras[1] = cam;
+  for (int v = 0; v < opt.views; ++v) {
+    Image img;
+    img.image_id = v + 1;
+    img.camera_id = 1;
+    img.name = views[v].name;
+    img.q = Eigen::Quaterniond(views[v].R);
+    img.t = views[v].t;
+    img.registered = true;
+    truth.images[img.image_id] = img;
+  }
+  writeColmapText(truth, gt_dir);
   nlohmann::json j;
   j["views"] = opt.views;
   j["width"] = opt.width;

@@ -142,11 +142,9 @@ void Database::clearMatches() { exec("DELETE FROM two_view_geometries; DELETE FR
 
 int Database::addCamera(const Camera& c) {
   Stmt st(db_, "INSERT INTO cameras(model, width, height, params, prior_focal_length) VALUES(?,?,?,?,?);", path_);
-  std::vector<double> p = c.params;
-  // Shift the principal point to COLMAP's pixel convention.
-  const bool four = c.model == CameraModel::Pinhole || c.model == CameraModel::OpenCV;
-  p[four ? 2 : 1] += 0.5;
-  p[four ? 3 : 2] += 0.5;
+  Camera colmap = c;
+  colmap.shiftPrincipalPoint(kColmapPixelShift);
+  const std::vector<double>& p = colmap.params;
   st.bindInt(1, static_cast<int>(c.model));
   st.bindInt(2, c.width);
   st.bindInt(3, c.height);
@@ -169,9 +167,7 @@ std::map<int, Camera> Database::readCameras() const {
     c.has_prior_focal = st.colInt(5) != 0;
     if (static_cast<int>(c.params.size()) != cameraModelParamCount(c.model))
       throw Error(path_, "camera " + std::to_string(c.camera_id) + " has a parameter count that does not fit its model");
-    const bool four = c.model == CameraModel::Pinhole || c.model == CameraModel::OpenCV;
-    c.params[four ? 2 : 1] -= 0.5;
-    c.params[four ? 3 : 2] -= 0.5;
+    c.shiftPrincipalPoint(-kColmapPixelShift);
     out[c.camera_id] = c;
   }
   return out;
@@ -195,8 +191,8 @@ std::vector<DbImage> Database::readImages() const {
 void Database::writeKeypoints(int image_id, const std::vector<Keypoint>& kps) {
   std::vector<float> data(4 * kps.size());
   for (size_t i = 0; i < kps.size(); ++i) {
-    data[4 * i] = kps[i].x + 0.5f;
-    data[4 * i + 1] = kps[i].y + 0.5f;
+    data[4 * i] = kps[i].x + static_cast<float>(kColmapPixelShift);
+    data[4 * i + 1] = kps[i].y + static_cast<float>(kColmapPixelShift);
     data[4 * i + 2] = kps[i].scale;
     data[4 * i + 3] = kps[i].orientation;
   }
@@ -218,8 +214,8 @@ std::vector<Keypoint> Database::readKeypoints(int image_id) const {
   if (static_cast<int>(data.size()) != rows * cols || cols < 2) throw Error(path_, "keypoints of image " + std::to_string(image_id) + " are damaged");
   out.resize(rows);
   for (int i = 0; i < rows; ++i) {
-    out[i].x = data[i * cols] - 0.5f;
-    out[i].y = data[i * cols + 1] - 0.5f;
+    out[i].x = data[i * cols] - static_cast<float>(kColmapPixelShift);
+    out[i].y = data[i * cols + 1] - static_cast<float>(kColmapPixelShift);
     if (cols >= 4) { out[i].scale = data[i * cols + 2]; out[i].orientation = data[i * cols + 3]; }
   }
   return out;

@@ -12,15 +12,11 @@ namespace parallax {
 namespace fs = std::filesystem;
 
 namespace {
-// COLMAP's pixel convention puts the top-left pixel's centre at (0.5, 0.5).
-constexpr double kColmapShift = 0.5;
+constexpr double kColmapShift = kColmapPixelShift;
 
-std::vector<double> paramsForColmap(const Camera& c) {
-  std::vector<double> p = c.params;
-  const bool four = c.model == CameraModel::Pinhole || c.model == CameraModel::OpenCV;
-  p[four ? 2 : 1] += kColmapShift;
-  p[four ? 3 : 2] += kColmapShift;
-  return p;
+std::vector<double> paramsForColmap(Camera c) {
+  c.shiftPrincipalPoint(kColmapShift);
+  return c.params;
 }
 }  // namespace
 
@@ -101,9 +97,7 @@ Reconstruction readColmapText(const fs::path& dir) {
     double v;
     while (ss >> v) c.params.push_back(v);
     if (static_cast<int>(c.params.size()) != cameraModelParamCount(c.model)) throw Error(cam_path.string(), "wrong parameter count for camera " + std::to_string(c.camera_id));
-    const bool four = c.model == CameraModel::Pinhole || c.model == CameraModel::OpenCV;
-    c.params[four ? 2 : 1] -= kColmapShift;
-    c.params[four ? 3 : 2] -= kColmapShift;
+    c.shiftPrincipalPoint(-kColmapShift);
     rec.cameras[c.camera_id] = c;
   }
   const auto lines = dataLines(img_path);
