@@ -93,14 +93,19 @@ double Reconstruction::reprojectionError(const Point3D& p, const TrackElement& e
 double Reconstruction::meanReprojectionError() const {
   double sum = 0;
   size_t n = 0;
-  for (auto& [id, p] : const_cast<Reconstruction*>(this)->points) {
-    double e = 0;
-    for (const auto& el : p.track) e += reprojectionError(p, el);
-    p.error = p.track.empty() ? 0 : e / p.track.size();
-    sum += e;
+  for (const auto& [id, p] : points) {
+    for (const auto& el : p.track) sum += reprojectionError(p, el);
     n += p.track.size();
   }
   return n ? sum / n : 0;
+}
+
+void Reconstruction::updatePointErrors() {
+  for (auto& [id, p] : points) {
+    double e = 0;
+    for (const auto& el : p.track) e += reprojectionError(p, el);
+    p.error = p.track.empty() ? 0 : e / p.track.size();
+  }
 }
 
 void Reconstruction::transform(double s, const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {

@@ -57,7 +57,9 @@ class Reconstruction {
   int numRegistered() const;
   std::vector<int> registeredIds() const;
   double meanTrackLength() const;
-  double meanReprojectionError() const;  // recomputes errors of all points
+  double meanReprojectionError() const;  // over all observations, pixels
+  // Stores each point's mean reprojection error (Point3D::error, written to points3D.txt).
+  void updatePointErrors();
   double reprojectionError(const Point3D& p, const TrackElement& el) const;
   bool projectPoint(const Eigen::Vector3d& X, const Image& img, Eigen::Vector2d* px, double* depth = nullptr) const;
   // Applies x' = s R x + t to the world (points and camera poses).

@@ -92,7 +92,10 @@ class SfmStage : public Stage {
     if (models.empty())
       throw Error(project.dir().string(), "no model could be built: the images share too few verified matches "
                                           "(too little overlap, or no texture)");
-    for (auto& m : models) colorizePoints(m, project.imageDir(), progress.sub(0.9, 0.98));
+    for (auto& m : models) {
+      colorizePoints(m, project.imageDir(), progress.sub(0.9, 0.98));
+      m.updatePointErrors();
+    }
 
     // Assemble the new sparse/ beside the old one, then swap.
     const fs::path out = project.sparseDir();
