@@ -107,7 +107,8 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   connect(tree_, &ProjectTree::stageSelected, this, [this](QString stage) {
     params_->showStage(project_.get(), stage.toStdString());
   });
-  connect(params_, &ParameterPanel::parametersChanged, this, [this](QString) { refresh(); });
+  // Only the tree: a full refresh would rebuild the panel while its own editor is still emitting.
+  connect(params_, &ParameterPanel::parametersChanged, this, [this](QString) { tree_->refresh(project_.get()); });
   connect(viewport_, &Viewport::cameraClicked, this, [this](int image_id) {
     tabs_->setCurrentWidget(browser_);
     browser_->showImage(image_id);
