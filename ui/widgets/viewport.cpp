@@ -49,26 +49,16 @@ void Viewport::setView(const QString& view) {
   render();
 }
 
-void Viewport::setPointSize(double size) {
+void Viewport::restyle(const std::function<void(SceneStyle&)>& change) {
   SceneStyle s = scene_->style();
-  s.point_size = size;
+  change(s);
   scene_->setStyle(s);
   render();
 }
 
-void Viewport::setBackground(const QColor& c) {
-  SceneStyle s = scene_->style();
-  s.background = {c.redF(), c.greenF(), c.blueF()};
-  scene_->setStyle(s);
-  render();
-}
-
-void Viewport::setCamerasVisible(bool on) {
-  SceneStyle s = scene_->style();
-  s.show_cameras = on;
-  scene_->setStyle(s);
-  render();
-}
+void Viewport::setPointSize(double size) { restyle([&](SceneStyle& s) { s.point_size = size; }); }
+void Viewport::setBackground(const QColor& c) { restyle([&](SceneStyle& s) { s.background = {c.redF(), c.greenF(), c.blueF()}; }); }
+void Viewport::setCamerasVisible(bool on) { restyle([&](SceneStyle& s) { s.show_cameras = on; }); }
 
 QImage Viewport::screenshot() {
   render();
@@ -87,11 +77,10 @@ bool Viewport::saveScreenshot(const QString& png_path) {
 
 bool Viewport::eventFilter(QObject* obj, QEvent* ev) {
   // A click without drag on a frustum selects that camera.
-  static QPoint press;
-  if (obj == widget_ && ev->type() == QEvent::MouseButtonPress) press = static_cast<QMouseEvent*>(ev)->pos();
+  if (obj == widget_ && ev->type() == QEvent::MouseButtonPress) press_ = static_cast<QMouseEvent*>(ev)->pos();
   if (obj == widget_ && ev->type() == QEvent::MouseButtonRelease) {
     auto* me = static_cast<QMouseEvent*>(ev);
-    if ((me->pos() - press).manhattanLength() < 4 && scene_->camerasActor()) {
+    if ((me->pos() - press_).manhattanLength() < 4 && scene_->camerasActor()) {
       auto picker = vtkSmartPointer<vtkCellPicker>::New();
       picker->SetTolerance(0.01);
       const double ratio = widget_->devicePixelRatioF();

@@ -2,7 +2,9 @@
 // The 3D viewport: a QVTKOpenGLNativeWidget showing the scene that ui/scene builds (the same
 // code the offscreen renderer uses). Clicking a camera frustum reports its image.
 #include <QImage>
+#include <QPoint>
 #include <QWidget>
+#include <functional>
 #include <memory>
 
 #include "scene/scene_builder.h"
@@ -37,7 +39,9 @@ class Viewport : public QWidget {
 
  private:
   void render();
+  void restyle(const std::function<void(SceneStyle&)>& change);
   QVTKOpenGLNativeWidget* widget_;
+  QPoint press_;  // where the last mouse press was, per viewport
   vtkRenderer* renderer_;
   std::unique_ptr<SceneBuilder> scene_;
 };
