@@ -3,11 +3,16 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 #include "base/atomic_file.h"
 #include "base/error.h"
 #include "base/log.h"
+#include "eval/cloud_eval.h"
 #include "eval/pose_eval.h"
+#include "geometry/pose_estimation.h"
+#include "io/ply_cloud.h"
+#include "pipeline/known_cameras_project.h"
 #include "eval/synthetic_scene.h"
 #include "io/model_io.h"
 #include "progress_printer.h"
@@ -116,6 +121,64 @@ int cmdEvalPoses(const std::string& model_in, const std::string& gt, const std::
               ev.centre_rms, ev.centre_rms_percent, ev.extent, ev.centre_max);
   if (!json_out.empty()) writeTextAtomic(json_out, ev.toJson().dump(2) + "\n");
   return ev.registered >= 3 ? kOk : kFailed;
+}
+
+int cmdImportCameras(const Pipeline& pipeline, const RunRequest& req, const std::string& cameras, const std::string& format) {
+  Project project = Project::exists(req.project_dir) ? Project::open(req.project_dir) : Project::create(req.project_dir, req.images_dir);
+  if (fs::absolute(req.images_dir).lexically_normal() != project.imageDir()) project.setImageDir(req.images_dir);
+  if (!req.preset.empty()) {
+    presetFromName(req.preset);
+    project.preset = req.preset;
+  }
+  ProgressPrinter printer("import-cameras");
+  const KnownCamerasResult r = importKnownCameras(pipeline, project, cameras, format, progressFor(printer));
+  printer.finish();
+  std::printf("Project %s: %d photos with known cameras (features, match and sfm provided, not run)\n",
+              project.dir().string().c_str(), r.matched);
+  if (!r.without_camera.empty()) std::printf("  %zu photos have no camera in %s and are left out\n", r.without_camera.size(), cameras.c_str());
+  if (!r.without_photo.empty()) std::printf("  %zu cameras have no photo in the image folder\n", r.without_photo.size());
+  std::printf("Next: parallax-cli dense %s\n", project.dir().string().c_str());
+  return kOk;
+}
+
+int cmdEvalCloud(const std::string& cloud_in, const std::string& reference, const std::vector<double>& taus,
+                 const std::string& align, const std::string& gt, const std::string& gt_format, const std::string& json_out) {
+  fs::path cloud_path = cloud_in;
+  std::optional<Project> project;
+  if (Project::exists(cloud_in)) {
+    project = Project::open(cloud_in);
+    cloud_path = project->denseDir() / "fused.ply";
+  }
+  PointCloud ours = readCloudPly(cloud_path);
+  const PointCloud ref = readCloudPly(reference);
+  if (!align.empty()) {
+    if (align != "sim3-from-cameras") throw Error("--align " + align, "unknown (use sim3-from-cameras)");
+    if (!project) throw Error(cloud_in, "--align sim3-from-cameras needs a project folder (its cameras are aligned)");
+    if (gt.empty() || gt_format.empty()) throw Error("--align", "needs --gt and --gt-format");
+    const Reconstruction rec = readColmapText(project->sparseDir());
+    const GroundTruth truth = readGroundTruth(gt, gt_format);
+    std::vector<Eigen::Vector3d> src, dst;
+    for (const auto& [id, img] : rec.images) {
+      auto it = truth.find(fs::path(img.name).filename().string());
+      if (img.registered && it != truth.end()) {
+        src.push_back(img.center());
+        dst.push_back(it->second.C);
+      }
+    }
+    if (src.size() < 3) throw Error(gt, "fewer than 3 cameras in common with the project");
+    const Similarity sim = estimateSimilarity(src, dst);
+    for (auto& p : ours.xyz) p = sim.apply(p.cast<double>()).cast<float>();
+    for (auto& n : ours.normal) n = (sim.R * n.cast<double>()).cast<float>();
+    std::printf("aligned %zu cameras (scale %.6g)\n", src.size(), sim.s);
+  }
+  const CloudEvaluation ev = evaluateCloud(ours, ref, taus);
+  std::printf("points %zu, reference points %zu\n", ev.ours, ev.reference);
+  std::printf("accuracy (distance to the reference): mean %.6g, median %.6g, 90th percentile %.6g\n", ev.accuracy_mean,
+              ev.accuracy_median, ev.accuracy_p90);
+  std::printf("%12s %10s %13s %8s\n", "tau", "precision", "completeness", "F-score");
+  for (const auto& sc : ev.scores) std::printf("%12.6g %10.4f %13.4f %8.4f\n", sc.tau, sc.precision, sc.completeness, sc.fscore);
+  if (!json_out.empty()) writeTextAtomic(json_out, ev.toJson().dump(2) + "\n");
+  return kOk;
 }
 
 int cmdSample(const std::string& dir, int views, int width, int height) {

@@ -64,6 +64,25 @@ int main(int argc, char** argv) {
   c_eval->add_option("--gt-format", gt_format, "middlebury | strecha | kitti | robovision | colmap")->required();
   c_eval->add_option("--json", json_out, "also write the result as JSON here");
 
+  std::string cameras_path, cameras_format;
+  auto* c_cams = app.add_subcommand("import-cameras", "make a project from photos with known (calibrated) cameras: no SfM");
+  c_cams->add_option("project", req.project_dir, "project folder (created if missing)")->required();
+  c_cams->add_option("--images", req.images_dir, "folder of photos")->required()->check(CLI::ExistingDirectory);
+  c_cams->add_option("--format", cameras_format, "colmap | middlebury | strecha | robovision")->required();
+  c_cams->add_option("cameras", cameras_path, "the cameras: COLMAP model folder, *_par.txt, folder of .camera files, or robovision images folder")->required();
+  c_cams->add_option("--preset", req.preset, "fast | balanced | high");
+
+  std::string ref_cloud, align;
+  std::vector<double> taus;
+  auto* c_evc = app.add_subcommand("eval-cloud", "compare a point cloud with a reference cloud (accuracy, completeness, F-score)");
+  c_evc->add_option("cloud", src, "our cloud (.ply) or a project folder (its dense/fused.ply)")->required();
+  c_evc->add_option("reference", ref_cloud, "reference cloud (.ply)")->required()->check(CLI::ExistingFile);
+  c_evc->add_option("--tau", taus, "distance thresholds in scene units")->required()->expected(1, 32);
+  c_evc->add_option("--align", align, "sim3-from-cameras: first align the project's cameras to --gt (a similarity)");
+  c_evc->add_option("--gt", gt, "ground-truth cameras for --align");
+  c_evc->add_option("--gt-format", gt_format, "middlebury | strecha | kitti | robovision | colmap");
+  c_evc->add_option("--json", json_out, "also write the result as JSON here");
+
   std::string sample_dir;
   int views = 24, width = 640, height = 480;
   auto* c_sample = app.add_subcommand("sample", "render the built-in synthetic sample scene");
@@ -123,6 +142,8 @@ int main(int argc, char** argv) {
         req.overrides = overridesOf(name, &ok);
         return ok ? cmdRunStages(pipeline, req, {name}) : kUsage;
       }
+    if (c_cams->parsed()) return cmdImportCameras(pipeline, req, cameras_path, cameras_format);
+    if (c_evc->parsed()) return cmdEvalCloud(src, ref_cloud, taus, align, gt, gt_format, json_out);
     if (c_export->parsed()) return cmdExport(src, format, out);
     if (c_eval->parsed()) return cmdEvalPoses(src, gt, gt_format, json_out);
     if (c_sample->parsed()) return cmdSample(sample_dir, views, width, height);

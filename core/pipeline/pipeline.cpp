@@ -12,6 +12,7 @@ Pipeline::Pipeline() {
   stages_.push_back(makeFeaturesStage());
   stages_.push_back(makeMatchStage());
   stages_.push_back(makeSfmStage());
+  stages_.push_back(makeDenseStage());
 }
 
 const Stage* Pipeline::find(const std::string& name) const {
@@ -52,7 +53,9 @@ std::string Pipeline::fingerprint(const Project& project, const std::string& sta
 
 bool Pipeline::upToDate(const Project& project, const std::string& stage) const {
   auto it = project.stages.find(stage);
-  if (it == project.stages.end() || it->second.status != "done") return false;
+  if (it == project.stages.end()) return false;
+  if (it->second.status == "provided") return true;
+  if (it->second.status != "done") return false;
   return it->second.fingerprint == fingerprint(project, stage, resolveParams(project, stage));
 }
 
@@ -64,8 +67,15 @@ Pipeline::RunResult Pipeline::runStage(Project& project, const std::string& stag
   for (const auto& prev : stages_) {
     if (prev->name() == stage) break;
     auto it = project.stages.find(prev->name());
-    if (it == project.stages.end() || it->second.status != "done")
+    if (it == project.stages.end() || (it->second.status != "done" && it->second.status != "provided"))
       throw Error("stage '" + stage + "'", "needs '" + prev->name() + "' to run first");
+  }
+  if (auto it = project.stages.find(stage); it != project.stages.end() && it->second.status == "provided") {
+    RunResult provided;
+    provided.skipped = true;
+    provided.summary = it->second.summary;
+    logInfo(stage, ": provided (", it->second.summary.value("provided", std::string("given")), "), not run");
+    return provided;
   }
   Project next = project;  // edits land in the project only when the stage succeeds
   StageRecord& rec = next.stage(stage);

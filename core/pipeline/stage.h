@@ -29,5 +29,6 @@ std::unique_ptr<Stage> makeImportStage();
 std::unique_ptr<Stage> makeFeaturesStage();
 std::unique_ptr<Stage> makeMatchStage();
 std::unique_ptr<Stage> makeSfmStage();
+std::unique_ptr<Stage> makeDenseStage();
 
 }  // namespace parallax

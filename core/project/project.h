@@ -25,7 +25,7 @@ struct ProjectImage {
 };
 
 struct StageRecord {
-  std::string status = "never";  // never | done
+  std::string status = "never";  // never | done | stale | provided (given by the user, e.g. known cameras: never run)
   std::string fingerprint;
   double seconds = 0;
   nlohmann::json params = nlohmann::json::object();       // user overrides (what GUI/CLI set)
@@ -44,6 +44,7 @@ class Project {
   void setImageDir(const std::filesystem::path& d);
   std::filesystem::path databasePath() const { return dir_ / "database.db"; }
   std::filesystem::path sparseDir() const { return dir_ / "sparse"; }
+  std::filesystem::path denseDir() const { return dir_ / "dense"; }
   std::filesystem::path jsonPath() const { return dir_ / "project.json"; }
 
   std::string preset = "balanced";

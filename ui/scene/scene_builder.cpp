@@ -19,6 +19,7 @@
 
 #include "base/error.h"
 #include "io/model_io.h"
+#include "io/ply_cloud.h"
 #include "project/project.h"
 
 namespace parallax {
@@ -27,81 +28,20 @@ namespace fs = std::filesystem;
 
 namespace {
 
-Reconstruction loadPly(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path.string(), "cannot open");
-  std::string line;
-  std::getline(in, line);
-  if (line.rfind("ply", 0) != 0) throw Error(path.string(), "not a PLY file");
-  bool binary = false;
-  size_t count = 0;
-  std::vector<std::pair<std::string, std::string>> props;  // (type, name) of the vertex element
-  bool in_vertex = false;
-  while (std::getline(in, line)) {
-    std::istringstream ss(line);
-    std::string w;
-    ss >> w;
-    if (w == "format") {
-      std::string f;
-      ss >> f;
-      binary = f == "binary_little_endian";
-      if (!binary && f != "ascii") throw Error(path.string(), "unsupported PLY format " + f);
-    } else if (w == "element") {
-      std::string name;
-      ss >> name;
-      in_vertex = name == "vertex";
-      if (in_vertex) ss >> count;
-    } else if (w == "property" && in_vertex) {
-      std::string type, name;
-      ss >> type >> name;
-      if (type == "list") throw Error(path.string(), "vertex lists are not supported");
-      props.push_back({type, name});
-    } else if (w == "end_header") {
-      break;
-    }
-  }
-  auto size_of = [](const std::string& t) {
-    if (t == "float" || t == "float32" || t == "int" || t == "int32" || t == "uint" || t == "uint32") return 4;
-    if (t == "double" || t == "float64") return 8;
-    if (t == "uchar" || t == "uint8" || t == "char" || t == "int8") return 1;
-    if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
-    return 0;
-  };
-  Reconstruction rec;
-  std::vector<double> v(props.size());
-  for (size_t i = 0; i < count; ++i) {
-    for (size_t k = 0; k < props.size(); ++k) {
-      const std::string& t = props[k].first;
-      if (!binary) {
-        in >> v[k];
-        continue;
-      }
-      char buf[8];
-      const int n = size_of(t);
-      if (n == 0) throw Error(path.string(), "unsupported property type " + t);
-      in.read(buf, n);
-      if (t == "float" || t == "float32") { float f; std::memcpy(&f, buf, 4); v[k] = f; }
-      else if (t == "double" || t == "float64") { double d; std::memcpy(&d, buf, 8); v[k] = d; }
-      else if (n == 1) v[k] = static_cast<unsigned char>(buf[0]);
-      else if (n == 2) { uint16_t s; std::memcpy(&s, buf, 2); v[k] = s; }
-      else { int32_t s; std::memcpy(&s, buf, 4); v[k] = s; }
-    }
-    if (!in) throw Error(path.string(), "truncated vertex data");
-    Point3D p;
-    for (size_t k = 0; k < props.size(); ++k) {
-      const std::string& n = props[k].second;
-      if (n == "x") p.xyz.x() = v[k];
-      else if (n == "y") p.xyz.y() = v[k];
-      else if (n == "z") p.xyz.z() = v[k];
-      else if (n == "red" || n == "r") p.color[0] = static_cast<uint8_t>(v[k]);
-      else if (n == "green" || n == "g") p.color[1] = static_cast<uint8_t>(v[k]);
-      else if (n == "blue" || n == "b") p.color[2] = static_cast<uint8_t>(v[k]);
-    }
-    const int64_t id = rec.addPoint(p.xyz, {});
-    rec.points[id].color = p.color;
+// A point cloud as a model without cameras; above max_points every k-th point is kept, so the
+// view stays fluid (the file itself is untouched).
+Reconstruction cloudAsModel(const PointCloud& cloud, size_t max_points, Reconstruction rec = {}) {
+  const size_t step = std::max<size_t>(1, (cloud.size() + max_points - 1) / max_points);
+  rec.points.clear();
+  rec.points.reserve(cloud.size() / step + 1);
+  for (size_t i = 0; i < cloud.size(); i += step) {
+    const int64_t id = rec.addPoint(cloud.xyz[i].cast<double>(), {});
+    if (cloud.hasColors()) rec.points[id].color = cloud.rgb[i];
   }
   return rec;
 }
+
+constexpr size_t kMaxShownPoints = 3000000;
 
 double median(std::vector<double> v) {
   if (v.empty()) return 0;
@@ -115,12 +55,16 @@ Reconstruction loadSceneSource(const fs::path& path) {
   if (fs::is_regular_file(path)) {
     std::string ext = path.extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
-    if (ext == ".ply") return loadPly(path);
+    if (ext == ".ply") return cloudAsModel(readCloudPly(path), kMaxShownPoints);
     throw Error(path.string(), "not a model I can show (give a project folder, a COLMAP text model folder or a .ply)");
   }
   if (Project::exists(path)) {
-    const fs::path sparse = Project::open(path).sparseDir();
+    const Project project = Project::open(path);
+    const fs::path sparse = project.sparseDir();
     if (!fs::exists(sparse / "images.txt")) throw Error(path.string(), "project has no sparse model yet (run it first)");
+    // The densest cloud the project has, with the cameras of the sparse model.
+    const fs::path fused = project.denseDir() / "fused.ply";
+    if (fs::exists(fused)) return cloudAsModel(readCloudPly(fused), kMaxShownPoints, readColmapText(sparse));
     return readColmapText(sparse);
   }
   if (fs::exists(path / "images.txt")) return readColmapText(path);

@@ -1,0 +1,152 @@
+#include "io/known_cameras.h"
+
+#include <fstream>
+#include <map>
+#include <regex>
+#include <sstream>
+
+#include "base/error.h"
+#include "io/model_io.h"
+
+namespace parallax {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+Camera pinhole(double fx, double fy, double cx, double cy, int w, int h) {
+  Camera c;
+  c.model = CameraModel::Pinhole;
+  c.width = w;
+  c.height = h;
+  c.params = {fx, fy, cx, cy};
+  return c;
+}
+
+std::vector<KnownCamera> readMiddlebury(const fs::path& p) {
+  std::ifstream in(p);
+  if (!in) throw Error(p.string(), "cannot open the cameras file");
+  int count = 0;
+  if (!(in >> count) || count <= 0) throw Error(p.string(), "expected the number of cameras on the first line");
+  std::vector<KnownCamera> out;
+  std::string name;
+  while (in >> name) {
+    double v[21];
+    for (double& x : v)
+      if (!(in >> x)) throw Error(p.string(), "truncated line for " + name + " (expected name and 21 numbers)");
+    KnownCamera k;
+    k.name = name;
+    k.camera = pinhole(v[0], v[4], v[2], v[5], 0, 0);
+    k.R << v[9], v[10], v[11], v[12], v[13], v[14], v[15], v[16], v[17];
+    k.t = Eigen::Vector3d(v[18], v[19], v[20]);
+    out.push_back(k);
+  }
+  if (static_cast<int>(out.size()) != count)
+    throw Error(p.string(), "says " + std::to_string(count) + " cameras but holds " + std::to_string(out.size()));
+  return out;
+}
+
+std::vector<KnownCamera> readStrecha(const fs::path& dir) {
+  if (!fs::is_directory(dir)) throw Error(dir.string(), "strecha cameras must be a folder of <image>.camera files");
+  std::vector<KnownCamera> out;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.path().extension() != ".camera") continue;
+    std::ifstream in(e.path());
+    double v[26];
+    for (double& x : v)
+      if (!(in >> x)) throw Error(e.path().string(), "expected 26 numbers (K, distortion, R, C, width height)");
+    KnownCamera k;
+    k.name = e.path().stem().string();
+    k.camera = pinhole(v[0], v[4], v[2], v[5], static_cast<int>(v[24]), static_cast<int>(v[25]));
+    Eigen::Matrix3d Rcw;
+    Rcw << v[12], v[13], v[14], v[15], v[16], v[17], v[18], v[19], v[20];
+    k.R = Rcw.transpose();
+    k.t = -k.R * Eigen::Vector3d(v[21], v[22], v[23]);
+    out.push_back(k);
+  }
+  if (out.empty()) throw Error(dir.string(), "no .camera files here");
+  return out;
+}
+
+// HALCON internal parameters: "Name:short:\tvalue;" lines.
+std::map<std::string, double> readHalcon(const fs::path& p) {
+  std::ifstream in(p);
+  if (!in) throw Error(p.string(), "cannot open");
+  std::map<std::string, double> v;
+  const std::regex re(R"(^\s*([A-Za-z]+)\s*:\s*[A-Za-z0-9]+\s*:\s*([-+0-9.eE]+)\s*;)");
+  std::string line;
+  while (std::getline(in, line)) {
+    std::smatch m;
+    if (std::regex_search(line, m, re)) v[m[1]] = std::stod(m[2]);
+  }
+  for (const char* key : {"Focus", "Sx", "Sy", "Cx", "Cy", "ImageWidth", "ImageHeight"})
+    if (!v.count(key)) throw Error(p.string(), std::string("no ") + key + " parameter");
+  return v;
+}
+
+std::vector<KnownCamera> readRobovision(const fs::path& dir) {
+  if (!fs::is_directory(dir)) throw Error(dir.string(), "robovision cameras must be the images folder (intrinsics_/extrinsics_cameraNN.txt)");
+  std::vector<KnownCamera> out;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string fn = e.path().filename().string();
+    if (fn.rfind("extrinsics_camera", 0) != 0 || e.path().extension() != ".txt") continue;
+    const std::string id = fn.substr(17, fn.size() - 17 - 4);
+    const fs::path intr = dir / ("intrinsics_camera" + id + ".txt");
+    if (!fs::exists(intr)) throw Error(intr.string(), "missing (needed for " + fn + ")");
+    const auto h = readHalcon(intr);
+    if (h.at("Poly1") != 0 || h.at("Poly2") != 0)
+      throw Error(intr.string(), "has lens distortion; only undistorted HALCON cameras are supported");
+    std::ifstream in(e.path());
+    double v[12];
+    for (double& x : v)
+      if (!(in >> x)) throw Error(e.path().string(), "expected 12 numbers (3x4 [R|T], camera to world)");
+    KnownCamera k;
+    k.name = "image_camera" + id + ".png";
+    k.camera = pinhole(h.at("Focus") / h.at("Sx"), h.at("Focus") / h.at("Sy"), h.at("Cx"), h.at("Cy"),
+                       static_cast<int>(h.at("ImageWidth")), static_cast<int>(h.at("ImageHeight")));
+    Eigen::Matrix3d Rcw;
+    Rcw << v[0], v[1], v[2], v[4], v[5], v[6], v[8], v[9], v[10];
+    k.R = Rcw.transpose();
+    k.t = -k.R * Eigen::Vector3d(v[3], v[7], v[11]);
+    out.push_back(k);
+  }
+  if (out.empty()) throw Error(dir.string(), "no extrinsics_cameraNN.txt files here");
+  return out;
+}
+
+std::vector<KnownCamera> readColmap(const fs::path& dir) {
+  const Reconstruction rec = readColmapText(dir);
+  std::vector<KnownCamera> out;
+  for (const auto& [id, img] : rec.images) {
+    if (!img.registered) continue;
+    KnownCamera k;
+    k.name = img.name;
+    k.camera = rec.cameras.at(img.camera_id);
+    k.R = img.R();
+    k.t = img.t;
+    out.push_back(k);
+  }
+  if (out.empty()) throw Error(dir.string(), "the model has no images");
+  return out;
+}
+
+}  // namespace
+
+std::vector<KnownCamera> readKnownCameras(const fs::path& path, const std::string& format) {
+  if (!fs::exists(path)) throw Error(path.string(), "not found");
+  std::vector<KnownCamera> out;
+  if (format == "colmap") out = readColmap(path);
+  else if (format == "middlebury") out = readMiddlebury(path);
+  else if (format == "strecha") out = readStrecha(path);
+  else if (format == "robovision") out = readRobovision(path);
+  else throw Error("cameras format '" + format + "'", "unknown (use colmap, middlebury, strecha or robovision)");
+  for (const auto& k : out) {
+    const double det = k.R.determinant();
+    if (!(std::abs(det - 1.0) < 1e-3) || !((k.R * k.R.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-3))
+      throw Error(path.string(), "the rotation of " + k.name + " is not a rotation matrix");
+    if (!(k.camera.focalX() > 0 && k.camera.focalY() > 0)) throw Error(path.string(), "the focal length of " + k.name + " is not positive");
+  }
+  return out;
+}
+
+}  // namespace parallax

@@ -1,0 +1,173 @@
+#include "io/ply_cloud.h"
+
+#include <algorithm>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "base/atomic_file.h"
+#include "base/error.h"
+
+namespace parallax {
+
+namespace fs = std::filesystem;
+
+void writeCloudPly(const PointCloud& c, const fs::path& path) {
+  if (c.hasNormals() && c.normal.size() != c.size()) throw Error(path.string(), "normals do not match the points");
+  if (c.hasColors() && c.rgb.size() != c.size()) throw Error(path.string(), "colours do not match the points");
+  writeFileAtomic(path, [&](std::ostream& os) {
+    os << "ply\nformat binary_little_endian 1.0\ncomment written by Parallax\nelement vertex " << c.size() << "\n"
+       << "property float x\nproperty float y\nproperty float z\n";
+    if (c.hasNormals()) os << "property float nx\nproperty float ny\nproperty float nz\n";
+    if (c.hasColors()) os << "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+    os << "end_header\n";
+    const size_t stride = 12 + (c.hasNormals() ? 12 : 0) + (c.hasColors() ? 3 : 0);
+    std::vector<char> buf;
+    constexpr size_t kChunk = 1 << 16;
+    for (size_t start = 0; start < c.size(); start += kChunk) {
+      const size_t end = std::min(c.size(), start + kChunk);
+      buf.resize((end - start) * stride);
+      char* p = buf.data();
+      for (size_t i = start; i < end; ++i) {
+        std::memcpy(p, c.xyz[i].data(), 12);
+        p += 12;
+        if (c.hasNormals()) { std::memcpy(p, c.normal[i].data(), 12); p += 12; }
+        if (c.hasColors()) { std::memcpy(p, c.rgb[i].data(), 3); p += 3; }
+      }
+      os.write(buf.data(), static_cast<std::streamsize>(buf.size()));
+    }
+  });
+}
+
+namespace {
+
+struct PlyProperty {
+  std::string name;
+  int bytes = 0;
+  char kind = 'f';  // f float, i signed, u unsigned
+};
+
+PlyProperty propertyOf(const std::string& type, const std::string& name, const fs::path& path) {
+  static const std::pair<const char*, PlyProperty> kTypes[] = {
+      {"char", {"", 1, 'i'}},  {"int8", {"", 1, 'i'}},   {"uchar", {"", 1, 'u'}},  {"uint8", {"", 1, 'u'}},
+      {"short", {"", 2, 'i'}}, {"int16", {"", 2, 'i'}},  {"ushort", {"", 2, 'u'}}, {"uint16", {"", 2, 'u'}},
+      {"int", {"", 4, 'i'}},   {"int32", {"", 4, 'i'}},  {"uint", {"", 4, 'u'}},   {"uint32", {"", 4, 'u'}},
+      {"float", {"", 4, 'f'}}, {"float32", {"", 4, 'f'}}, {"double", {"", 8, 'f'}}, {"float64", {"", 8, 'f'}}};
+  for (const auto& [n, p] : kTypes)
+    if (type == n) {
+      PlyProperty r = p;
+      r.name = name;
+      return r;
+    }
+  throw Error(path.string(), "unknown PLY property type '" + type + "'");
+}
+
+double decode(const char* p, const PlyProperty& prop) {
+  switch (prop.bytes) {
+    case 1: return prop.kind == 'i' ? double(*reinterpret_cast<const int8_t*>(p)) : double(*reinterpret_cast<const uint8_t*>(p));
+    case 2: {
+      uint16_t v;
+      std::memcpy(&v, p, 2);
+      return prop.kind == 'i' ? double(int16_t(v)) : double(v);
+    }
+    case 4: {
+      if (prop.kind == 'f') { float f; std::memcpy(&f, p, 4); return f; }
+      uint32_t v;
+      std::memcpy(&v, p, 4);
+      return prop.kind == 'i' ? double(int32_t(v)) : double(v);
+    }
+    case 8: { double d; std::memcpy(&d, p, 8); return d; }
+  }
+  return 0;
+}
+
+}  // namespace
+
+PointCloud readCloudPly(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path.string(), "cannot open for reading");
+  std::string line;
+  if (!std::getline(in, line) || line.rfind("ply", 0) != 0) throw Error(path.string(), "not a PLY file (no 'ply' header)");
+  std::string format;
+  bool in_vertex = false, vertex_seen = false, before_vertex_element = false;
+  size_t count = 0;
+  std::vector<PlyProperty> props;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream ss(line);
+    std::string word;
+    ss >> word;
+    if (word == "end_header") break;
+    if (word == "format") ss >> format;
+    else if (word == "element") {
+      std::string name;
+      long long n = -1;
+      ss >> name >> n;
+      if (n < 0) throw Error(path.string(), "malformed element line '" + line + "'");
+      in_vertex = name == "vertex";
+      if (in_vertex) { vertex_seen = true; count = static_cast<size_t>(n); }
+      else if (!vertex_seen && n > 0) before_vertex_element = true;
+    } else if (word == "property" && in_vertex) {
+      std::string type, name;
+      ss >> type;
+      if (type == "list") throw Error(path.string(), "list properties on vertices are not supported");
+      ss >> name;
+      props.push_back(propertyOf(type, name, path));
+    }
+  }
+  if (!in) throw Error(path.string(), "truncated PLY header (no end_header)");
+  if (!vertex_seen) throw Error(path.string(), "no vertex element");
+  if (before_vertex_element) throw Error(path.string(), "elements before the vertices are not supported");
+  if (format != "ascii" && format != "binary_little_endian")
+    throw Error(path.string(), "PLY format '" + format + "' is not supported (ascii or binary_little_endian)");
+  int ix[3] = {-1, -1, -1}, in_[3] = {-1, -1, -1}, ic[3] = {-1, -1, -1};
+  const char* kXyz[3] = {"x", "y", "z"};
+  const char* kN[3] = {"nx", "ny", "nz"};
+  const char* kC[3] = {"red", "green", "blue"};
+  for (int k = 0; k < static_cast<int>(props.size()); ++k)
+    for (int a = 0; a < 3; ++a) {
+      if (props[k].name == kXyz[a]) ix[a] = k;
+      if (props[k].name == kN[a]) in_[a] = k;
+      if (props[k].name == kC[a] || props[k].name == std::string("diffuse_") + kC[a]) ic[a] = k;
+    }
+  if (ix[0] < 0 || ix[1] < 0 || ix[2] < 0) throw Error(path.string(), "vertices have no x, y, z");
+  const bool has_n = in_[0] >= 0 && in_[1] >= 0 && in_[2] >= 0;
+  const bool has_c = ic[0] >= 0 && ic[1] >= 0 && ic[2] >= 0;
+  // A header that promises more points than the file could hold is refused before allocating.
+  if (count > (size_t(1) << 31)) throw Error(path.string(), "implausible vertex count " + std::to_string(count));
+  PointCloud c;
+  c.xyz.resize(count);
+  if (has_n) c.normal.resize(count);
+  if (has_c) c.rgb.resize(count);
+  std::vector<double> v(props.size());
+  auto store = [&](size_t i) {
+    c.xyz[i] = Eigen::Vector3f(float(v[ix[0]]), float(v[ix[1]]), float(v[ix[2]]));
+    if (has_n) c.normal[i] = Eigen::Vector3f(float(v[in_[0]]), float(v[in_[1]]), float(v[in_[2]]));
+    if (has_c)
+      for (int a = 0; a < 3; ++a) c.rgb[i][a] = static_cast<uint8_t>(std::clamp(v[ic[a]], 0.0, 255.0));
+  };
+  if (format == "ascii") {
+    for (size_t i = 0; i < count; ++i) {
+      for (double& x : v)
+        if (!(in >> x)) throw Error(path.string(), "truncated: vertex " + std::to_string(i) + " of " + std::to_string(count));
+      store(i);
+    }
+  } else {
+    size_t stride = 0;
+    for (const auto& p : props) stride += p.bytes;
+    std::vector<char> rec(stride);
+    for (size_t i = 0; i < count; ++i) {
+      if (!in.read(rec.data(), static_cast<std::streamsize>(stride)))
+        throw Error(path.string(), "truncated: vertex " + std::to_string(i) + " of " + std::to_string(count));
+      size_t off = 0;
+      for (size_t k = 0; k < props.size(); ++k) {
+        v[k] = decode(rec.data() + off, props[k]);
+        off += props[k].bytes;
+      }
+      store(i);
+    }
+  }
+  return c;
+}
+
+}  // namespace parallax

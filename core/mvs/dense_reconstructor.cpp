@@ -1,0 +1,305 @@
+#include "mvs/dense_reconstructor.h"
+
+#include <sys/resource.h>
+
+#include <map>
+#include <mutex>
+#include <opencv2/imgcodecs.hpp>
+
+#include "base/atomic_file.h"
+#include "base/error.h"
+#include "base/hash.h"
+#include "base/log.h"
+#include "base/thread_pool.h"
+#include "base/timer.h"
+#include "io/model_io.h"
+#include "io/ply_cloud.h"
+#include "mvs/undistort.h"
+#include "pipeline/task_record.h"
+
+namespace parallax {
+
+namespace fs = std::filesystem;
+
+double peakMemoryMb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss / 1024.0;
+}
+
+nlohmann::json DenseReport::toJson() const {
+  nlohmann::json j;
+  j["points"] = points;
+  j["views"] = views;
+  j["depth_maps"] = depth_maps;
+  j["depth_maps_reused"] = reused;
+  j["seconds"] = seconds;
+  j["peak_memory_mb"] = peak_memory_mb;
+  j["skipped_views"] = nlohmann::json::array();
+  for (const auto& [v, why] : problems) j["skipped_views"].push_back({{"view", v}, {"problem", why}});
+  return j;
+}
+
+namespace {
+
+std::string fmt(double v) {
+  char b[32];
+  std::snprintf(b, sizeof(b), "%.9g", v);
+  return b;
+}
+
+std::string viewKey(const DenseView& v) {
+  std::string s = v.name + "|" + std::to_string(v.width) + "x" + std::to_string(v.height);
+  for (int i = 0; i < 9; ++i) s += "|" + fmt(v.K(i / 3, i % 3));
+  for (int i = 0; i < 9; ++i) s += "|" + fmt(v.R(i / 3, i % 3));
+  for (int i = 0; i < 3; ++i) s += "|" + fmt(v.t(i));
+  return s;
+}
+
+std::string patchMatchKey(const PatchMatchOptions& o) {
+  return std::to_string(o.window_radius) + "|" + std::to_string(o.window_step) + "|" + std::to_string(o.iterations) + "|" +
+         fmt(o.sigma_color) + "|" + fmt(o.sigma_spatial) + "|" + std::to_string(o.top_k) + "|" + fmt(o.max_cost) + "|" +
+         fmt(o.geom_weight) + "|" + fmt(o.geom_max_error) + "|" + std::to_string(o.seed);
+}
+
+cv::Mat readColour(const fs::path& p) {
+  cv::Mat m = cv::imread(p.string(), cv::IMREAD_COLOR | cv::IMREAD_IGNORE_ORIENTATION);
+  if (m.empty()) throw Error(p.string(), "cannot read the undistorted image");
+  return m;
+}
+
+struct Workspace {
+  fs::path root;
+  fs::path images() const { return root / "images"; }
+  fs::path depth(const std::string& n, const char* kind) const { return root / "stereo" / "depth_maps" / (n + "." + kind + ".bin"); }
+  fs::path normal(const std::string& n, const char* kind) const { return root / "stereo" / "normal_maps" / (n + "." + kind + ".bin"); }
+  fs::path task(const std::string& n, const char* kind) const { return root / ".tasks" / (n + "." + kind); }
+};
+
+}  // namespace
+
+DenseReport reconstructDense(const Reconstruction& sparse, const fs::path& image_dir, const fs::path& workspace,
+                             const DenseOptions& opt, const Progress& progress) {
+  DenseReport report;
+  if (sparse.numRegistered() < 2)
+    throw Error(workspace.string(), "dense reconstruction needs at least 2 registered cameras (this model has " +
+                                        std::to_string(sparse.numRegistered()) + "): run sfm or import known cameras first");
+  const Workspace ws{workspace};
+  for (const char* sub : {"images", "sparse", "stereo/depth_maps", "stereo/normal_maps", ".tasks"}) ensureWritableDir(workspace / sub);
+
+  Timer step;
+  const Reconstruction model = undistortedModel(sparse, opt.max_image_size);
+  std::vector<DenseView> views = denseViewsOf(model);
+  report.views = static_cast<int>(views.size());
+  const int n = static_cast<int>(views.size());
+  std::vector<std::string> problem(n);
+
+  // 1. Undistortion, one task per image.
+  std::vector<std::string> image_fp(n);
+  {
+    std::mutex mu;
+    ThreadPool::global().parallelFor(n, [&](size_t i) {
+      progress.check();
+      const Image& img = model.images.at(views[i].image_id);
+      const Camera& src = sparse.cameras.at(sparse.images.at(img.image_id).camera_id);
+      const Camera& dst = model.cameras.at(img.image_id);
+      const fs::path in = image_dir / img.name, out = ws.images() / img.name;
+      std::string key = fileStamp(in) + "|" + cameraModelName(src.model);
+      for (double p : src.params) key += "|" + fmt(p);
+      key += "|" + viewKey(views[i]);
+      const std::string fp = hexHash(fnv1a(key));
+      image_fp[i] = fp;
+      if (!fs::exists(in)) {
+        std::lock_guard<std::mutex> lock(mu);
+        problem[i] = "its photo " + in.string() + " has gone (moved or deleted)";
+        return;
+      }
+      if (taskDone(ws.task(img.name, "undistort"), fp) && fs::exists(out)) return;
+      try {
+        undistortImage(src, dst, in, out);
+      } catch (const Error& e) {
+        std::lock_guard<std::mutex> lock(mu);
+        problem[i] = e.what();
+        return;
+      }
+      markTaskDone(ws.task(img.name, "undistort"), fp);
+    });
+    writeColmapText(model, workspace / "sparse");
+  }
+  report.seconds["undistort"] = step.seconds();
+  progress.report(0.05, "undistorted " + std::to_string(n) + " images");
+
+  // 2. Source views and depth ranges.
+  const std::vector<ViewPlan> plans = planViews(model, views, opt.views);
+  for (int i = 0; i < n; ++i)
+    if (problem[i].empty() && !plans[i].problem.empty()) problem[i] = plans[i].problem;
+  // A source whose photo is unusable is dropped from its references' lists.
+  std::vector<std::vector<int>> sources(n);
+  for (int i = 0; i < n; ++i)
+    for (int s : plans[i].sources)
+      if (problem[s].empty() || problem[s].find("depth range") != std::string::npos) sources[i].push_back(s);
+  for (int i = 0; i < n; ++i)
+    if (problem[i].empty() && sources[i].empty()) problem[i] = "none of its source views could be read";
+  {
+    std::string pm_cfg, fusion_cfg;
+    for (int i = 0; i < n; ++i) {
+      if (!problem[i].empty()) continue;
+      pm_cfg += views[i].name + "\n";
+      std::string list;
+      for (int s : sources[i]) list += (list.empty() ? "" : ", ") + views[s].name;
+      pm_cfg += list + "\n";
+      fusion_cfg += views[i].name + "\n";
+    }
+    writeTextAtomic(workspace / "stereo" / "patch-match.cfg", pm_cfg);
+    writeTextAtomic(workspace / "stereo" / "fusion.cfg", fusion_cfg);
+  }
+
+  // Seeds: the sparse points each view sees.
+  std::vector<std::vector<Eigen::Vector3d>> seeds(n);
+  {
+    std::map<int, int> index_of;
+    for (int i = 0; i < n; ++i) index_of[views[i].image_id] = i;
+    for (const auto& [pid, p] : model.points)
+      for (const auto& el : p.track) {
+        auto it = index_of.find(el.image_id);
+        if (it != index_of.end()) seeds[it->second].push_back(p.xyz);
+      }
+  }
+
+  auto greyOf = [&](int i) { return matchingImage(readColour(ws.images() / views[i].name)); };
+  const std::string pm_key = patchMatchKey(opt.patch_match);
+  std::vector<std::string> photo_fp(n);
+  for (int i = 0; i < n; ++i) {
+    std::string key = "photometric|" + pm_key + "|" + image_fp[i] + "|" + fmt(plans[i].depth_min) + "|" + fmt(plans[i].depth_max) +
+                      "|" + std::to_string(seeds[i].size());
+    for (int s : sources[i]) key += "|" + image_fp[s];
+    photo_fp[i] = hexHash(fnv1a(key));
+  }
+
+  // 3. Photometric depth maps, one view at a time (memory: the view and its sources only).
+  step = Timer();
+  const double pm_share = opt.geometric_iterations > 0 ? 0.5 : 0.8;
+  for (int i = 0; i < n; ++i) {
+    progress.check();
+    if (!problem[i].empty()) continue;
+    const DenseView& v = views[i];
+    const Progress sub = progress.sub(0.05 + pm_share * i / n, 0.05 + pm_share * (i + 1) / n);
+    if (taskDone(ws.task(v.name, "photometric"), photo_fp[i]) && fs::exists(ws.depth(v.name, "photometric")) &&
+        fs::exists(ws.normal(v.name, "photometric"))) {
+      ++report.reused;
+      continue;
+    }
+    Timer t;
+    const cv::Mat ref = greyOf(i);
+    std::vector<cv::Mat> greys;
+    for (int s : sources[i]) greys.push_back(greyOf(s));
+    PatchMatchProblem prob;
+    prob.ref = &v;
+    prob.ref_grey = &ref;
+    for (size_t k = 0; k < sources[i].size(); ++k) prob.sources.push_back({&views[sources[i][k]], &greys[k], nullptr});
+    prob.depth_min = plans[i].depth_min;
+    prob.depth_max = plans[i].depth_max;
+    prob.seed_points = seeds[i];
+    const PatchMatchResult r = runPatchMatch(prob, opt.patch_match, sub);
+    writeDepthMap(ws.depth(v.name, "photometric"), r.depth);
+    writeNormalMap(ws.normal(v.name, "photometric"), r.normal);
+    markTaskDone(ws.task(v.name, "photometric"), photo_fp[i]);
+    logDebug("dense: ", v.name, " photometric depth map in ", t.seconds(), " s");
+    sub.report(1.0, "depth map " + v.name);
+  }
+  report.seconds["photometric"] = step.seconds();
+
+  // 4. Geometric consistency against the sources' photometric maps.
+  step = Timer();
+  const char* final_kind = "geometric";
+  for (int i = 0; i < n; ++i) {
+    progress.check();
+    if (!problem[i].empty()) continue;
+    const DenseView& v = views[i];
+    const Progress sub = progress.sub(0.55 + 0.3 * i / n, 0.55 + 0.3 * (i + 1) / n);
+    std::string key = "geometric|" + std::to_string(opt.geometric_iterations) + "|" + photo_fp[i];
+    for (int s : sources[i]) key += "|" + photo_fp[s];
+    const std::string fp = hexHash(fnv1a(key));
+    if (taskDone(ws.task(v.name, "geometric"), fp) && fs::exists(ws.depth(v.name, final_kind)) && fs::exists(ws.normal(v.name, final_kind)))
+      continue;
+    DepthMap depth = readDepthMap(ws.depth(v.name, "photometric"));
+    NormalMap normal = readNormalMap(ws.normal(v.name, "photometric"));
+    if (opt.geometric_iterations > 0) {
+      const cv::Mat ref = greyOf(i);
+      std::vector<cv::Mat> greys;
+      std::vector<DepthMap> depths;
+      for (int s : sources[i]) {
+        greys.push_back(greyOf(s));
+        depths.push_back(problem[s].empty() ? readDepthMap(ws.depth(views[s].name, "photometric")) : DepthMap{});
+      }
+      PatchMatchProblem prob;
+      prob.ref = &v;
+      prob.ref_grey = &ref;
+      for (size_t k = 0; k < sources[i].size(); ++k) {
+        if (depths[k].depth.empty()) continue;
+        prob.sources.push_back({&views[sources[i][k]], &greys[k], &depths[k]});
+      }
+      prob.depth_min = plans[i].depth_min;
+      prob.depth_max = plans[i].depth_max;
+      prob.init_depth = &depth;
+      prob.init_normal = &normal;
+      prob.geometric = true;
+      PatchMatchOptions o = opt.patch_match;
+      o.iterations = opt.geometric_iterations;
+      if (!prob.sources.empty()) {
+        PatchMatchResult r = runPatchMatch(prob, o, sub);
+        depth = std::move(r.depth);
+        normal = std::move(r.normal);
+      }
+    }
+    writeDepthMap(ws.depth(v.name, final_kind), depth);
+    writeNormalMap(ws.normal(v.name, final_kind), normal);
+    markTaskDone(ws.task(v.name, "geometric"), fp);
+  }
+  report.seconds["geometric"] = step.seconds();
+
+  // 5. Fusion.
+  step = Timer();
+  std::vector<int> done;
+  for (int i = 0; i < n; ++i)
+    if (problem[i].empty()) done.push_back(i);
+  report.depth_maps = static_cast<int>(done.size());
+  for (int i = 0; i < n; ++i)
+    if (!problem[i].empty()) {
+      report.problems.push_back({views[i].name, problem[i]});
+      logWarn("dense: view ", views[i].name, " skipped: ", problem[i]);
+    }
+  if (done.size() < 2) throw Error(workspace.string(), "fewer than 2 views could be processed; see the messages above");
+  std::vector<DepthMap> depths(n);
+  std::vector<NormalMap> normals(n);
+  std::vector<cv::Mat> colours(n);
+  std::vector<int> slot(n, -1);
+  for (int i : done) {
+    depths[i] = readDepthMap(ws.depth(views[i].name, final_kind));
+    normals[i] = readNormalMap(ws.normal(views[i].name, final_kind));
+    colours[i] = readColour(ws.images() / views[i].name);
+  }
+  std::vector<FusionInput> inputs;
+  for (int i : done) {
+    slot[i] = static_cast<int>(inputs.size());
+    inputs.push_back({&views[i], &depths[i], &normals[i], &colours[i], {}});
+  }
+  for (int i : done)
+    for (int s : sources[i])
+      if (slot[s] >= 0) inputs[slot[i]].sources.push_back(slot[s]);
+  PointCloud cloud = fuseDepthMaps(inputs, opt.fusion, progress.sub(0.85, 0.95));
+  report.seconds["fusion"] = step.seconds();
+  step = Timer();
+  if (opt.outlier_std > 0) removeStatisticalOutliers(cloud, opt.outlier_neighbours, opt.outlier_std);
+  if (opt.voxel_size > 0) voxelDownsample(cloud, opt.voxel_size);
+  report.seconds["filter"] = step.seconds();
+  if (cloud.size() == 0) throw Error(workspace.string(), "no points survived fusion (too little texture, or views that do not overlap)");
+  writeCloudPly(cloud, workspace / "fused.ply");
+  report.points = cloud.size();
+  report.peak_memory_mb = peakMemoryMb();
+  writeTextAtomic(workspace / "summary.json", report.toJson().dump(2) + "\n");
+  progress.report(1.0, std::to_string(cloud.size()) + " points");
+  return report;
+}
+
+}  // namespace parallax

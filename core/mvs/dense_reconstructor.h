@@ -1,0 +1,56 @@
+#pragma once
+// The whole dense reconstruction in a COLMAP-style workspace folder:
+//   images/       the registered photos, undistorted to pinhole at the dense resolution
+//   sparse/       their cameras and poses (COLMAP text; PINHOLE, one camera per image)
+//   stereo/depth_maps/<image>.{photometric,geometric}.bin, stereo/normal_maps/...  (COLMAP arrays)
+//   stereo/patch-match.cfg, stereo/fusion.cfg  (what COLMAP's own tools read)
+//   fused.ply     the fused cloud (x y z nx ny nz red green blue, binary)
+//   summary.json  points, views, time per step, peak memory, views that failed and why
+// Every view's undistortion and depth map is a task that reads only workspace/project files and
+// writes only its own, recorded in .tasks/ with a fingerprint of its inputs and parameters, so a
+// cancelled or killed run reuses the finished ones.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "base/progress.h"
+#include "mvs/fusion.h"
+#include "mvs/patch_match.h"
+#include "mvs/view_selection.h"
+#include "scene/reconstruction.h"
+
+namespace parallax {
+
+struct DenseOptions {
+  int max_image_size = 1600;
+  ViewSelectionOptions views;
+  PatchMatchOptions patch_match;
+  int geometric_iterations = 1;
+  FusionOptions fusion;
+  double outlier_std = 0;   // 0: no statistical outlier removal
+  int outlier_neighbours = 8;
+  double voxel_size = 0;    // 0: no voxel downsampling (scene units)
+};
+
+struct DenseReport {
+  size_t points = 0;
+  int views = 0;           // registered views
+  int depth_maps = 0;      // views with a depth map
+  int reused = 0;          // depth-map tasks reused from an earlier run
+  std::vector<std::pair<std::string, std::string>> problems;  // view, why it was skipped
+  nlohmann::json toJson() const;
+  nlohmann::json seconds = nlohmann::json::object();
+  double peak_memory_mb = 0;
+};
+
+// Throws Error when nothing can be done (no registered cameras, every view failed); views that
+// cannot be processed are listed in the report, the others still are.
+DenseReport reconstructDense(const Reconstruction& sparse, const std::filesystem::path& image_dir,
+                             const std::filesystem::path& workspace, const DenseOptions& options, const Progress& progress);
+
+// Peak resident memory of this process so far, megabytes.
+double peakMemoryMb();
+
+}  // namespace parallax

@@ -1,0 +1,81 @@
+#include "mvs/undistort.h"
+
+#include <cmath>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "base/atomic_file.h"
+#include "base/error.h"
+
+namespace parallax {
+
+namespace fs = std::filesystem;
+
+namespace {
+Camera pinholeFor(const Camera& c, int max_size) {
+  const double s = std::min(1.0, static_cast<double>(max_size) / std::max(c.width, c.height));
+  Camera p;
+  p.model = CameraModel::Pinhole;
+  p.width = std::max(1, static_cast<int>(std::lround(c.width * s)));
+  p.height = std::max(1, static_cast<int>(std::lround(c.height * s)));
+  const double sx = static_cast<double>(p.width) / c.width, sy = static_cast<double>(p.height) / c.height;
+  // Pixel centres: x' + 0.5 = (x + 0.5) * s.
+  p.params = {c.focalX() * sx, c.focalY() * sy, (c.cx() + 0.5) * sx - 0.5, (c.cy() + 0.5) * sy - 0.5};
+  return p;
+}
+}  // namespace
+
+Reconstruction undistortedModel(const Reconstruction& rec, int max_size) {
+  Reconstruction out;
+  for (const auto& [id, img] : rec.images) {
+    if (!img.registered) continue;
+    const Camera& src = rec.cameras.at(img.camera_id);
+    Camera dst = pinholeFor(src, max_size);
+    dst.camera_id = id;
+    out.cameras[id] = dst;
+    Image im = img;
+    im.camera_id = id;
+    for (auto& p : im.points2d) {
+      const Eigen::Vector2d n = src.unproject(p);
+      p = dst.project(n);
+    }
+    out.images[id] = im;
+  }
+  out.points = rec.points;
+  return out;
+}
+
+void undistortImage(const Camera& src, const Camera& dst, const fs::path& in, const fs::path& out) {
+  cv::Mat img = cv::imread(in.string(), cv::IMREAD_COLOR | cv::IMREAD_IGNORE_ORIENTATION);
+  if (img.empty()) throw Error(in.string(), "cannot read the image (missing or not an image)");
+  if (img.cols != src.width || img.rows != src.height)
+    throw Error(in.string(), "is " + std::to_string(img.cols) + "x" + std::to_string(img.rows) + ", its camera expects " +
+                                 std::to_string(src.width) + "x" + std::to_string(src.height));
+  cv::Mat mx(dst.height, dst.width, CV_32F), my(dst.height, dst.width, CV_32F);
+  for (int y = 0; y < dst.height; ++y)
+    for (int x = 0; x < dst.width; ++x) {
+      const Eigen::Vector2d n((x - dst.cx()) / dst.focalX(), (y - dst.cy()) / dst.focalY());
+      const Eigen::Vector2d p = src.project(n);
+      mx.at<float>(y, x) = static_cast<float>(p.x());
+      my.at<float>(y, x) = static_cast<float>(p.y());
+    }
+  cv::Mat und;
+  // Area averaging before a strong downscale keeps the texture from aliasing.
+  const double s = static_cast<double>(dst.width) / src.width;
+  if (s < 0.75) {
+    cv::Mat blurred;
+    const double sigma = 0.5 / s * 0.6;
+    cv::GaussianBlur(img, blurred, cv::Size(0, 0), sigma);
+    img = blurred;
+  }
+  cv::remap(img, und, mx, my, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+  ensureWritableDir(out.parent_path());
+  const std::string ext = out.extension().string();
+  const fs::path tmp = out.parent_path() / ("." + out.stem().string() + ".tmp" + ext);
+  std::vector<int> flags;
+  if (ext == ".jpg" || ext == ".jpeg" || ext == ".JPG" || ext == ".JPEG") flags = {cv::IMWRITE_JPEG_QUALITY, 97};
+  if (!cv::imwrite(tmp.string(), und, flags)) throw Error(out.string(), "cannot write the undistorted image");
+  commitAtomic(tmp, out);
+}
+
+}  // namespace parallax

@@ -1,0 +1,18 @@
+#pragma once
+// Undistortion to a pinhole model at the dense resolution: the model (cameras, poses, 2D points
+// moved to the undistorted pixels, the same 3D points) and the images themselves.
+#include <filesystem>
+
+#include "scene/reconstruction.h"
+
+namespace parallax {
+
+// One PINHOLE camera per registered image (camera id = image id), the image scaled so that its long
+// side is at most max_image_size. Unregistered images are left out.
+Reconstruction undistortedModel(const Reconstruction& rec, int max_image_size);
+
+// Reads `in` (photo of camera `src`), writes it undistorted for camera `dst` to `out`, atomically.
+// Throws Error naming the file when it cannot be read or written.
+void undistortImage(const Camera& src, const Camera& dst, const std::filesystem::path& in, const std::filesystem::path& out);
+
+}  // namespace parallax

@@ -1,0 +1,101 @@
+#include "pipeline/known_cameras_project.h"
+
+#include <random>
+
+#include "base/atomic_file.h"
+#include "base/error.h"
+#include "base/hash.h"
+#include "base/log.h"
+#include "io/known_cameras.h"
+#include "io/model_io.h"
+
+namespace parallax {
+
+namespace fs = std::filesystem;
+
+KnownCamerasResult importKnownCameras(const Pipeline& pipeline, Project& project, const fs::path& cameras_path,
+                                      const std::string& format, const Progress& progress) {
+  const std::vector<KnownCamera> known = readKnownCameras(cameras_path, format);
+  pipeline.runStage(project, "import", {}, progress.sub(0, 0.9));
+  std::map<std::string, const KnownCamera*> by_name;
+  for (const auto& k : known) by_name[fs::path(k.name).filename().string()] = &k;
+  KnownCamerasResult result;
+  Reconstruction rec;
+  std::string fingerprint_text = format + "|" + fs::absolute(cameras_path).string();
+  for (const auto& im : project.images) {
+    if (!im.usable()) continue;
+    auto it = by_name.find(fs::path(im.name).filename().string());
+    if (it == by_name.end()) {
+      result.without_camera.push_back(im.name);
+      continue;
+    }
+    Camera cam = it->second->camera;
+    if (cam.width == 0) { cam.width = im.width; cam.height = im.height; }
+    if (cam.width != im.width || cam.height != im.height)
+      throw Error(cameras_path.string(), "the camera of " + im.name + " is " + std::to_string(cam.width) + "x" +
+                                             std::to_string(cam.height) + " but the photo is " + std::to_string(im.width) +
+                                             "x" + std::to_string(im.height));
+    cam.camera_id = im.image_id;
+    rec.cameras[im.image_id] = cam;
+    Image img;
+    img.image_id = im.image_id;
+    img.camera_id = im.image_id;
+    img.name = im.name;
+    img.q = Eigen::Quaterniond(it->second->R);
+    img.t = it->second->t;
+    img.registered = true;
+    rec.images[im.image_id] = img;
+    for (double p : cam.params) fingerprint_text += "|" + std::to_string(p);
+    for (int k = 0; k < 4; ++k) fingerprint_text += "|" + std::to_string(img.q.coeffs()[k]);
+    ++result.matched;
+    by_name.erase(it);
+  }
+  for (const auto& [name, k] : by_name) result.without_photo.push_back(name);
+  if (result.matched < 2)
+    throw Error(cameras_path.string(), "the cameras do not match the photos in " + project.imageDir().string() + ": " +
+                                           std::to_string(result.matched) + " of " + std::to_string(known.size()) +
+                                           " camera names are photos there (at least 2 are needed)");
+  for (const auto& n : result.without_camera) logWarn(n, ": no camera for this photo in ", cameras_path.string(), "; it is left out");
+
+  // sparse/ is assembled beside the old one and swapped in whole.
+  const fs::path tmp = project.dir() / (".sparse.tmp-" + std::to_string(std::random_device{}()));
+  nlohmann::json summary;
+  summary["provided"] = "known cameras (" + format + ") from " + fs::absolute(cameras_path).string();
+  summary["registered"] = result.matched;
+  summary["images"] = project.usableImages();
+  summary["points"] = 0;
+  summary["unregistered"] = result.without_camera;
+  try {
+    writeColmapText(rec, tmp);
+    writePointsPly(rec, tmp / "sparse.ply");
+    writeTextAtomic(tmp / "summary.json", summary.dump(2) + "\n");
+  } catch (...) {
+    std::error_code ec;
+    fs::remove_all(tmp, ec);
+    throw;
+  }
+  const fs::path old = project.dir() / ".sparse.old";
+  std::error_code ec;
+  fs::remove_all(old, ec);
+  if (fs::exists(project.sparseDir())) fs::rename(project.sparseDir(), old);
+  fs::rename(tmp, project.sparseDir());
+  fs::remove_all(old, ec);
+
+  const std::string fp = hexHash(fnv1a(fingerprint_text));
+  for (const char* stage : {"features", "match", "sfm"}) {
+    StageRecord& r = project.stage(stage);
+    r.status = "provided";
+    r.fingerprint = fp;
+    r.seconds = 0;
+    r.summary = summary;
+    r.used_params = nlohmann::json::object();
+  }
+  // Stages after sfm must see the new cameras.
+  for (auto& [name, r] : project.stages)
+    if (name != "import" && r.status == "done") r.status = "stale";
+  project.save();
+  progress.report(1.0, std::to_string(result.matched) + " known cameras");
+  return result;
+}
+
+}  // namespace parallax

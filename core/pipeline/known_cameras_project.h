@@ -1,0 +1,24 @@
+#pragma once
+// A project whose cameras are given (a calibrated rig, a benchmark's ground truth): the photos are
+// imported as usual, the given cameras become sparse/ (no 3D points), and features, match and sfm
+// are marked "provided", so the next stage (dense) runs on the given cameras and `run` never
+// replaces them.
+#include <filesystem>
+#include <string>
+
+#include "pipeline/pipeline.h"
+
+namespace parallax {
+
+struct KnownCamerasResult {
+  int matched = 0;                         // photos that got a camera
+  std::vector<std::string> without_camera; // photos with no camera in the file
+  std::vector<std::string> without_photo;  // cameras with no photo
+};
+
+// Creates the project when it does not exist. Throws Error naming the cameras file when it does
+// not match the photos (no name in common, or a camera whose image size differs from its photo).
+KnownCamerasResult importKnownCameras(const Pipeline& pipeline, Project& project, const std::filesystem::path& cameras,
+                                      const std::string& format, const Progress& progress);
+
+}  // namespace parallax
