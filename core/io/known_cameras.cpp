@@ -73,7 +73,7 @@ std::map<std::string, double> readHalcon(const fs::path& p) {
   std::ifstream in(p);
   if (!in) throw Error(p.string(), "cannot open");
   std::map<std::string, double> v;
-  const std::regex re(R"(^\s*([A-Za-z]+)\s*:\s*[A-Za-z0-9]+\s*:\s*([-+0-9.eE]+)\s*;)");
+  const std::regex re(R"(^\s*([A-Za-z][A-Za-z0-9]*)\s*:\s*[A-Za-z0-9]+\s*:\s*([-+0-9.eE]+)\s*;)");
   std::string line;
   while (std::getline(in, line)) {
     std::smatch m;
@@ -94,7 +94,7 @@ std::vector<KnownCamera> readRobovision(const fs::path& dir) {
     const fs::path intr = dir / ("intrinsics_camera" + id + ".txt");
     if (!fs::exists(intr)) throw Error(intr.string(), "missing (needed for " + fn + ")");
     const auto h = readHalcon(intr);
-    if (h.at("Poly1") != 0 || h.at("Poly2") != 0)
+    if ((h.count("Poly1") && h.at("Poly1") != 0) || (h.count("Poly2") && h.at("Poly2") != 0))
       throw Error(intr.string(), "has lens distortion; only undistorted HALCON cameras are supported");
     std::ifstream in(e.path());
     double v[12];

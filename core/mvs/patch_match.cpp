@@ -128,11 +128,9 @@ class PatchMatchSolver {
     PatchMatchResult r;
     r.depth.width = r.normal.width = W_;
     r.depth.height = r.normal.height = H_;
-    r.depth.depth.assign(N, 0.0f);
-    r.normal.normal.assign(3 * N, 0.0f);
-    const float threshold = o_.max_cost + (p_.geometric ? o_.geom_weight : 0.0f);
+    r.depth.depth.resize(N);
+    r.normal.normal.resize(3 * N);
     for (size_t i = 0; i < N; ++i) {
-      if (!(cost_[i] <= threshold)) continue;
       r.depth.depth[i] = hyp_[i].depth;
       for (int k = 0; k < 3; ++k) r.normal.normal[3 * i + k] = hyp_[i].normal[k];
     }
@@ -374,11 +372,91 @@ class PatchMatchSolver {
 
 }  // namespace
 
+namespace {
+
+// Empties the pixels whose cost stayed above the threshold.
+void dropUnreliable(PatchMatchResult& r, float threshold) {
+  for (size_t i = 0; i < r.cost.size(); ++i)
+    if (!(r.cost[i] <= threshold)) {
+      r.depth.depth[i] = 0;
+      for (int k = 0; k < 3; ++k) r.normal.normal[3 * i + k] = 0;
+    }
+}
+
+DenseView halfView(const DenseView& v, int w, int h) {
+  DenseView c = v;
+  const double sx = static_cast<double>(w) / v.width, sy = static_cast<double>(h) / v.height;
+  c.width = w;
+  c.height = h;
+  c.K(0, 0) *= sx;
+  c.K(1, 1) *= sy;
+  c.K(0, 2) = (v.K(0, 2) + 0.5) * sx - 0.5;
+  c.K(1, 2) = (v.K(1, 2) + 0.5) * sy - 0.5;
+  return c;
+}
+
+cv::Mat halfImage(const cv::Mat& m) {
+  cv::Mat out;
+  cv::resize(m, out, cv::Size((m.cols + 1) / 2, (m.rows + 1) / 2), 0, 0, cv::INTER_AREA);
+  return out;
+}
+
+}  // namespace
+
 PatchMatchResult runPatchMatch(const PatchMatchProblem& problem, const PatchMatchOptions& options, const Progress& progress) {
   if (!(problem.depth_min > 0 && problem.depth_max > problem.depth_min))
     throw Error("view " + problem.ref->name, "empty depth range");
-  PatchMatchSolver solver(problem, options);
-  return solver.solve(progress);
+  const float threshold = options.max_cost + (problem.geometric ? options.geom_weight : 0.0f);
+  const bool coarse = options.coarse_to_fine && !problem.init_depth && !problem.geometric &&
+                      std::min(problem.ref->width, problem.ref->height) >= 2 * options.coarse_min_size;
+  if (!coarse) {
+    PatchMatchSolver solver(problem, options);
+    PatchMatchResult r = solver.solve(progress);
+    dropUnreliable(r, threshold);
+    return r;
+  }
+  // Coarse to fine: all rounds at half resolution (a quarter of the work), then one round at full
+  // resolution starting from the upsampled coarse maps.
+  const cv::Mat ref_half = halfImage(*problem.ref_grey);
+  const DenseView ref_view = halfView(*problem.ref, ref_half.cols, ref_half.rows);
+  std::vector<cv::Mat> src_half;
+  std::vector<DenseView> src_views;
+  for (const auto& s : problem.sources) src_half.push_back(halfImage(*s.grey));
+  for (size_t k = 0; k < problem.sources.size(); ++k)
+    src_views.push_back(halfView(*problem.sources[k].view, src_half[k].cols, src_half[k].rows));
+  PatchMatchProblem half = problem;
+  half.ref = &ref_view;
+  half.ref_grey = &ref_half;
+  for (size_t k = 0; k < half.sources.size(); ++k) half.sources[k] = {&src_views[k], &src_half[k], nullptr};
+  PatchMatchResult low;
+  {
+    PatchMatchSolver solver(half, options);
+    low = solver.solve(progress.sub(0.0, 0.45));
+  }
+  const int W = problem.ref->width, H = problem.ref->height;
+  DepthMap init_d;
+  NormalMap init_n;
+  init_d.width = init_n.width = W;
+  init_d.height = init_n.height = H;
+  init_d.depth.assign(static_cast<size_t>(W) * H, 0.0f);
+  init_n.normal.assign(3 * static_cast<size_t>(W) * H, 0.0f);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const int cx = std::min(low.depth.width - 1, x / 2), cy = std::min(low.depth.height - 1, y / 2);
+      const size_t c = static_cast<size_t>(cy) * low.depth.width + cx, f = static_cast<size_t>(y) * W + x;
+      if (!(low.cost[c] <= 1.0f)) continue;  // hopeless at the coarse level: start from random
+      init_d.depth[f] = low.depth.depth[c];
+      for (int k = 0; k < 3; ++k) init_n.normal[3 * f + k] = low.normal.normal[3 * c + k];
+    }
+  PatchMatchProblem fine = problem;
+  fine.init_depth = &init_d;
+  fine.init_normal = &init_n;
+  PatchMatchOptions fo = options;
+  fo.iterations = options.fine_iterations;
+  PatchMatchSolver solver(fine, fo);
+  PatchMatchResult r = solver.solve(progress.sub(0.45, 1.0));
+  dropUnreliable(r, threshold);
+  return r;
 }
 
 cv::Mat matchingImage(const cv::Mat& bgr) {

@@ -30,6 +30,10 @@ struct PatchMatchOptions {
   float geom_weight = 0.3f;    // geometric pass: cost += weight * min(reprojection error, geom_max_error)
   float geom_max_error = 3.0f; // pixels
   unsigned seed = 1;
+  // Run `iterations` rounds at half resolution first, then `fine_iterations` at full resolution.
+  bool coarse_to_fine = true;
+  int fine_iterations = 1;
+  int coarse_min_size = 160;  // px: no coarse level when the half image would be smaller
 };
 
 struct PatchMatchSource {
