@@ -172,7 +172,7 @@ int cmdEvalCloud(const std::string& cloud_in, const std::string& reference, cons
     std::printf("aligned %zu cameras (scale %.6g)\n", src.size(), sim.s);
   }
   const CloudEvaluation ev = evaluateCloud(ours, ref, taus);
-  std::printf("points %zu, reference points %zu\n", ev.ours, ev.reference);
+  std::printf("points %zu, reference points %zu (spacing: median %.6g between neighbours)\n", ev.ours, ev.reference, ev.reference_spacing);
   std::printf("accuracy (distance to the reference): mean %.6g, median %.6g, 90th percentile %.6g\n", ev.accuracy_mean,
               ev.accuracy_median, ev.accuracy_p90);
   std::printf("%12s %10s %13s %8s\n", "tau", "precision", "completeness", "F-score");

@@ -1,6 +1,7 @@
 #include "eval/cloud_eval.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "base/error.h"
 #include "base/thread_pool.h"
@@ -11,7 +12,7 @@ namespace parallax {
 nlohmann::json CloudEvaluation::toJson() const {
   nlohmann::json j{{"points", ours}, {"reference_points", reference}, {"accuracy_mean", accuracy_mean},
                    {"accuracy_median", accuracy_median}, {"accuracy_p90", accuracy_p90},
-                   {"completeness_median", completeness_median}};
+                   {"completeness_median", completeness_median}, {"reference_spacing", reference_spacing}};
   for (const auto& s : scores)
     j["scores"].push_back({{"tau", s.tau}, {"precision", s.precision}, {"completeness", s.completeness}, {"fscore", s.fscore}});
   return j;
@@ -25,6 +26,20 @@ std::vector<double> nearestDistances(const PointCloud& from, const PointCloud& t
     for (size_t i = b * block; i < std::min(from.size(), (b + 1) * block); ++i) d[i] = index.nearestDistance(from.xyz[i]);
   });
   return d;
+}
+
+double medianSpacing(const PointCloud& cloud) {
+  if (cloud.size() < 2) return 0;
+  const PointIndex index(cloud.xyz);
+  std::vector<double> d(cloud.size());
+  ThreadPool::global().parallelFor(cloud.size(), [&](size_t i) {
+    uint32_t idx[2];
+    float d2[2];
+    const size_t n = index.knn(cloud.xyz[i], 2, idx, d2);
+    d[i] = n == 2 ? std::sqrt(d2[1]) : 0.0;
+  });
+  std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+  return d[d.size() / 2];
 }
 
 namespace {
@@ -65,7 +80,9 @@ CloudEvaluation evaluateCloudDistances(const std::vector<double>& a, const std::
 
 CloudEvaluation evaluateCloud(const PointCloud& ours, const PointCloud& reference, const std::vector<double>& taus) {
   if (reference.size() == 0) throw Error("cloud evaluation", "the reference cloud is empty");
-  return evaluateCloudDistances(nearestDistances(ours, reference), nearestDistances(reference, ours), taus);
+  CloudEvaluation e = evaluateCloudDistances(nearestDistances(ours, reference), nearestDistances(reference, ours), taus);
+  e.reference_spacing = medianSpacing(reference);
+  return e;
 }
 
 }  // namespace parallax

@@ -19,6 +19,7 @@ struct CloudEvaluation {
   size_t ours = 0, reference = 0;
   double accuracy_mean = 0, accuracy_median = 0, accuracy_p90 = 0;
   double completeness_median = 0;  // median distance from reference points to ours
+  double reference_spacing = 0;    // median distance between neighbouring reference points (a guide for tau)
   std::vector<CloudScore> scores;
   nlohmann::json toJson() const;
 };
@@ -29,6 +30,9 @@ CloudEvaluation evaluateCloud(const PointCloud& ours, const PointCloud& referenc
 // and reference samples of that surface (completeness).
 CloudEvaluation evaluateCloudDistances(const std::vector<double>& ours_to_ref, const std::vector<double>& ref_to_ours,
                                        const std::vector<double>& taus);
+
+// Median distance from a point of the cloud to its nearest other point.
+double medianSpacing(const PointCloud& cloud);
 
 // Distances from every point of `from` to its nearest point in `to` (in parallel).
 std::vector<double> nearestDistances(const PointCloud& from, const PointCloud& to);

@@ -250,4 +250,38 @@ int writeSyntheticSample(const fs::path& dir, const SampleOptions& opt, const Pr
   return opt.views;
 }
 
+double sampleSurfaceDistance(const Eigen::Vector3d& p, unsigned seed) {
+  const Scene scene = makeScene(seed);
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& s : scene.spheres) best = std::min(best, std::abs((p - s.c).norm() - s.r));
+  for (const auto& b : scene.boxes) {
+    const Eigen::Vector3d q = (b.lo - p).cwiseMax(p - b.hi).cwiseMax(0.0);
+    if (q.squaredNorm() > 0) best = std::min(best, q.norm());
+    else best = std::min(best, (p - b.lo).cwiseMin(b.hi - p).minCoeff());
+  }
+  const double radial = p.head<2>().norm();
+  const double dz = p.z() - scene.ground.z;
+  best = std::min(best, radial <= scene.ground.r ? std::abs(dz) : std::hypot(radial - scene.ground.r, dz));
+  return best;
+}
+
+std::vector<Eigen::Vector3d> sampleSurfacePoints(const Reconstruction& views, int step, unsigned seed) {
+  const Scene scene = makeScene(seed);
+  std::vector<Eigen::Vector3d> out;
+  for (const auto& [id, img] : views.images) {
+    if (!img.registered) continue;
+    const Camera& cam = views.cameras.at(img.camera_id);
+    const Eigen::Matrix3d Rt = img.R().transpose();
+    const Eigen::Vector3d C = img.center();
+    for (int y = step / 2; y < cam.height; y += step)
+      for (int x = step / 2; x < cam.width; x += step) {
+        const Eigen::Vector2d n = cam.unproject(Eigen::Vector2d(x, y));
+        const Eigen::Vector3d d = (Rt * Eigen::Vector3d(n.x(), n.y(), 1.0)).normalized();
+        const Hit h = scene.intersect(C, d);
+        if (h.material >= 0) out.push_back(C + h.t * d);
+      }
+  }
+  return out;
+}
+
 }  // namespace parallax

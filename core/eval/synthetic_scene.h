@@ -4,7 +4,11 @@
 // true cameras (COLMAP text) and the scene description, so tests know the answer.
 #include <filesystem>
 
+#include <Eigen/Core>
+#include <vector>
+
 #include "base/progress.h"
+#include "scene/reconstruction.h"
 
 namespace parallax {
 
@@ -20,5 +24,11 @@ struct SampleOptions {
 
 // Returns the number of images written.
 int writeSyntheticSample(const std::filesystem::path& dir, const SampleOptions& options, const Progress& progress);
+
+// The sample's true surface (the scene of writeSyntheticSample with this seed), for judging dense
+// clouds: the distance of a point to the nearest surface, and surface points where the cameras
+// of `views` (registered images, pinhole or not) see it, one ray every pixel_step pixels.
+double sampleSurfaceDistance(const Eigen::Vector3d& p, unsigned seed = SampleOptions().seed);
+std::vector<Eigen::Vector3d> sampleSurfacePoints(const Reconstruction& views, int pixel_step, unsigned seed = SampleOptions().seed);
 
 }  // namespace parallax

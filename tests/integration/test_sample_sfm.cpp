@@ -44,7 +44,7 @@ TEST_F(SampleSfm, AllViewsRegisteredWithTightErrors) {
     EXPECT_TRUE(fs::exists(proj / "sparse" / f)) << f;
   // Re-running with nothing changed skips every stage.
   Pipeline pipeline;
-  for (const auto& name : pipeline.stageNames()) EXPECT_TRUE(pipeline.runStage(p, name, {}, Progress()).skipped) << name;
+  for (const auto& name : {"import", "features", "match", "sfm"}) EXPECT_TRUE(pipeline.runStage(p, name, {}, Progress()).skipped) << name;
   // Forced again with the same seed: the very same model.
   const std::string first = readTextFile(proj / "sparse" / "images.txt");
   pipeline.runStage(p, "sfm", {}, Progress(), /*force=*/true);

@@ -38,13 +38,14 @@ TempDir::~TempDir() {
 }
 
 Project runAll(const fs::path& images_dir, const fs::path& project_dir, const nlohmann::json& overrides,
-               const std::string& preset) {
+               const std::string& preset, const std::string& last_stage) {
   Pipeline pipeline;
   Project project = Project::create(project_dir, images_dir);
   project.preset = preset;
   for (const auto& name : pipeline.stageNames()) {
     const nlohmann::json o = overrides.contains(name) ? overrides.at(name) : nlohmann::json::object();
     pipeline.runStage(project, name, o, Progress());
+    if (name == last_stage) break;
   }
   return project;
 }

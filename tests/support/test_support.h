@@ -30,9 +30,10 @@ class TempDir {
   fs::path path_;
 };
 
-// Runs all stages on images_dir into project_dir with the given overrides ({"stage": {...}}).
+// Runs the stages up to last_stage (sparse by default) on images_dir into project_dir with the given
+// overrides ({"stage": {...}}).
 Project runAll(const fs::path& images_dir, const fs::path& project_dir, const nlohmann::json& overrides = {},
-               const std::string& preset = "balanced");
+               const std::string& preset = "balanced", const std::string& last_stage = "sfm");
 
 // Runs a shell command, returns its exit code; stdout+stderr go to *output when given.
 int runCommand(const std::string& cmd, std::string* output = nullptr);

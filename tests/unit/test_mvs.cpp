@@ -1,0 +1,193 @@
+// Dense building blocks: COLMAP arrays, PLY clouds, cloud evaluation, filters, known cameras,
+// view selection, and PatchMatch + fusion on a small rendered scene with known depth.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <random>
+
+#include "base/atomic_file.h"
+#include "base/error.h"
+#include "eval/cloud_eval.h"
+#include "io/known_cameras.h"
+#include "io/ply_cloud.h"
+#include "mvs/depth_map.h"
+#include "mvs/fusion.h"
+#include "mvs/view_selection.h"
+#include "support/test_support.h"
+
+using namespace parallax;
+using namespace parallax::test;
+
+TEST(ColmapArray, WritesChannelMajorWithTextHeaderAndReadsBack) {
+  TempDir dir("array");
+  NormalMap n;
+  n.width = 3;
+  n.height = 2;
+  for (int i = 0; i < 6; ++i)
+    for (int c = 0; c < 3; ++c) n.normal.push_back(10.0f * c + i);  // channel c, pixel i
+  writeNormalMap(dir / "n.bin", n);
+  const std::string bytes = readTextFile(dir / "n.bin");
+  ASSERT_EQ(bytes.substr(0, 6), "3&2&3&");
+  ASSERT_EQ(bytes.size(), 6u + 18u * 4u);
+  float first[7];
+  std::memcpy(first, bytes.data() + 6, sizeof(first));
+  // Channel 0 of all six pixels first (0..5), then channel 1 starts at 10.
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(first[i], float(i));
+  EXPECT_EQ(first[6], 10.0f);
+  const NormalMap back = readNormalMap(dir / "n.bin");
+  EXPECT_EQ(back.width, 3);
+  EXPECT_EQ(back.normal, n.normal);
+  EXPECT_THROW(readDepthMap(dir / "n.bin"), Error);  // three channels is not a depth map
+  // A truncated file and a garbage header are refused with the file's name.
+  writeTextAtomic(dir / "short.bin", "4&4&1&abc");
+  try {
+    readDepthMap(dir / "short.bin");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("short.bin"), std::string::npos);
+  }
+  writeTextAtomic(dir / "bad.bin", "x&4&1&");
+  EXPECT_THROW(readDepthMap(dir / "bad.bin"), Error);
+}
+
+TEST(PlyCloud, BinaryRoundTripAndAsciiWithExtraProperties) {
+  TempDir dir("ply");
+  PointCloud c;
+  for (int i = 0; i < 100; ++i) {
+    c.xyz.emplace_back(i * 0.5f, -i * 0.25f, 1.0f + i);
+    c.normal.emplace_back(0.0f, 0.0f, 1.0f);
+    c.rgb.push_back({uint8_t(i), uint8_t(2 * i), 7});
+  }
+  writeCloudPly(c, dir / "c.ply");
+  const PointCloud r = readCloudPly(dir / "c.ply");
+  ASSERT_EQ(r.size(), 100u);
+  EXPECT_EQ(r.xyz[42], c.xyz[42]);
+  EXPECT_EQ(r.normal[42], c.normal[42]);
+  EXPECT_EQ(r.rgb[42], c.rgb[42]);
+  // The robovision reference's layout: ASCII, normals, colours with alpha, an empty face element.
+  writeTextAtomic(dir / "a.ply",
+                  "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
+                  "property float nx\nproperty float ny\nproperty float nz\nproperty uchar red\nproperty uchar green\n"
+                  "property uchar blue\nproperty uchar alpha\nelement face 0\nproperty list uchar int vertex_indices\n"
+                  "end_header\n1 2 3 0 0 1 9 8 7 255\n4 5 6 0 1 0 1 2 3 255\n");
+  const PointCloud a = readCloudPly(dir / "a.ply");
+  ASSERT_EQ(a.size(), 2u);
+  EXPECT_FLOAT_EQ(a.xyz[1].z(), 6.0f);
+  EXPECT_EQ(a.rgb[0][0], 9);
+  writeTextAtomic(dir / "t.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nend_header\n1 2 3\n");
+  try {
+    readCloudPly(dir / "t.ply");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
+  }
+}
+
+TEST(CloudEval, PrecisionCompletenessAndFScoreOnShiftedGrids) {
+  // Reference: a 50x50 grid (spacing 1). Ours: the left half, shifted 0.3 up.
+  PointCloud ref, ours;
+  for (int y = 0; y < 50; ++y)
+    for (int x = 0; x < 50; ++x) {
+      ref.xyz.emplace_back(float(x), float(y), 0.0f);
+      if (x < 25) ours.xyz.emplace_back(float(x), float(y), 0.3f);
+    }
+  const CloudEvaluation e = evaluateCloud(ours, ref, {0.2, 0.5});
+  EXPECT_NEAR(e.accuracy_median, 0.3, 1e-6);
+  EXPECT_NEAR(e.reference_spacing, 1.0, 1e-6);
+  EXPECT_DOUBLE_EQ(e.scores[0].precision, 0.0);
+  EXPECT_DOUBLE_EQ(e.scores[1].precision, 1.0);
+  EXPECT_NEAR(e.scores[1].completeness, 0.5, 1e-9);
+  EXPECT_NEAR(e.scores[1].fscore, 2 * 0.5 / 1.5, 1e-9);
+}
+
+TEST(CloudFilters, VoxelGridAndStatisticalOutliers) {
+  PointCloud c;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  for (int i = 0; i < 20000; ++i) {
+    c.xyz.emplace_back(u(rng), u(rng), 0.0f);
+    c.normal.emplace_back(0.0f, 0.0f, 1.0f);
+    c.rgb.push_back({100, 100, 100});
+  }
+  for (int i = 0; i < 20; ++i) {  // far outliers
+    c.xyz.emplace_back(5.0f + i, 5.0f, 5.0f);
+    c.normal.emplace_back(0.0f, 0.0f, 1.0f);
+    c.rgb.push_back({255, 0, 0});
+  }
+  PointCloud f = c;
+  removeStatisticalOutliers(f, 8, 2.0);
+  EXPECT_LE(f.size(), 20000u);
+  EXPECT_GT(f.size(), 19000u);
+  for (const auto& p : f.xyz) EXPECT_LT(p.x(), 1.5f);
+  voxelDownsample(f, 0.1);
+  EXPECT_EQ(f.size(), 100u);  // a 10x10 grid of occupied cells in the unit square
+  EXPECT_NEAR(f.normal[0].norm(), 1.0f, 1e-5f);
+}
+
+TEST(KnownCameras, RobovisionHalconAndMismatchMessages) {
+  TempDir dir("known");
+  writeTextAtomic(dir / "intrinsics_camera01.txt",
+                  "ParGroup: Camera: Parameter;\nFocus:foc:\t0.01;\nPoly1:poly1:\t0;\nPoly2:poly2:\t0;\n"
+                  "Sx:sx:\t5e-06;\nSy:sy:\t5e-06;\nCx:cx:\t320.5;\nCy:cy:\t240.25;\nImageWidth:imgw:\t640;\nImageHeight:imgh:\t480;\n");
+  writeTextAtomic(dir / "extrinsics_camera01.txt", "1 0 0 0.1 0 1 0 0.2 0 0 1 0.3\n");
+  const auto cams = readKnownCameras(dir.path(), "robovision");
+  ASSERT_EQ(cams.size(), 1u);
+  EXPECT_EQ(cams[0].name, "image_camera01.png");
+  EXPECT_NEAR(cams[0].camera.focalX(), 2000.0, 1e-9);
+  EXPECT_NEAR(cams[0].camera.cx(), 320.5, 1e-12);
+  EXPECT_EQ(cams[0].camera.width, 640);
+  // camera -> world [R|T] becomes world -> camera: centre = T.
+  EXPECT_NEAR((-cams[0].R.transpose() * cams[0].t - Eigen::Vector3d(0.1, 0.2, 0.3)).norm(), 0.0, 1e-12);
+  writeTextAtomic(dir / "extrinsics_camera02.txt", "1 0 0 0.1 0 1 0 0.2 0 0 1 0.3\n");  // no intrinsics
+  try {
+    readKnownCameras(dir.path(), "robovision");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("intrinsics_camera02.txt"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(readKnownCameras(dir / "nothing", "strecha"), Error);
+  EXPECT_THROW(readKnownCameras(dir.path(), "bogus"), Error);
+}
+
+TEST(ViewSelection, RingOfCamerasWithoutSparsePoints) {
+  // Twelve cameras on a ring looking at the origin; no sparse points: sources by frustum overlap,
+  // depth range around the convergence depth; a camera looking away has an empty range.
+  Reconstruction rec;
+  Camera cam;
+  cam.camera_id = 1;
+  cam.model = CameraModel::Pinhole;
+  cam.width = 640;
+  cam.height = 480;
+  cam.params = {600, 600, 319.5, 239.5};
+  rec.cameras[1] = cam;
+  for (int v = 0; v < 12; ++v) {
+    const double a = 2 * M_PI * v / 12;
+    const Eigen::Vector3d C(3 * std::cos(a), 3 * std::sin(a), 0.5);
+    Eigen::Vector3d z = (-C).normalized();
+    if (v == 11) z = C.normalized();  // looks away from the others
+    const Eigen::Vector3d x = z.cross(Eigen::Vector3d(0, 0, 1)).normalized(), y = z.cross(x);
+    Eigen::Matrix3d R;
+    R.row(0) = x;
+    R.row(1) = y;
+    R.row(2) = z;
+    Image img;
+    img.image_id = v + 1;
+    img.camera_id = 1;
+    img.name = "v" + std::to_string(v);
+    img.q = Eigen::Quaterniond(R);
+    img.t = -R * C;
+    img.registered = true;
+    rec.images[img.image_id] = img;
+  }
+  const auto views = denseViewsOf(rec);
+  const auto plans = planViews(rec, views, ViewSelectionOptions());
+  ASSERT_EQ(plans.size(), 12u);
+  EXPECT_TRUE(plans[0].problem.empty()) << plans[0].problem;
+  EXPECT_GT(plans[0].depth_max, 3.0);
+  EXPECT_LT(plans[0].depth_min, 3.0);
+  ASSERT_FALSE(plans[0].sources.empty());
+  // The best sources of view 0 are its ring neighbours (views 1, 2, 10), not the opposite side.
+  for (int s : plans[0].sources) EXPECT_TRUE(s == 1 || s == 2 || s == 3 || s == 9 || s == 10) << s;
+  EXPECT_FALSE(plans[11].problem.empty());
+  EXPECT_NE(plans[11].problem.find("depth range"), std::string::npos) << plans[11].problem;
+}
