@@ -50,3 +50,8 @@ add_dependencies(render_offscreen_test parallax-cli)
 # The Debian package: built, installed with apt, run (builds a second, generic-CPU tree).
 add_test(NAME package_deb_test COMMAND ${PROJECT_SOURCE_DIR}/packaging/deb-test.sh)
 set_tests_properties(package_deb_test PROPERTIES TIMEOUT 2400 RUN_SERIAL TRUE)
+
+# Dense reconstruction: the sample's true surface, resume after a kill, COLMAP reading our maps.
+parallax_test(dense_test integration/test_dense.cpp)
+add_dependencies(dense_test parallax-cli)
+set_tests_properties(dense_test PROPERTIES TIMEOUT 1200)

@@ -314,7 +314,9 @@ class PatchMatchSolver {
     int ntried = 0;
     static const int kNeighbours[8][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}, {-5, 0}, {5, 0}, {0, -5}, {0, 5}};
     const Eigen::Vector3f r = ray(x, y);
-    for (const auto& nb : kNeighbours) {
+    const int neighbours = p_.geometric ? o_.geometric_neighbours : 8;
+    for (int k = 0; k < neighbours; ++k) {
+      const auto& nb = kNeighbours[k];
       const int nx = x + nb[0], ny = y + nb[1];
       if (nx < 0 || ny < 0 || nx >= W_ || ny >= H_) continue;
       const Hypothesis& h = hyp_[static_cast<size_t>(ny) * W_ + nx];

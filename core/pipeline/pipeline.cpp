@@ -56,6 +56,8 @@ bool Pipeline::upToDate(const Project& project, const std::string& stage) const 
   if (it == project.stages.end()) return false;
   if (it->second.status == "provided") return true;
   if (it->second.status != "done") return false;
+  for (const auto& f : find(stage)->outputs(project))
+    if (!std::filesystem::exists(f)) return false;
   return it->second.fingerprint == fingerprint(project, stage, resolveParams(project, stage));
 }
 
@@ -84,7 +86,10 @@ Pipeline::RunResult Pipeline::runStage(Project& project, const std::string& stag
   const nlohmann::json params = resolveParams(next, stage);
   const std::string fp = fingerprint(next, stage, params);
   RunResult result;
-  if (!force && rec.status == "done" && rec.fingerprint == fp) {
+  bool outputs_present = true;
+  for (const auto& f : s->outputs(next)) outputs_present = outputs_present && std::filesystem::exists(f);
+  if (!outputs_present && rec.status == "done") logInfo(stage, ": its results have gone; running it again");
+  if (!force && rec.status == "done" && rec.fingerprint == fp && outputs_present) {
     result.skipped = true;
     result.summary = rec.summary;
     logInfo(stage, ": up to date, skipped");

@@ -20,6 +20,8 @@ class Stage {
   std::string name() const { return schema().stage; }
   // Extra inputs that are not parameters or earlier stages (the image folder listing, for import).
   virtual std::string externalFingerprint(const Project&) const { return ""; }
+  // Files the stage's success leaves behind; when one has gone, the stage is not up to date.
+  virtual std::vector<std::filesystem::path> outputs(const Project&) const { return {}; }
   // Runs the stage. Must leave the project's artifacts as they were when it throws (Cancelled or Error).
   // Returns a summary that is stored in project.json.
   virtual nlohmann::json run(Project& project, const nlohmann::json& params, const Progress& progress) const = 0;

@@ -36,6 +36,10 @@ class DenseStage : public Stage {
     return s;
   }
 
+  std::vector<std::filesystem::path> outputs(const Project& project) const override {
+    return {project.denseDir() / "fused.ply"};
+  }
+
   nlohmann::json run(Project& project, const nlohmann::json& params, const Progress& progress) const override {
     DenseOptions o;
     o.max_image_size = params.at("max_image_size").get<int>();

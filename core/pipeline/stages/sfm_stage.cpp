@@ -60,6 +60,10 @@ class SfmStage : public Stage {
     return s;
   }
 
+  std::vector<std::filesystem::path> outputs(const Project& project) const override {
+    return {project.sparseDir() / "images.txt"};
+  }
+
   nlohmann::json run(Project& project, const nlohmann::json& params, const Progress& progress) const override {
     MapperOptions mo;
     mo.max_reproj_error = params.at("max_reproj_error").get<double>();

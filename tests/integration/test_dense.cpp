@@ -1,0 +1,246 @@
+// Dense reconstruction of the built-in sample, whose true surface is known exactly: accuracy and
+// completeness, resume after SIGKILL, COLMAP reading our workspace, and bad input.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
+
+#include "base/atomic_file.h"
+#include "base/error.h"
+#include "eval/cloud_eval.h"
+#include "eval/synthetic_scene.h"
+#include "geometry/pose_estimation.h"
+#include "io/model_io.h"
+#include "io/ply_cloud.h"
+#include "mvs/dense_reconstructor.h"
+#include "pipeline/known_cameras_project.h"
+#include "support/test_support.h"
+
+using namespace parallax;
+using namespace parallax::test;
+
+namespace {
+
+// Scene units: the ring of cameras has radius 3.2; one pixel at the objects is about 5 mm.
+constexpr double kTau1 = 0.01, kTau2 = 0.02;
+
+Project knownCamerasProject(const fs::path& sample, const fs::path& dir) {
+  Pipeline pipeline;
+  Project p = Project::create(dir, sample / "images");
+  importKnownCameras(pipeline, p, sample / "gt", "colmap", Progress());
+  return p;
+}
+
+bool anyTempFiles(const fs::path& dir) {
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.path().filename().string().find(".tmp") != std::string::npos) return true;
+  return false;
+}
+
+}  // namespace
+
+class SampleDense : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir("dense");
+    SampleOptions opt;
+    opt.views = 12;
+    writeSyntheticSample(dir_->path() / "scene", opt, Progress());
+  }
+  static void TearDownTestSuite() { delete dir_; }
+  static fs::path scene() { return dir_->path() / "scene"; }
+  static TempDir* dir_;
+};
+TempDir* SampleDense::dir_ = nullptr;
+
+TEST_F(SampleDense, KnownCamerasCloudMatchesTheTrueSurface) {
+  Project p = knownCamerasProject(scene(), dir_->path() / "known");
+  EXPECT_EQ(p.stages.at("sfm").status, "provided");
+  Pipeline pipeline;
+  const auto r = pipeline.runStage(p, "dense", {}, Progress());
+  EXPECT_EQ(r.summary["depth_maps"].get<int>(), 12);
+  const PointCloud cloud = readCloudPly(p.denseDir() / "fused.ply");
+  ASSERT_GT(cloud.size(), 100000u);
+  ASSERT_TRUE(cloud.hasNormals() && cloud.hasColors());
+  std::vector<double> acc(cloud.size());
+  for (size_t i = 0; i < cloud.size(); ++i) acc[i] = sampleSurfaceDistance(cloud.xyz[i].cast<double>());
+  // Completeness against the surface the true cameras see (a ray every 4 pixels).
+  PointCloud truth;
+  for (const auto& X : sampleSurfacePoints(readColmapText(scene() / "gt"), 4)) truth.xyz.push_back(X.cast<float>());
+  const std::vector<double> comp = nearestDistances(truth, cloud);
+  const CloudEvaluation ev = evaluateCloudDistances(acc, comp, {kTau1, kTau2});
+  std::cout << "[ MEASURED ] sample dense: " << cloud.size() << " points, accuracy median " << ev.accuracy_median
+            << " mean " << ev.accuracy_mean << " p90 " << ev.accuracy_p90 << "; precision/completeness/F at "
+            << kTau1 << ": " << ev.scores[0].precision << " / " << ev.scores[0].completeness << " / " << ev.scores[0].fscore
+            << ", at " << kTau2 << ": " << ev.scores[1].precision << " / " << ev.scores[1].completeness << " / "
+            << ev.scores[1].fscore << "\n";
+  EXPECT_LT(ev.accuracy_median, 0.004);
+  EXPECT_GT(ev.scores[0].precision, 0.85);
+  EXPECT_GT(ev.scores[1].precision, 0.9);
+  EXPECT_GT(ev.scores[0].completeness, 0.6);
+  EXPECT_GT(ev.scores[1].completeness, 0.75);
+  // Normals point the right way: on the ground disc (z near 0, inside the objects' footprint-free
+  // ring) they are close to +z.
+  int ground = 0, up = 0;
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    const auto& X = cloud.xyz[i];
+    if (std::abs(X.z()) < 0.01f && X.head<2>().norm() > 1.4f && X.head<2>().norm() < 2.4f) {
+      ++ground;
+      up += cloud.normal[i].z() > 0.9f;
+    }
+  }
+  ASSERT_GT(ground, 1000);
+  EXPECT_GT(double(up) / ground, 0.9);
+  // COLMAP's workspace layout.
+  for (const char* f : {"sparse/cameras.txt", "sparse/images.txt", "stereo/patch-match.cfg", "stereo/fusion.cfg", "summary.json",
+                        "images/view_000.png", "stereo/depth_maps/view_000.png.photometric.bin",
+                        "stereo/depth_maps/view_000.png.geometric.bin", "stereo/normal_maps/view_000.png.geometric.bin"})
+    EXPECT_TRUE(fs::exists(p.denseDir() / f)) << f;
+  EXPECT_FALSE(anyTempFiles(p.denseDir()));
+  // Up to date: skipped; forced: the same cloud, byte for byte (deterministic), every depth map reused.
+  EXPECT_TRUE(pipeline.runStage(p, "dense", {}, Progress()).skipped);
+  const std::string before = readTextFile(p.denseDir() / "fused.ply");
+  const auto again = pipeline.runStage(p, "dense", {}, Progress(), /*force=*/true);
+  EXPECT_EQ(again.summary["depth_maps_reused"].get<int>(), 12);
+  EXPECT_EQ(readTextFile(p.denseDir() / "fused.ply"), before);
+
+}
+
+TEST_F(SampleDense, FromOwnSparseModelAndReadByColmapFusion) {
+  // Photos -> sparse -> dense through the pipeline; then COLMAP's own CPU fusion reads our depth
+  // and normal maps. (COLMAP picks the views to fuse from the sparse points, so this uses our SfM.)
+  Project p = runAll(scene() / "images", dir_->path() / "sfm", {{"dense", {{"max_image_size", 400}}}}, "balanced", "dense");
+  const PointCloud cloud = readCloudPly(p.denseDir() / "fused.ply");
+  EXPECT_GT(cloud.size(), 30000u);
+  // The SfM frame is not the true one: align it by the cameras before measuring.
+  const Reconstruction ours = readColmapText(p.sparseDir()), truth = readColmapText(scene() / "gt");
+  std::vector<Eigen::Vector3d> src, dst;
+  for (const auto& [id, img] : ours.images)
+    for (const auto& [tid, timg] : truth.images)
+      if (img.registered && img.name == timg.name) {
+        src.push_back(img.center());
+        dst.push_back(timg.center());
+      }
+  ASSERT_EQ(src.size(), 12u);
+  const Similarity sim = estimateSimilarity(src, dst);
+  auto medianError = [&](const PointCloud& c) {
+    std::vector<double> d(c.size());
+    for (size_t i = 0; i < c.size(); ++i) d[i] = sampleSurfaceDistance(sim.apply(c.xyz[i].cast<double>()));
+    if (d.empty()) return 1e9;
+    std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+    return d[d.size() / 2];
+  };
+  const double ours_median = medianError(cloud);
+  std::cout << "[ MEASURED ] sample from own SfM at 400 px: " << cloud.size() << " points, median error " << ours_median << "\n";
+  EXPECT_LT(ours_median, 0.006);
+  if (runCommand("command -v colmap") == 0) {
+    std::string out;
+    const fs::path colmap_ply = dir_->path() / "colmap_fused.ply";
+    const int rc = runCommand("QT_QPA_PLATFORM=offscreen colmap stereo_fusion --workspace_path " + p.denseDir().string() +
+                                  " --workspace_format COLMAP --input_type geometric --output_path " + colmap_ply.string(), &out);
+    ASSERT_EQ(rc, 0) << out;
+    const PointCloud theirs = readCloudPly(colmap_ply);
+    std::cout << "[ MEASURED ] colmap stereo_fusion on our maps: " << theirs.size() << " points\n";
+    EXPECT_GT(theirs.size(), cloud.size() / 4);
+    EXPECT_LT(medianError(theirs), 0.008);  // COLMAP put the points on the true surface too
+  } else if (inCI()) {
+    FAIL() << "colmap is not installed (packaging/install-deps.sh installs it)";
+  } else {
+    std::cout << "[   NOTE   ] colmap not installed: skipped the stereo_fusion-reads-our-maps check\n";
+  }
+}
+
+TEST_F(SampleDense, KilledRunResumesWithTheSameCloud) {
+  // An uninterrupted run, then a run killed (SIGKILL) after some depth maps were written, rerun.
+  Project a = knownCamerasProject(scene(), dir_->path() / "whole");
+  const std::string flags = " -q --dense.max_image_size 320 --dense.geometric_iterations 1";
+  std::string out;
+  ASSERT_EQ(runCommand(cliPath() + " dense " + a.dir().string() + flags, &out), 0) << out;
+  const std::string whole = readTextFile(a.denseDir() / "fused.ply");
+
+  Project b = knownCamerasProject(scene(), dir_->path() / "killed");
+  const std::string json_before = readTextFile(b.jsonPath());
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", (cliPath() + " dense " + b.dir().string() + flags + " >/dev/null 2>&1").c_str(), (char*)nullptr);
+    _exit(127);
+  }
+  // Wait for the fourth finished depth map, then kill the whole process group of the shell.
+  const fs::path tasks = b.denseDir() / ".tasks";
+  int finished = 0;
+  for (int i = 0; i < 6000 && finished < 4; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    finished = 0;
+    if (fs::exists(tasks))
+      for (const auto& e : fs::directory_iterator(tasks)) finished += e.path().extension() == ".photometric";
+  }
+  ASSERT_GE(finished, 4);
+  runCommand("pkill -KILL -f 'parallax-cli dense " + b.dir().string() + "'");
+  int status = 0;
+  waitpid(pid, &status, 0);
+  EXPECT_FALSE(fs::exists(b.denseDir() / "fused.ply"));
+  EXPECT_EQ(readTextFile(b.jsonPath()), json_before);  // the project does not claim a dense cloud
+  ASSERT_EQ(runCommand(cliPath() + " dense " + b.dir().string() + flags, &out), 0) << out;
+  const auto summary = nlohmann::json::parse(readTextFile(b.denseDir() / "summary.json"));
+  EXPECT_GE(summary["depth_maps_reused"].get<int>(), 4);
+  EXPECT_EQ(readTextFile(b.denseDir() / "fused.ply"), whole);
+  EXPECT_FALSE(anyTempFiles(b.dir()));
+}
+
+TEST_F(SampleDense, BadInputGetsClearMessages) {
+  std::string out;
+  // A project without registered cameras.
+  {
+    const fs::path proj = dir_->path() / "nosfm";
+    ASSERT_EQ(runCommand(cliPath() + " new " + proj.string() + " --images " + (scene() / "images").string(), &out), 0) << out;
+    EXPECT_EQ(runCommand(cliPath() + " dense " + proj.string(), &out), 1);
+    EXPECT_NE(out.find("needs 'import' to run first"), std::string::npos) << out;
+    // A model with no registered cameras, given to the dense reconstruction directly.
+    try {
+      reconstructDense(Reconstruction(), scene() / "images", dir_->path() / "empty_ws", DenseOptions(), Progress());
+      ADD_FAILURE() << "no error";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("at least 2 registered cameras"), std::string::npos) << e.what();
+    }
+  }
+  // A known-cameras file that does not match the photos.
+  {
+    TempDir other("other");
+    fs::create_directories(other / "imgs");
+    for (int i = 0; i < 3; ++i) fs::copy_file(scene() / "images" / ("view_00" + std::to_string(i) + ".png"), other / "imgs" / ("photo" + std::to_string(i) + ".png"));
+    EXPECT_EQ(runCommand(cliPath() + " import-cameras " + (other / "p").string() + " --images " + (other / "imgs").string() +
+                             " --format colmap " + (scene() / "gt").string(), &out), 1);
+    EXPECT_NE(out.find("do not match the photos"), std::string::npos) << out;
+    EXPECT_NE(out.find((scene() / "gt").string()), std::string::npos) << out;
+  }
+  // A registered photo that has gone, and a camera turned away (empty depth range): those views
+  // are named and skipped, the others still make a cloud.
+  {
+    TempDir work("gone");
+    fs::copy(scene() / "images", work / "imgs");
+    fs::copy(scene() / "gt", work / "gt");
+    Reconstruction gt = readColmapText(work / "gt");
+    Image& away = gt.images.begin()->second;  // view_000 looks the other way
+    const Eigen::Vector3d centre = away.center();
+    away.q = Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY())) * away.q;
+    away.t = -(away.q * centre);
+    writeColmapText(gt, work / "gt");
+    Pipeline pipeline;
+    Project p = Project::create(work / "p", work / "imgs");
+    importKnownCameras(pipeline, p, work / "gt", "colmap", Progress());
+    fs::remove(work / "imgs" / "view_005.png");
+    const auto r = pipeline.runStage(p, "dense", {{"max_image_size", 320}}, Progress());
+    EXPECT_EQ(r.summary["depth_maps"].get<int>(), 10);
+    const std::string skipped = r.summary["skipped_views"].dump();
+    EXPECT_NE(skipped.find("view_005.png"), std::string::npos) << skipped;
+    EXPECT_NE(skipped.find("has gone"), std::string::npos) << skipped;
+    EXPECT_NE(skipped.find("view_000.png"), std::string::npos) << skipped;
+    EXPECT_NE(skipped.find("depth range"), std::string::npos) << skipped;
+    EXPECT_GT(r.summary["points"].get<int>(), 10000);
+  }
+}
