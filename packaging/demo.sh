@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The whole demo on a fresh Debian 12 machine: installs what is missing, builds, renders the
-# built-in synthetic sample, reconstructs it and says where the model is.
+# built-in synthetic sample, reconstructs it (sparse and dense) and says where the models are.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 packaging/install-deps.sh
@@ -13,10 +13,12 @@ if [ ! -d "$OUT/sample/images" ]; then
 fi
 "$CLI" run --images "$OUT/sample/images" --project "$OUT/project"
 "$CLI" eval-poses "$OUT/project" --gt "$OUT/sample/gt" --gt-format colmap | tail -n 3
-# A picture of the model, rendered offscreen (no X server needed).
-env -u DISPLAY "$CLI" render "$OUT/project" --out "$OUT/sparse.png" --view iso --size 1024x768
+# Pictures of the models, rendered offscreen (no X server needed).
+env -u DISPLAY "$CLI" render "$OUT/project/sparse" --out "$OUT/sparse.png" --view iso --size 1024x768
+env -u DISPLAY "$CLI" render "$OUT/project/dense/fused.ply" --out "$OUT/dense.png" --view iso --size 1024x768 --point-size 1
 echo
 echo "Demo finished."
 echo "  Sparse model (COLMAP text): $OUT/project/sparse/cameras.txt, images.txt, points3D.txt"
 echo "  Coloured point cloud:       $OUT/project/sparse/sparse.ply  (open in MeshLab or Blender)"
-echo "  Rendered picture:           $OUT/sparse.png"
+echo "  Dense cloud:                $OUT/project/dense/fused.ply  (points with normals and colours)"
+echo "  Rendered pictures:          $OUT/sparse.png, $OUT/dense.png"

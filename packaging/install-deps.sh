@@ -10,6 +10,7 @@ PKGS=(
   libcgal-dev libopenmesh-dev libassimp-dev
   qtbase5-dev libvtk9-dev libvtk9-qt-dev libosmesa6-dev
   xvfb xauth libgl1-mesa-dri fonts-dejavu-core
+  colmap
 )
 
 missing=()

@@ -39,6 +39,16 @@ void printSparseSummary(const Project& project) {
   if (s.value("models", 1) > 1) std::printf("%d models (the largest is in sparse/, the others in sparse/models/)\n", s.value("models", 1));
   std::printf("Sparse model: %s\n", project.sparseDir().string().c_str());
 }
+void printDenseSummary(const Project& project) {
+  const auto& s = project.stages.at("dense").summary;
+  std::printf("Dense cloud: %zu points from %d of %d views (%d depth maps reused), peak memory %.0f MB\n",
+              s.value("points", size_t(0)), s.value("depth_maps", 0), s.value("views", 0), s.value("depth_maps_reused", 0),
+              s.value("peak_memory_mb", 0.0));
+  if (s.contains("skipped_views"))
+    for (const auto& v : s["skipped_views"])
+      std::printf("  skipped %s: %s\n", v.value("view", std::string()).c_str(), v.value("problem", std::string()).c_str());
+  std::printf("Dense cloud file: %s  (open in MeshLab or Blender)\n", (project.denseDir() / "fused.ply").string().c_str());
+}
 }  // namespace
 
 int cmdNew(const Pipeline& pipeline, const RunRequest& req) {
@@ -75,7 +85,13 @@ int cmdRunStages(const Pipeline& pipeline, const RunRequest& req, const std::vec
   }
   // Check every override before any work starts.
   for (const auto& [stage, o] : req.overrides) pipeline.resolveParams(project, stage, o);
-  std::vector<std::string> stages = stages_in.empty() ? pipeline.stageNames() : stages_in;
+  std::vector<std::string> stages = stages_in;
+  if (stages.empty())
+    for (const auto& name : pipeline.stageNames()) {
+      stages.push_back(name);
+      if (name == req.until) break;
+    }
+  if (!req.until.empty() && stages.back() != req.until) throw Error("--until " + req.until, "unknown stage");
   for (const auto& name : stages) {
     ProgressPrinter printer(name);
     auto it = req.overrides.find(name);
@@ -87,6 +103,7 @@ int cmdRunStages(const Pipeline& pipeline, const RunRequest& req, const std::vec
     std::fflush(stdout);
   }
   if (std::find(stages.begin(), stages.end(), "sfm") != stages.end()) printSparseSummary(project);
+  if (std::find(stages.begin(), stages.end(), "dense") != stages.end()) printDenseSummary(project);
   return kOk;
 }
 

@@ -19,6 +19,7 @@ struct RunRequest {
   std::string preset;       // empty: keep the project's
   std::map<std::string, nlohmann::json> overrides;
   bool force = false;
+  std::string until;        // run: stop after this stage (empty: all)
 };
 
 int cmdNew(const Pipeline& pipeline, const RunRequest& req);

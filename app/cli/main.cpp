@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
   c_run->add_option("--images", req.images_dir, "folder of photos")->check(CLI::ExistingDirectory);
   c_run->add_option("--preset", req.preset, "fast | balanced | high");
   c_run->add_flag("--force", req.force, "re-run stages even when up to date");
+  c_run->add_option("--until", req.until, "stop after this stage (e.g. sfm for the sparse model only)");
   flags["run"].add(*c_run, pipeline);
 
   std::vector<std::pair<std::string, CLI::App*>> stage_cmds;

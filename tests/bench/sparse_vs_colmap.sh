@@ -44,7 +44,7 @@ for ds in "${SETS[@]}"; do
     colmap model_converter --input_path "$c/sparse/0" --output_path "$c/sparse/0" --output_type TXT >/dev/null 2>&1
     creg=$(grep -v '^#' "$c/sparse/0/images.txt" | awk 'NF>0' | awk 'NR%2==1' | wc -l)
   fi
-  timed "parallax_$ds" "$CLI" run --images "$img" --project "$p"
+  timed "parallax_$ds" "$CLI" run --images "$img" --project "$p" --until sfm
   preg=$(python3 -c "import json;print(json.load(open('$p/sparse/summary.json'))['registered'])")
   ct=$(sum_time "$WORK/colmap_$ds.time"); pt=$(sum_time "$WORK/parallax_$ds.time")
   ratio=$(awk -v a="$pt" -v b="$ct" 'BEGIN {printf "%.3f", a/b}')

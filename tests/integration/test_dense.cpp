@@ -9,6 +9,8 @@
 #include <chrono>
 #include <thread>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include "base/atomic_file.h"
 #include "base/error.h"
 #include "eval/cloud_eval.h"
@@ -137,6 +139,29 @@ TEST_F(SampleDense, FromOwnSparseModelAndReadByColmapFusion) {
   const double ours_median = medianError(cloud);
   std::cout << "[ MEASURED ] sample from own SfM at 400 px: " << cloud.size() << " points, median error " << ours_median << "\n";
   EXPECT_LT(ours_median, 0.006);
+  // `render PROJECT` shows the dense cloud: far more of the picture is covered than by the sparse one.
+  auto covered = [](const fs::path& png) {
+    const cv::Mat img = cv::imread(png.string());
+    long n = 0;
+    for (int y = 0; y < img.rows; ++y)
+      for (int x = 0; x < img.cols; ++x) {
+        const cv::Vec3b c = img.at<cv::Vec3b>(y, x);
+        n += std::abs(c[0] - 33) + std::abs(c[1] - 28) + std::abs(c[2] - 26) >= 24;  // not the background
+      }
+    return img.empty() ? 0.0 : double(n) / img.total();
+  };
+  {
+    std::string out;
+    const fs::path dense_png = dir_->path() / "dense.png", sparse_png = dir_->path() / "sparse.png";
+    ASSERT_EQ(runCommand("env -u DISPLAY " + cliPath() + " render " + p.dir().string() + " --out " + dense_png.string() +
+                             " --no-cameras --point-size 2 --size 640x480", &out), 0) << out;
+    ASSERT_EQ(runCommand("env -u DISPLAY " + cliPath() + " render " + p.sparseDir().string() + " --out " + sparse_png.string() +
+                             " --no-cameras --point-size 2 --size 640x480", &out), 0) << out;
+    const double d = covered(dense_png), sp = covered(sparse_png);
+    std::cout << "[ MEASURED ] rendered coverage: dense " << d << ", sparse " << sp << "\n";
+    EXPECT_GT(d, 0.15);
+    EXPECT_GT(d, 2 * sp);
+  }
   if (runCommand("command -v colmap") == 0) {
     std::string out;
     const fs::path colmap_ply = dir_->path() / "colmap_fused.ply";

@@ -9,7 +9,7 @@ namespace {
 const char* kKeys[][3] = {
     // key, label, stage whose parameters the item shows
     {"images", "Images", "import"},     {"cameras", "Cameras", "import"}, {"features", "Features", "features"},
-    {"match", "Matches", "match"},      {"sfm", "Sparse cloud", "sfm"},   {"dense", "Dense cloud", ""},
+    {"match", "Matches", "match"},      {"sfm", "Sparse cloud", "sfm"},   {"dense", "Dense cloud", "dense"},
     {"mesh", "Mesh", ""},               {"texture", "Texture", ""},
 };
 }
@@ -40,7 +40,6 @@ QString ProjectTree::stageOf(QTreeWidgetItem* item) { return item ? item->data(0
 void ProjectTree::refresh(const Project* p) {
   auto set = [this](const char* key, const QString& text) { item(key)->setText(1, text); };
   for (const auto& k : kKeys) item(k[0])->setText(1, tr("—"));
-  item("dense")->setText(1, tr("not available yet"));
   item("mesh")->setText(1, tr("not available yet"));
   item("texture")->setText(1, tr("not available yet"));
   if (!p) return;
@@ -68,6 +67,15 @@ void ProjectTree::refresh(const Project* p) {
                    .arg(r->summary.value("images", 0))
                    .arg(r->summary.value("points", 0)) + stale(r));
   else set("sfm", tr("not run"));
+  if (const auto* r = status("dense"); r && r->status != "never")
+    set("dense", tr("%1 points from %2 / %3 views")
+                     .arg(r->summary.value("points", 0))
+                     .arg(r->summary.value("depth_maps", 0))
+                     .arg(r->summary.value("views", 0)) + stale(r));
+  else set("dense", tr("not run"));
+  // Known cameras: the sparse stages were given, not computed.
+  if (const auto* r = status("sfm"); r && r->status == "provided")
+    set("sfm", tr("%1 known cameras (given)").arg(r->summary.value("registered", 0)));
 }
 
 }  // namespace parallax::ui
