@@ -62,6 +62,15 @@ void ensureWritableDir(const fs::path& dir) {
   if (::access(dir.c_str(), W_OK) != 0) throw Error(dir.string(), "folder is not writable");
 }
 
+void swapInDirectory(const fs::path& staged, const fs::path& target) {
+  const fs::path old = target.parent_path() / ("." + target.filename().string() + ".old");
+  std::error_code ec;
+  fs::remove_all(old, ec);
+  if (fs::exists(target)) fs::rename(target, old);
+  fs::rename(staged, target);
+  fs::remove_all(old, ec);
+}
+
 std::string readTextFile(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path.string(), "cannot open for reading");

@@ -18,6 +18,9 @@ void commitAtomic(const fs::path& tmp, const fs::path& path);
 fs::path tempPathFor(const fs::path& path);
 // Throws a clear error when dir cannot be created or written.
 void ensureWritableDir(const fs::path& dir);
+// Replaces the folder `target` by the fully written folder `staged` (beside it): the old one is
+// moved aside, the new one renamed in, the old one removed.
+void swapInDirectory(const fs::path& staged, const fs::path& target);
 std::string readTextFile(const fs::path& path);
 
 }  // namespace parallax

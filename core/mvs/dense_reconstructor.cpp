@@ -56,10 +56,15 @@ std::string viewKey(const DenseView& v) {
   return s;
 }
 
+// Bumped whenever the depth-map algorithm changes, so depth maps of an older build are not reused.
+constexpr int kDepthMapRevision = 2;
+
 std::string patchMatchKey(const PatchMatchOptions& o) {
-  return std::to_string(o.window_radius) + "|" + std::to_string(o.window_step) + "|" + std::to_string(o.iterations) + "|" +
+  return "rev" + std::to_string(kDepthMapRevision) + "|" + std::to_string(o.window_radius) + "|" + std::to_string(o.window_step) + "|" + std::to_string(o.iterations) + "|" +
          fmt(o.sigma_color) + "|" + fmt(o.sigma_spatial) + "|" + std::to_string(o.top_k) + "|" + fmt(o.max_cost) + "|" +
-         fmt(o.geom_weight) + "|" + fmt(o.geom_max_error) + "|" + std::to_string(o.seed);
+         fmt(o.geom_weight) + "|" + fmt(o.geom_max_error) + "|" + std::to_string(o.seed) + "|" +
+         std::to_string(o.coarse_to_fine) + "|" + std::to_string(o.fine_iterations) + "|" + std::to_string(o.coarse_min_size) +
+         "|" + std::to_string(o.geometric_neighbours);
 }
 
 cv::Mat readColour(const fs::path& p) {

@@ -13,6 +13,9 @@ namespace parallax {
 namespace {
 
 constexpr float kInvalidCost = 2.0f;
+// Windows flatter than this (standard deviation 1 % of the stretched intensity range, about 2.5 grey
+// levels) are noise, not texture: they are left empty instead of matched.
+constexpr float kMinWindowVariance = 1e-4f;
 constexpr int kMaxSamples = 11 * 11;
 constexpr int kMaxSources = 16;
 
@@ -222,7 +225,7 @@ class PatchMatchSolver {
       var += rw->weight[k] * dv * dv;
     }
     rw->var = var;
-    return var > 1e-5f;  // a flat window cannot be matched
+    return var > kMinWindowVariance;  // a flat window cannot be matched
   }
 
   // 1 - weighted NCC against one source through the homography H = A + b m^T; kInvalidCost when

@@ -74,12 +74,7 @@ KnownCamerasResult importKnownCameras(const Pipeline& pipeline, Project& project
     fs::remove_all(tmp, ec);
     throw;
   }
-  const fs::path old = project.dir() / ".sparse.old";
-  std::error_code ec;
-  fs::remove_all(old, ec);
-  if (fs::exists(project.sparseDir())) fs::rename(project.sparseDir(), old);
-  fs::rename(tmp, project.sparseDir());
-  fs::remove_all(old, ec);
+  swapInDirectory(tmp, project.sparseDir());
 
   const std::string fp = hexHash(fnv1a(fingerprint_text));
   for (const char* stage : {"features", "match", "sfm"}) {

@@ -11,6 +11,7 @@ cd "$(dirname "$0")/../.."
 DATA=${PARALLAX_DATASETS:-../shared/datasets}
 CLI=${PARALLAX_CLI:-build/app/parallax-cli}
 WORK=${BENCH_DIR:-$(mktemp -d /tmp/parallax-dense-bench.XXXXXX)}
+mkdir -p "$WORK"
 SETS=("$@")
 [ ${#SETS[@]} -eq 0 ] && SETS=(fountain temple robovision)
 [ -x "$CLI" ] || packaging/build.sh

@@ -135,12 +135,7 @@ class SfmStage : public Stage {
       fs::remove_all(tmp, ec);
       throw;
     }
-    const fs::path old = project.dir() / ".sparse.old";
-    std::error_code ec;
-    fs::remove_all(old, ec);
-    if (fs::exists(out)) fs::rename(out, old);
-    fs::rename(tmp, out);
-    fs::remove_all(old, ec);
+    swapInDirectory(tmp, out);
     logInfo("sfm: registered ", summary["registered"].get<int>(), " / ", total, " images, ",
             summary["points"].get<size_t>(), " points, mean track ", summary["mean_track_length"].get<double>(),
             ", mean reprojection error ", summary["mean_reprojection_error_px"].get<double>(), " px");
