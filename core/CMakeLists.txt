@@ -2,7 +2,7 @@
 file(GLOB_RECURSE CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(parallax_core STATIC ${CORE_SOURCES})
 target_include_directories(parallax_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_options(parallax_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
+target_compile_options(parallax_core PRIVATE -Wall -Wextra -Wno-unused-parameter -Wno-missing-field-initializers)
 target_compile_definitions(parallax_core PUBLIC PARALLAX_VERSION="${PROJECT_VERSION}")
 target_link_libraries(parallax_core
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json ${OpenCV_LIBS} Threads::Threads

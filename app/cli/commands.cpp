@@ -140,7 +140,8 @@ int cmdEvalPoses(const std::string& model_in, const std::string& gt, const std::
   return ev.registered >= 3 ? kOk : kFailed;
 }
 
-int cmdImportCameras(const Pipeline& pipeline, const RunRequest& req, const std::string& cameras, const std::string& format) {
+int cmdImportCameras(const Pipeline& pipeline, const RunRequest& req, const std::string& cameras, const std::string& format,
+                     bool intrinsics_only) {
   Project project = Project::exists(req.project_dir) ? Project::open(req.project_dir) : Project::create(req.project_dir, req.images_dir);
   if (fs::absolute(req.images_dir).lexically_normal() != project.imageDir()) project.setImageDir(req.images_dir);
   if (!req.preset.empty()) {
@@ -148,8 +149,13 @@ int cmdImportCameras(const Pipeline& pipeline, const RunRequest& req, const std:
     project.preset = req.preset;
   }
   ProgressPrinter printer("import-cameras");
-  const KnownCamerasResult r = importKnownCameras(pipeline, project, cameras, format, progressFor(printer));
+  const KnownCamerasResult r = importKnownCameras(pipeline, project, cameras, format, progressFor(printer), intrinsics_only);
   printer.finish();
+  if (intrinsics_only) {
+    std::printf("Project %s: known intrinsics for %d photos; sfm will keep them fixed\nNext: parallax-cli run --project %s\n",
+                project.dir().string().c_str(), r.matched, project.dir().string().c_str());
+    return kOk;
+  }
   std::printf("Project %s: %d photos with known cameras (features, match and sfm provided, not run)\n",
               project.dir().string().c_str(), r.matched);
   if (!r.without_camera.empty()) std::printf("  %zu photos have no camera in %s and are left out\n", r.without_camera.size(), cameras.c_str());

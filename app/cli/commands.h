@@ -27,7 +27,8 @@ int cmdNew(const Pipeline& pipeline, const RunRequest& req);
 int cmdRunStages(const Pipeline& pipeline, const RunRequest& req, const std::vector<std::string>& stages);
 int cmdExport(const std::string& project_or_model, const std::string& format, const std::string& out);
 int cmdEvalPoses(const std::string& model, const std::string& gt, const std::string& gt_format, const std::string& json_out);
-int cmdImportCameras(const Pipeline& pipeline, const RunRequest& req, const std::string& cameras, const std::string& format);
+int cmdImportCameras(const Pipeline& pipeline, const RunRequest& req, const std::string& cameras, const std::string& format,
+                     bool intrinsics_only);
 int cmdEvalCloud(const std::string& cloud, const std::string& reference, const std::vector<double>& taus,
                  const std::string& align, const std::string& gt, const std::string& gt_format, const std::string& json_out);
 int cmdSample(const std::string& dir, int views, int width, int height);

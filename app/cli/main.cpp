@@ -72,6 +72,8 @@ int main(int argc, char** argv) {
   c_cams->add_option("--format", cameras_format, "colmap | middlebury | strecha | robovision")->required();
   c_cams->add_option("cameras", cameras_path, "the cameras: COLMAP model folder, *_par.txt, folder of .camera files, or robovision images folder")->required();
   c_cams->add_option("--preset", req.preset, "fast | balanced | high");
+  bool intrinsics_only = false;
+  c_cams->add_flag("--intrinsics-only", intrinsics_only, "take only the intrinsics: SfM finds the poses and keeps the intrinsics fixed");
 
   std::string ref_cloud, align;
   std::vector<double> taus;
@@ -143,7 +145,7 @@ int main(int argc, char** argv) {
         req.overrides = overridesOf(name, &ok);
         return ok ? cmdRunStages(pipeline, req, {name}) : kUsage;
       }
-    if (c_cams->parsed()) return cmdImportCameras(pipeline, req, cameras_path, cameras_format);
+    if (c_cams->parsed()) return cmdImportCameras(pipeline, req, cameras_path, cameras_format, intrinsics_only);
     if (c_evc->parsed()) return cmdEvalCloud(src, ref_cloud, taus, align, gt, gt_format, json_out);
     if (c_export->parsed()) return cmdExport(src, format, out);
     if (c_eval->parsed()) return cmdEvalPoses(src, gt, gt_format, json_out);

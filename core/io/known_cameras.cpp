@@ -5,6 +5,9 @@
 #include <regex>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
+#include "base/atomic_file.h"
 #include "base/error.h"
 #include "io/model_io.h"
 
@@ -145,6 +148,33 @@ std::vector<KnownCamera> readKnownCameras(const fs::path& path, const std::strin
     if (!(std::abs(det - 1.0) < 1e-3) || !((k.R * k.R.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-3))
       throw Error(path.string(), "the rotation of " + k.name + " is not a rotation matrix");
     if (!(k.camera.focalX() > 0 && k.camera.focalY() > 0)) throw Error(path.string(), "the focal length of " + k.name + " is not positive");
+  }
+  return out;
+}
+
+void writeKnownIntrinsics(const fs::path& path, const std::map<std::string, Camera>& cameras) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [name, c] : cameras)
+    j[name] = {{"model", cameraModelName(c.model)}, {"width", c.width}, {"height", c.height}, {"params", c.params}};
+  writeTextAtomic(path, j.dump(2) + "\n");
+}
+
+std::map<std::string, Camera> readKnownIntrinsics(const fs::path& path) {
+  if (!fs::exists(path)) throw Error(path.string(), "not found: sfm.keep_intrinsics needs import-cameras --intrinsics-only first");
+  std::map<std::string, Camera> out;
+  try {
+    const auto j = nlohmann::json::parse(readTextFile(path));
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      Camera c;
+      c.model = cameraModelFromName(it.value().at("model").get<std::string>());
+      c.width = it.value().at("width").get<int>();
+      c.height = it.value().at("height").get<int>();
+      c.params = it.value().at("params").get<std::vector<double>>();
+      if (static_cast<int>(c.params.size()) != cameraModelParamCount(c.model)) throw Error(path.string(), it.key() + ": wrong number of camera parameters");
+      out[it.key()] = c;
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(path.string(), std::string("malformed: ") + e.what());
   }
   return out;
 }

@@ -5,6 +5,7 @@
 // extrinsics_cameraNN.txt). Pixel convention: OpenCV's (top-left pixel centre at 0, 0).
 #include <Eigen/Core>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -21,5 +22,9 @@ struct KnownCamera {
 
 // Throws Error naming the file and the problem.
 std::vector<KnownCamera> readKnownCameras(const std::filesystem::path& path, const std::string& format);
+
+// Intrinsics by image file name, as JSON ({"name": {"model", "width", "height", "params"}}), atomically.
+void writeKnownIntrinsics(const std::filesystem::path& path, const std::map<std::string, Camera>& cameras);
+std::map<std::string, Camera> readKnownIntrinsics(const std::filesystem::path& path);
 
 }  // namespace parallax

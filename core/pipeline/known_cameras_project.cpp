@@ -14,7 +14,7 @@ namespace parallax {
 namespace fs = std::filesystem;
 
 KnownCamerasResult importKnownCameras(const Pipeline& pipeline, Project& project, const fs::path& cameras_path,
-                                      const std::string& format, const Progress& progress) {
+                                      const std::string& format, const Progress& progress, bool intrinsics_only) {
   const std::vector<KnownCamera> known = readKnownCameras(cameras_path, format);
   pipeline.runStage(project, "import", {}, progress.sub(0, 0.9));
   std::map<std::string, const KnownCamera*> by_name;
@@ -56,6 +56,22 @@ KnownCamerasResult importKnownCameras(const Pipeline& pipeline, Project& project
                                            std::to_string(result.matched) + " of " + std::to_string(known.size()) +
                                            " camera names are photos there (at least 2 are needed)");
   for (const auto& n : result.without_camera) logWarn(n, ": no camera for this photo in ", cameras_path.string(), "; it is left out");
+  if (intrinsics_only) {
+    if (!result.without_camera.empty())
+      throw Error(cameras_path.string(), "has no intrinsics for " + std::to_string(result.without_camera.size()) +
+                                             " photo(s), e.g. " + result.without_camera.front());
+    std::map<std::string, Camera> intrinsics;
+    for (const auto& [id, img] : rec.images) intrinsics[img.name] = rec.cameras.at(id);
+    writeKnownIntrinsics(project.knownIntrinsicsPath(), intrinsics);
+    for (const char* stage : {"features", "match", "sfm"}) {
+      StageRecord& r = project.stage(stage);
+      if (r.status == "provided") r = StageRecord();
+    }
+    project.stage("sfm").params["keep_intrinsics"] = true;
+    project.save();
+    progress.report(1.0, std::to_string(result.matched) + " known intrinsics");
+    return result;
+  }
 
   // sparse/ is assembled beside the old one and swapped in whole.
   const fs::path tmp = project.dir() / (".sparse.tmp-" + std::to_string(std::random_device{}()));

@@ -18,7 +18,9 @@ struct KnownCamerasResult {
 
 // Creates the project when it does not exist. Throws Error naming the cameras file when it does
 // not match the photos (no name in common, or a camera whose image size differs from its photo).
+// intrinsics_only: only the intrinsics are taken (known_intrinsics.json), features, match and sfm
+// run as usual and sfm keeps them fixed (sfm.keep_intrinsics); the poses in the file are ignored.
 KnownCamerasResult importKnownCameras(const Pipeline& pipeline, Project& project, const std::filesystem::path& cameras,
-                                      const std::string& format, const Progress& progress);
+                                      const std::string& format, const Progress& progress, bool intrinsics_only = false);
 
 }  // namespace parallax

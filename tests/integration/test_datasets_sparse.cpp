@@ -7,7 +7,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "eval/pose_eval.h"
+#include "io/known_cameras.h"
 #include "io/model_io.h"
+#include "pipeline/known_cameras_project.h"
 #include "support/test_support.h"
 
 using namespace parallax;
@@ -47,6 +49,32 @@ TEST(DatasetSparse, MiddleburyTempleSparseRing) {
   EXPECT_EQ(ev.registered, 16);
   EXPECT_LE(ev.rotation_mean_deg, 0.3);
   EXPECT_LE(ev.centre_rms_percent, 0.3);
+}
+
+// SfM from the known (calibrated) intrinsics, kept fixed: the poses only.
+TEST(DatasetSparse, MiddleburyTempleWithKnownIntrinsics) {
+  PARALLAX_REQUIRE_DATASET(d, "middlebury_temple_sparse_ring");
+  TempDir dir("temple_known_k");
+  Pipeline pipeline;
+  Project p = Project::create(dir / "p", d);
+  importKnownCameras(pipeline, p, d / "templeSR_par.txt", "middlebury", Progress(), /*intrinsics_only=*/true);
+  EXPECT_TRUE(p.stages.at("sfm").params["keep_intrinsics"].get<bool>());
+  for (const char* stage : {"features", "match", "sfm"}) pipeline.runStage(p, stage, {}, Progress());
+  const Reconstruction rec = readColmapText(p.sparseDir());
+  EXPECT_EQ(rec.numRegistered(), 16);
+  // The intrinsics came back unchanged (to print precision).
+  const auto known = readKnownIntrinsics(p.knownIntrinsicsPath());
+  for (const auto& [id, img] : rec.images) {
+    if (!img.registered) continue;
+    const Camera& c = rec.cameras.at(img.camera_id);
+    const Camera& k = known.at(img.name);
+    EXPECT_NEAR(c.focalX(), 0.5 * (k.focalX() + k.focalY()), 1e-6) << img.name;
+    EXPECT_NEAR(c.cx(), k.cx(), 1e-6) << img.name;
+  }
+  const PoseEvaluation ev = evaluatePoses(rec, readGroundTruth(d / "templeSR_par.txt", "middlebury"));
+  report("temple, known intrinsics", ev);
+  EXPECT_LE(ev.rotation_mean_deg, 0.3);   // measured 0.17 deg
+  EXPECT_LE(ev.centre_rms_percent, 0.4);  // measured 0.28 % (fx and fy are averaged for bundle adjustment)
 }
 
 // Strecha's benchmark: every image registered, centres within 1 % of the scene extent.

@@ -8,6 +8,7 @@
 #include "base/log.h"
 #include "base/timer.h"
 #include "io/database.h"
+#include "io/known_cameras.h"
 #include "io/model_io.h"
 #include "pipeline/stage.h"
 #include "sfm/colorize.h"
@@ -56,12 +57,21 @@ class SfmStage : public Stage {
             {"min_model_size", ParamType::Int, 3, 2, 100000, "images", "smaller models are discarded"},
             {"local_ba_images", ParamType::Int, 6, 2, 100, "images", "images adjusted together after each registration"},
             {"seed", ParamType::Int, 1, 0, 1000000, "", "random seed for robust estimation (same seed, same result)"},
+            {"keep_intrinsics", ParamType::Bool, false, 0, 0, "",
+             "use the known intrinsics given by import-cameras --intrinsics-only and keep them fixed (poses only)"},
         }};
     return s;
   }
 
   std::vector<std::filesystem::path> outputs(const Project& project) const override {
     return {project.sparseDir() / "images.txt"};
+  }
+
+  std::string externalFingerprint(const Project& project) const override {
+    // The known intrinsics, when the project has them, are an input.
+    std::error_code ec;
+    if (!std::filesystem::exists(project.knownIntrinsicsPath(), ec)) return "";
+    return readTextFile(project.knownIntrinsicsPath());
   }
 
   nlohmann::json run(Project& project, const nlohmann::json& params, const Progress& progress) const override {
@@ -77,13 +87,35 @@ class SfmStage : public Stage {
     mo.local_ba_images = params.at("local_ba_images").get<int>();
     mo.seed = params.at("seed").get<int>();
 
+    const bool keep = params.at("keep_intrinsics").get<bool>();
+    std::map<std::string, Camera> known;
+    if (keep) {
+      known = readKnownIntrinsics(project.knownIntrinsicsPath());
+      // Known intrinsics are final: no self-calibration, nothing refined but the poses.
+      mo.refine_focal = false;
+      mo.refine_distortion = "none";
+      mo.refine_principal_point = false;
+      mo.self_calibrate = false;
+    }
     Timer timer;
     MapperInput input;
     {
       Database db(project.databasePath());
       input.cameras = db.readCameras();
+      int next_camera = 1;
+      for (const auto& [id, c] : input.cameras) next_camera = std::max(next_camera, id + 1);
       for (const auto& im : db.readImages()) {
         MapperImage mi{im.image_id, im.camera_id, im.name, {}};
+        if (keep) {
+          auto it = known.find(im.name);
+          if (it == known.end())
+            throw Error(project.knownIntrinsicsPath().string(), "has no intrinsics for " + im.name);
+          Camera c = it->second;
+          c.camera_id = next_camera++;
+          c.has_prior_focal = true;
+          input.cameras[c.camera_id] = c;
+          mi.camera_id = c.camera_id;
+        }
         for (const auto& k : db.readKeypoints(im.image_id)) mi.points2d.emplace_back(k.x, k.y);
         input.graph.addImage(im.image_id, static_cast<int>(mi.points2d.size()));
         input.images.push_back(std::move(mi));
