@@ -27,22 +27,22 @@ row() {  # name project seconds maxrss_kb openmvs_s openmvs_points openmvs_mb
     "$5" "$6" "$7" "$(awk -v a="$secs" -v b="$5" 'BEGIN{print a/b}')"
 }
 
+# sparse_then_dense NAME IMAGES MAX_SIZE OPENMVS_S OPENMVS_POINTS OPENMVS_MB: our own sparse model, then dense timed.
+sparse_then_dense() {
+  local name=$1 images=$2 size=$3 p="$WORK/$1" secs kb
+  rm -rf "$p"
+  "$CLI" run --images "$images" --project "$p" --until sfm -q > "$WORK/$name.sparse.log" 2>&1
+  /usr/bin/time -f "%e %M" -o "$WORK/$name.t" "$CLI" dense "$p" --dense.max_image_size "$size" -q > "$WORK/$name.log" 2>&1
+  read -r secs kb < "$WORK/$name.t"
+  row "$name" "$p" "$secs" "$kb" "$4" "$5" "$6"
+}
+
 printf "\n%-14s %9s %9s %10s %9s | %9s %10s %9s | %6s\n" "data set" "dense s" "s/view" "points" "peak MB" \
   "OpenMVS s" "points" "MB" "ratio"
 for ds in "${SETS[@]}"; do
   case $ds in
-    fountain)
-      p="$WORK/fountain"; rm -rf "$p"
-      "$CLI" run --images "$DATA/strecha_fountain-P11/images" --project "$p" --until sfm -q > "$WORK/fountain.sparse.log" 2>&1
-      /usr/bin/time -f "%e %M" -o "$WORK/fountain.t" "$CLI" dense "$p" --dense.max_image_size 1536 -q > "$WORK/fountain.log" 2>&1
-      read -r secs kb < "$WORK/fountain.t"
-      row fountain-P11 "$p" "$secs" "$kb" 870 2529263 1240 ;;
-    temple)
-      p="$WORK/temple"; rm -rf "$p"
-      "$CLI" run --images "$DATA/middlebury_temple_sparse_ring" --project "$p" --until sfm -q > "$WORK/temple.sparse.log" 2>&1
-      /usr/bin/time -f "%e %M" -o "$WORK/temple.t" "$CLI" dense "$p" --dense.max_image_size 640 -q > "$WORK/temple.log" 2>&1
-      read -r secs kb < "$WORK/temple.t"
-      row temple-ring "$p" "$secs" "$kb" 61 157140 210 ;;
+    fountain) sparse_then_dense fountain-P11 "$DATA/strecha_fountain-P11/images" 1536 870 2529263 1240 ;;
+    temple) sparse_then_dense temple-ring "$DATA/middlebury_temple_sparse_ring" 640 61 157140 210 ;;
     robovision)
       p="$WORK/robovision"; rm -rf "$p"; rv="$DATA/robovision_ring12"
       "$CLI" import-cameras "$p" --images "$rv/images" --format robovision "$rv/images" -q > "$WORK/rv.import.log" 2>&1
