@@ -79,7 +79,14 @@ TEST(Cli, RunEverydayFormWithPresetAndOverrides) {
   const std::string json_before = readTextFile(proj / "project.json");
   const std::string model_before = readTextFile(proj / "sparse" / "images.txt");
   const auto db_before = fs::file_size(proj / "database.db");
-  const int rc = runCommand("timeout --preserve-status -s INT 0.5 " + cliPath() + " features " + proj.string() + " --force", &out);
+  // SIGINT once the stage has reported progress (a fixed delay raced with program start-up on a
+  // busy machine: the signal came before the handler was installed).
+  const fs::path log = dir / "interrupted.log";
+  const std::string script = cliPath() + " features " + proj.string() + " --force > " + log.string() + " 2>&1 & pid=$!; "
+                             "for i in $(seq 1 3000); do grep -q \"features:\" " + log.string() + " && break; sleep 0.01; done; "
+                             "kill -INT $pid; wait $pid; exit $?";
+  const int rc = runCommand("sh -c '" + script + "'");
+  out = readTextFile(log);
   EXPECT_EQ(rc, 130) << out;
   EXPECT_NE(out.find("cancelled"), std::string::npos) << out;
   EXPECT_EQ(readTextFile(proj / "project.json"), json_before);
