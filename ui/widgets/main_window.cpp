@@ -20,6 +20,7 @@
 #include "base/error.h"
 #include "base/log.h"
 #include "io/model_io.h"
+#include "scene/scene_builder.h"
 #include "widgets/image_browser.h"
 #include "widgets/new_project_dialog.h"
 #include "widgets/parameter_panel.h"
@@ -261,10 +262,13 @@ void MainWindow::showSparse() {
     return;
   }
   // Reload only a model the viewport does not show yet, so a parameter change keeps the user's view.
-  const std::string key = project_->dir().string() + "|" + it->second.fingerprint + "|" + std::to_string(it->second.seconds);
+  // The densest cloud the project has: the dense one once it exists, else the sparse one.
+  std::string key = project_->dir().string() + "|" + it->second.fingerprint + "|" + std::to_string(it->second.seconds);
+  if (auto d = project_->stages.find("dense"); d != project_->stages.end() && d->second.status == "done")
+    key += "|dense|" + d->second.fingerprint + "|" + std::to_string(d->second.seconds);
   if (key == shown_model_) return;
   try {
-    viewport_->showModel(readColmapText(project_->sparseDir()));
+    viewport_->showModel(loadSceneSource(project_->dir()));
     shown_model_ = key;
   } catch (const std::exception& e) {
     appendLog(QString::fromStdString(std::string("cannot show the sparse model: ") + e.what()));
