@@ -98,6 +98,7 @@ DenseReport reconstructDense(const Reconstruction& sparse, const fs::path& image
   report.views = static_cast<int>(views.size());
   const int n = static_cast<int>(views.size());
   std::vector<std::string> problem(n);
+  std::vector<char> photo_ok(n, 1);  // the undistorted photo exists (it can serve as a source)
 
   // 1. Undistortion, one task per image.
   std::vector<std::string> image_fp(n);
@@ -117,6 +118,7 @@ DenseReport reconstructDense(const Reconstruction& sparse, const fs::path& image
       if (!fs::exists(in)) {
         std::lock_guard<std::mutex> lock(mu);
         problem[i] = "its photo " + in.string() + " has gone (moved or deleted)";
+        photo_ok[i] = 0;
         return;
       }
       if (taskDone(ws.task(img.name, "undistort"), fp) && fs::exists(out)) return;
@@ -125,6 +127,7 @@ DenseReport reconstructDense(const Reconstruction& sparse, const fs::path& image
       } catch (const Error& e) {
         std::lock_guard<std::mutex> lock(mu);
         problem[i] = e.what();
+        photo_ok[i] = 0;
         return;
       }
       markTaskDone(ws.task(img.name, "undistort"), fp);
@@ -142,7 +145,7 @@ DenseReport reconstructDense(const Reconstruction& sparse, const fs::path& image
   std::vector<std::vector<int>> sources(n);
   for (int i = 0; i < n; ++i)
     for (int s : plans[i].sources)
-      if (problem[s].empty() || problem[s].find("depth range") != std::string::npos) sources[i].push_back(s);
+      if (photo_ok[s]) sources[i].push_back(s);
   for (int i = 0; i < n; ++i)
     if (problem[i].empty() && sources[i].empty()) problem[i] = "none of its source views could be read";
   {

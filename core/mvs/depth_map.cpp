@@ -56,11 +56,21 @@ std::vector<float> readColmapArray(const fs::path& path, int* width, int* height
 
 void writeDepthMap(const fs::path& path, const DepthMap& d) { writeColmapArray(path, d.width, d.height, 1, d.depth); }
 
+namespace {
+// Reads an array that must have `channels` channels (`what` names it in the error).
+std::vector<float> readChannels(const fs::path& path, int channels, const char* what, int* width, int* height) {
+  int c = 0;
+  std::vector<float> v = readColmapArray(path, width, height, &c);
+  if (c != channels)
+    throw Error(path.string(), std::string(what) + " has " + std::to_string(channels) + (channels == 1 ? " channel" : " channels") +
+                                   ", this file has " + std::to_string(c));
+  return v;
+}
+}  // namespace
+
 DepthMap readDepthMap(const fs::path& path) {
   DepthMap d;
-  int c = 0;
-  d.depth = readColmapArray(path, &d.width, &d.height, &c);
-  if (c != 1) throw Error(path.string(), "a depth map has one channel, this file has " + std::to_string(c));
+  d.depth = readChannels(path, 1, "a depth map", &d.width, &d.height);
   return d;
 }
 
@@ -68,9 +78,7 @@ void writeNormalMap(const fs::path& path, const NormalMap& n) { writeColmapArray
 
 NormalMap readNormalMap(const fs::path& path) {
   NormalMap n;
-  int c = 0;
-  n.normal = readColmapArray(path, &n.width, &n.height, &c);
-  if (c != 3) throw Error(path.string(), "a normal map has three channels, this file has " + std::to_string(c));
+  n.normal = readChannels(path, 3, "a normal map", &n.width, &n.height);
   return n;
 }
 

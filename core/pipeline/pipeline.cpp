@@ -51,13 +51,18 @@ std::string Pipeline::fingerprint(const Project& project, const std::string& sta
   return hexHash(h);
 }
 
+bool Pipeline::outputsPresent(const Project& project, const std::string& stage) const {
+  for (const auto& f : find(stage)->outputs(project))
+    if (!std::filesystem::exists(f)) return false;
+  return true;
+}
+
 bool Pipeline::upToDate(const Project& project, const std::string& stage) const {
   auto it = project.stages.find(stage);
   if (it == project.stages.end()) return false;
   if (it->second.status == "provided") return true;
   if (it->second.status != "done") return false;
-  for (const auto& f : find(stage)->outputs(project))
-    if (!std::filesystem::exists(f)) return false;
+  if (!outputsPresent(project, stage)) return false;
   return it->second.fingerprint == fingerprint(project, stage, resolveParams(project, stage));
 }
 
@@ -86,8 +91,7 @@ Pipeline::RunResult Pipeline::runStage(Project& project, const std::string& stag
   const nlohmann::json params = resolveParams(next, stage);
   const std::string fp = fingerprint(next, stage, params);
   RunResult result;
-  bool outputs_present = true;
-  for (const auto& f : s->outputs(next)) outputs_present = outputs_present && std::filesystem::exists(f);
+  const bool outputs_present = outputsPresent(next, stage);
   if (!outputs_present && rec.status == "done") logInfo(stage, ": its results have gone; running it again");
   if (!force && rec.status == "done" && rec.fingerprint == fp && outputs_present) {
     result.skipped = true;

@@ -22,6 +22,8 @@ class Pipeline {
   nlohmann::json resolveParams(const Project& project, const std::string& stage, const nlohmann::json& overrides = {}) const;
   std::string fingerprint(const Project& project, const std::string& stage, const nlohmann::json& params) const;
   bool upToDate(const Project& project, const std::string& stage) const;
+  // False when a file the stage's last success left behind has gone.
+  bool outputsPresent(const Project& project, const std::string& stage) const;
 
   struct RunResult {
     bool skipped = false;
