@@ -1,5 +1,5 @@
 # parallax_scene: VTK scene building shared by the GUI viewport and the offscreen renderer (no Qt).
-add_library(parallax_scene STATIC scene/scene_builder.cpp scene/offscreen_renderer.cpp scene/mesh_actor.cpp)
+add_library(parallax_scene STATIC scene/scene_builder.cpp scene/offscreen_renderer.cpp scene/mesh_actor.cpp scene/hole_list.cpp)
 target_include_directories(parallax_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(parallax_scene PRIVATE -Wall -Wno-unused-parameter)
 target_link_libraries(parallax_scene PUBLIC parallax_core VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore

@@ -15,7 +15,12 @@ nlohmann::json Hole::toJson(bool with_loop) const {
                    {"area", area},
                    {"centre", {centre.x(), centre.y(), centre.z()}},
                    {"normal", {normal.x(), normal.y(), normal.z()}}};
-  if (with_loop) j["vertices"] = loop;
+  if (with_loop) {
+    j["vertices"] = loop;
+    nlohmann::json r = nlohmann::json::array();
+    for (const auto& p : rim) r.push_back({p.x(), p.y(), p.z()});
+    j["rim"] = r;
+  }
   return j;
 }
 
@@ -76,7 +81,7 @@ std::vector<Hole> findHoles(const TriangleMesh& m) {
     // The hole's own orientation runs against the surface's boundary edges.
     std::reverse(h.loop.begin() + 1, h.loop.end());
     const size_t n = h.loop.size();
-    for (int id : h.loop) h.centre += m.vertices[id].cast<double>();
+    for (int id : h.loop) h.centre += m.vertices[id].cast<double>(), h.rim.push_back(m.vertices[id]);
     h.centre /= double(n);
     for (size_t i = 0; i < n; ++i) {
       const Eigen::Vector3d a = m.vertices[h.loop[i]].cast<double>(), b = m.vertices[h.loop[(i + 1) % n]].cast<double>();

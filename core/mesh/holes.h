@@ -17,6 +17,7 @@ namespace parallax {
 struct Hole {
   int id = 0;
   std::vector<int> loop;          // vertex ids in boundary order
+  std::vector<Eigen::Vector3f> rim;  // their positions (the GUI draws and picks rims from holes.json)
   double perimeter = 0;
   double area = 0;                // of a fan from the centre: an estimate of the missing surface
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();

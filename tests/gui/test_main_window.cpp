@@ -6,13 +6,19 @@
 #include <QSignalSpy>
 #include <QSpinBox>
 #include <QSurfaceFormat>
+#include <QPushButton>
 #include <QTest>
+#include <QUndoStack>
 #include <QVTKOpenGLNativeWidget.h>
 
 #include "base/atomic_file.h"
 #include "eval/synthetic_scene.h"
 #include "io/model_io.h"
 #include "support/test_support.h"
+#include "io/ply_mesh.h"
+#include "mesh/mesh_cleanup.h"
+#include "pipeline/hole_edits.h"
+#include "widgets/holes_panel.h"
 #include "widgets/image_browser.h"
 #include "widgets/main_window.h"
 #include "widgets/parameter_panel.h"
@@ -117,6 +123,104 @@ class GuiTest : public QObject {
     QTest::qWait(100);
     saveShot(w.grab().toImage(), "image_browser.png");
     w.show3DTab();
+  }
+
+  void holeRepairByClickWithUndoRedoAndReopen() {
+    // Two round holes cut on purpose into the sample's mesh, beside whatever holes it has already.
+    // Sizes from the mesh: the project's frame is the reconstruction's own, not the truth's.
+    TriangleMesh cut = readMeshPly(project_ / "mesh" / "mesh.ply");
+    Eigen::Vector3f lo = cut.vertices[0], hi = cut.vertices[0];
+    for (const auto& v : cut.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+    const float size = (hi - lo).norm(), radius = 0.015f * size;
+    const std::vector<Eigen::Vector3f> centres = cutRoundHoles(cut, 2, radius, 0.2f * size);
+    QCOMPARE(centres.size(), size_t(2));
+    writeMeshPly(cut, project_ / "mesh" / "mesh.ply");
+    MainWindow w;
+    w.resize(1400, 900);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QVERIFY(w.openProject(QString::fromStdString(project_.string())));
+    w.parameters()->showStage(w.project(), "holes");
+    QCOMPARE(w.parameters()->setValueText("auto_fill", "false"), QString());
+    QSignalSpy spy(&w, &MainWindow::runFinished);
+    w.runStages({"holes"}, /*force=*/true);
+    QVERIFY(spy.wait(120000));
+    QVERIFY2(spy.takeFirst().at(0).toBool(), qPrintable(w.lastMessage()));
+    // The Holes item shows the mesh with its rims; the panel lists every hole.
+    w.tree()->setCurrentItem(w.tree()->item("holes"));
+    QCOMPARE(w.shownItem(), QString("holes"));
+    QCOMPARE(w.viewport()->meshMode(), QString("holes"));
+    const HoleList list = w.holesPanel()->holes();
+    QVERIFY(list.holes.size() >= 2);
+    QCOMPARE(w.holesPanel()->rows(), int(list.holes.size()));
+    QCOMPARE(list.open, list.holes.size());
+    int target = -1;
+    for (const auto& h : list.holes)
+      if ((h.centre.cast<float>() - centres[0]).norm() < radius) target = h.id;
+    QVERIFY(target >= 0);
+    const auto before = w.project()->stages.at("holes").summary;
+    // Fly to the hole, then click a few pixels off its rim in the viewport: that selects it.
+    w.viewport()->flyToHole(target);
+    w.viewport()->highlightHole(-1);
+    QTest::qWait(100);
+    const HoleInfo* h = list.find(target);
+    QPoint at;
+    QVERIFY(w.viewport()->widgetPointOf(h->rim[h->rim.size() / 3].cast<double>(), at));
+    at += QPoint(3, 2);
+    QVERIFY(w.viewport()->vtkWidget()->rect().contains(at));
+    QSignalSpy clicked(w.viewport(), &ui::Viewport::holeClicked);
+    QTest::mouseClick(w.viewport()->vtkWidget(), Qt::LeftButton, Qt::NoModifier, at);
+    QCOMPARE(clicked.count(), 1);
+    QCOMPARE(clicked.first().at(0).toInt(), target);
+    QCOMPARE(w.holesPanel()->selectedHole(), target);
+    // The selected rim is drawn in bright yellow.
+    const QImage shot = w.viewport()->screenshot();
+    saveShot(w.grab().toImage(), "hole_selected.png");
+    long yellow = 0;
+    const QImage rgb = shot.convertToFormat(QImage::Format_RGB888);
+    for (int y = 0; y < rgb.height(); ++y)
+      for (int x = 0; x < rgb.width(); ++x) {
+        const QColor c = rgb.pixelColor(x, y);
+        yellow += c.red() > 200 && c.green() > 170 && c.blue() < 80;
+      }
+    QVERIFY2(yellow > 100, qPrintable(QString("%1 yellow pixels").arg(yellow)));
+    // Fill selected: one hole fewer, the mesh stays manifold.
+    QTest::mouseClick(w.holesPanel()->fillSelectedButton(), Qt::LeftButton);
+    QVERIFY(spy.wait(120000));
+    QVERIFY2(spy.takeFirst().at(0).toBool(), qPrintable(w.lastMessage()));
+    auto summary = [&] { return w.project()->stages.at("holes").summary; };
+    QCOMPARE(summary()["filled"].get<size_t>(), size_t(1));
+    QCOMPARE(summary()["open_after"].get<size_t>(), before["open_after"].get<size_t>() - 1);
+    const MeshTopology t = analyseTopology(readMeshPly(project_ / "mesh" / "mesh_filled.ply"));
+    QCOMPARE(t.non_manifold_edges + t.non_manifold_vertices, size_t(0));
+    QCOMPARE(t.boundary_loops, before["open_after"].get<size_t>() - 1);
+    QCOMPARE(w.holesPanel()->holes().find(target)->status, std::string("filled by hand"));
+    QCOMPARE(w.undoStack()->count(), 1);
+    // Undo (Ctrl+Z): the same vertex and face counts as before the fill; redo (Ctrl+Shift+Z) fills again.
+    w.activateWindow();
+    QVERIFY(QTest::qWaitForWindowActive(&w));
+    QTest::keyClick(&w, Qt::Key_Z, Qt::ControlModifier);
+    QVERIFY(spy.wait(120000));
+    QVERIFY(spy.takeFirst().at(0).toBool());
+    QCOMPARE(summary()["filled"].get<size_t>(), size_t(0));
+    QCOMPARE(summary()["vertices"].get<size_t>(), before["vertices"].get<size_t>());
+    QCOMPARE(summary()["faces"].get<size_t>(), before["faces"].get<size_t>());
+    QVERIFY(readHoleEdits(*w.project()).empty());
+    QTest::keyClick(&w, Qt::Key_Z, Qt::ControlModifier | Qt::ShiftModifier);
+    QVERIFY(spy.wait(120000));
+    QVERIFY(spy.takeFirst().at(0).toBool());
+    QCOMPARE(summary()["filled"].get<size_t>(), size_t(1));
+    const size_t filled_faces = summary()["faces"].get<size_t>();
+    // Reopened, the project shows the repaired mesh and its undo history.
+    MainWindow again;
+    again.show();
+    QVERIFY(again.openProject(QString::fromStdString(project_.string())));
+    again.tree()->setCurrentItem(again.tree()->item("holes"));
+    QCOMPARE(again.undoStack()->count(), 1);
+    QCOMPARE(again.holesPanel()->holes().find(target)->status, std::string("filled by hand"));
+    QVERIFY(again.viewport()->mesh() && again.viewport()->mesh()->file.filename() == "mesh_filled.ply");
+    QCOMPARE(again.viewport()->mesh()->mesh.faces.size(), filled_faces);
+    QVERIFY2(again.tree()->item("holes")->text(1).startsWith("1 filled"), qPrintable(again.tree()->item("holes")->text(1)));
   }
 
   void cancelLeavesProjectUnchanged() {

@@ -119,24 +119,12 @@ TEST_F(SampleSurface, HolesCutOnPurposeAreFoundAndFilledOnTheSurface) {
   // Where the ground runs out of the solver's box the surface stays open: that loop is left alone.
   const MeshTopology t0 = analyseTopology(mesh);
   ASSERT_EQ(t0.non_manifold_edges + t0.non_manifold_vertices, 0u);
-  // Centres: mesh vertices closest to the true surface, spread apart (the first, then farthest ones).
-  std::vector<Eigen::Vector3f> centres;
-  for (size_t v = 0; v < mesh.vertices.size() && centres.size() < 3; v += 997) {
-    const Eigen::Vector3f& p = mesh.vertices[v];
-    if (sampleSurfaceDistance(p.cast<double>()) > 0.003 || p.norm() > 1.5) continue;
-    bool far = true;
-    for (const auto& c : centres) far = far && (c - p).norm() > 0.6;
-    if (far) centres.push_back(p);
-  }
-  ASSERT_EQ(centres.size(), 3u);
+  // Centres: mesh vertices on the true surface, spread apart.
   const float radius = 0.08f;
-  std::vector<bool> keep(mesh.faces.size(), true);
-  for (size_t f = 0; f < mesh.faces.size(); ++f)
-    for (const auto& c : centres)
-      for (int k = 0; k < 3; ++k)
-        if ((mesh.vertices[mesh.faces[f][k]] - c).norm() < radius) keep[f] = false;
-  mesh.keepFaces(keep);
-  cleanMesh(mesh, co, Progress(), cr);  // a cut can pinch a vertex: repaired as the holes stage does
+  const std::vector<Eigen::Vector3f> centres = cutRoundHoles(mesh, 3, radius, 0.6f, [](const Eigen::Vector3f& p) {
+    return sampleSurfaceDistance(p.cast<double>()) < 0.003 && p.norm() < 1.5;
+  });
+  ASSERT_EQ(centres.size(), 3u);
   const std::vector<Hole> all = findHoles(mesh);
   ASSERT_EQ(all.size(), t0.boundary_loops + 3);
   std::vector<Hole> holes;  // the three cut: their centres are the cut centres

@@ -1,5 +1,9 @@
 #include "support/test_support.h"
 
+#include "eval/synthetic_scene.h"
+#include "mesh/holes.h"
+#include "mesh/mesh_cleanup.h"
+
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -11,6 +15,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <cstdlib>
@@ -89,5 +94,32 @@ int runCommand(const std::string& cmd, std::string* output) {
 }
 
 std::string cliPath() { return PARALLAX_CLI; }
+
+std::vector<Eigen::Vector3f> cutRoundHoles(TriangleMesh& mesh, size_t count, float radius, float spacing,
+                                           const std::function<bool(const Eigen::Vector3f&)>& accept) {
+  std::vector<Eigen::Vector3f> rims;
+  for (const auto& h : findHoles(mesh))
+    for (int v : h.loop) rims.push_back(mesh.vertices[v]);
+  std::vector<Eigen::Vector3f> centres;
+  const size_t step = std::max<size_t>(1, std::min<size_t>(997, mesh.vertices.size() / 3000));
+  for (size_t v = 0; v < mesh.vertices.size() && centres.size() < count; v += step) {
+    const Eigen::Vector3f& p = mesh.vertices[v];
+    if (accept && !accept(p)) continue;
+    bool far = true;
+    for (const auto& r : rims) far = far && (r - p).norm() > 3 * radius;
+    for (const auto& c : centres) far = far && (c - p).norm() > spacing;
+    if (far) centres.push_back(p);
+  }
+  std::vector<bool> keep(mesh.faces.size(), true);
+  for (size_t f = 0; f < mesh.faces.size(); ++f)
+    for (const auto& c : centres)
+      for (int k = 0; k < 3; ++k)
+        if ((mesh.vertices[mesh.faces[f][k]] - c).norm() < radius) keep[f] = false;
+  mesh.keepFaces(keep);
+  CleanupOptions co;
+  CleanupReport cr;
+  cleanMesh(mesh, co, Progress(), cr);
+  return centres;
+}
 
 }  // namespace parallax::test

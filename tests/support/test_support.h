@@ -1,10 +1,12 @@
 #pragma once
 // Helpers shared by the tests: where the real data sets are, scratch folders, running stages.
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
+#include "mesh/triangle_mesh.h"
 #include "pipeline/pipeline.h"
 
 namespace parallax::test {
@@ -40,6 +42,12 @@ Project runAll(const fs::path& images_dir, const fs::path& project_dir, const nl
 // the model covers; *coverage gets the covered share of the frame. Writes the drawing to save_png
 // when given.
 double texturedPhotoDifference(const Project& project, size_t view, double* coverage, const fs::path& save_png = {});
+
+// Cuts `count` round holes of `radius` into a mesh around vertices at least `spacing` apart and 3
+// radii from any rim it has, that `accept` takes (all when empty), then repairs what a cut pinched
+// (as the holes stage does). Returns the centres; fewer than count when the mesh has no room.
+std::vector<Eigen::Vector3f> cutRoundHoles(TriangleMesh& mesh, size_t count, float radius, float spacing,
+                                           const std::function<bool(const Eigen::Vector3f&)>& accept = {});
 
 // Runs a shell command, returns its exit code; stdout+stderr go to *output when given.
 int runCommand(const std::string& cmd, std::string* output = nullptr);

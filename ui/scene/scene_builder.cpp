@@ -123,6 +123,7 @@ void SceneBuilder::showMesh(const DisplayMesh& mesh, const std::string& mode) {
 
 void SceneBuilder::clear() {
   removeMeshActors();
+  highlightRim({});
   if (points_) renderer_->RemoveActor(points_);
   if (cameras_) renderer_->RemoveActor(cameras_);
   points_ = cameras_ = nullptr;
@@ -242,6 +243,63 @@ void SceneBuilder::show(const Reconstruction& rec) {
 
 int SceneBuilder::imageIdOfCameraCell(long cell) const {
   return cell >= 0 && cell < static_cast<long>(cell_to_image_.size()) ? cell_to_image_[cell] : -1;
+}
+
+void SceneBuilder::highlightRim(const std::vector<Eigen::Vector3f>& rim) {
+  if (highlight_) renderer_->RemoveActor(highlight_);
+  highlight_ = nullptr;
+  if (rim.size() < 2) return;
+  auto pts = vtkSmartPointer<vtkPoints>::New();
+  for (const auto& p : rim) pts->InsertNextPoint(p.x(), p.y(), p.z());
+  auto lines = vtkSmartPointer<vtkCellArray>::New();
+  std::vector<vtkIdType> loop(rim.size() + 1);
+  for (size_t i = 0; i <= rim.size(); ++i) loop[i] = vtkIdType(i % rim.size());
+  lines->InsertNextCell(vtkIdType(loop.size()), loop.data());
+  auto poly = vtkSmartPointer<vtkPolyData>::New();
+  poly->SetPoints(pts);
+  poly->SetLines(lines);
+  auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+  mapper->SetInputData(poly);
+  // Drawn in front of the surface it lies on, so the whole rim shows.
+  mapper->SetResolveCoincidentTopologyToPolygonOffset();
+  mapper->SetRelativeCoincidentTopologyLineOffsetParameters(0, -66000);
+  highlight_ = vtkSmartPointer<vtkActor>::New();
+  highlight_->SetMapper(mapper);
+  highlight_->GetProperty()->SetColor(1.0, 0.85, 0.1);
+  highlight_->GetProperty()->SetLineWidth(6.0f);
+  highlight_->GetProperty()->SetLighting(false);
+  renderer_->AddActor(highlight_);
+}
+
+void SceneBuilder::lookAt(const Eigen::Vector3d& centre, const Eigen::Vector3d& direction, double radius) {
+  vtkCamera* cam = renderer_->GetActiveCamera();
+  Eigen::Vector3d dir = direction.norm() > 1e-12 ? direction.normalized() : Eigen::Vector3d(0, 0, 1);
+  // Slightly off the normal, so the rim's relief reads; up stays the scene's up where it can.
+  Eigen::Vector3d up = up_;
+  if (std::abs(dir.dot(up)) > 0.95) up = dir.unitOrthogonal();
+  const double half = 0.5 * cam->GetViewAngle() * M_PI / 180.0;
+  const double dist = std::max(1e-6, 1.3 * radius / std::sin(half));
+  const Eigen::Vector3d eye = centre + dist * dir;
+  cam->SetFocalPoint(centre.data());
+  cam->SetPosition(eye.data());
+  cam->SetViewUp(up.data());
+  cam->OrthogonalizeViewUp();
+  renderer_->ResetCameraClippingRange();
+}
+
+bool SceneBuilder::worldToDisplay(const Eigen::Vector3d& p, Eigen::Vector2d& out) const {
+  vtkCamera* cam = renderer_->GetActiveCamera();
+  double pos[3], fp[3];
+  cam->GetPosition(pos);
+  cam->GetFocalPoint(fp);
+  const Eigen::Vector3d eye(pos[0], pos[1], pos[2]), look = Eigen::Vector3d(fp[0], fp[1], fp[2]) - eye;
+  if ((p - eye).dot(look) <= 0) return false;
+  renderer_->SetWorldPoint(p.x(), p.y(), p.z(), 1.0);
+  renderer_->WorldToDisplay();
+  double d[3];
+  renderer_->GetDisplayPoint(d);
+  out = Eigen::Vector2d(d[0], d[1]);
+  return true;
 }
 
 void SceneBuilder::fitView() {

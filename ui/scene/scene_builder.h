@@ -51,12 +51,20 @@ class SceneBuilder {
   double sceneScale() const { return scale_; }
   // Image id of the camera frustum that owns a picked cell, -1 when none.
   int imageIdOfCameraCell(long cell) const;
+  // One hole's rim drawn thick and bright over everything else (empty: none).
+  void highlightRim(const std::vector<Eigen::Vector3f>& rim);
+  // Looks at a point along a direction (a hole's normal) from far enough to see `radius` around it.
+  void lookAt(const Eigen::Vector3d& centre, const Eigen::Vector3d& direction, double radius);
+  // Screen pixel (origin bottom left, as VTK's display coordinates) of a world point; false when
+  // the point is behind the eye.
+  bool worldToDisplay(const Eigen::Vector3d& p, Eigen::Vector2d& out) const;
 
  private:
   vtkRenderer* renderer_;
   SceneStyle style_;
   vtkSmartPointer<vtkActor> points_, cameras_;
   std::vector<vtkSmartPointer<vtkActor>> mesh_actors_;
+  vtkSmartPointer<vtkActor> highlight_;
   void removeMeshActors();
   void frame(const std::vector<Eigen::Vector3d>& points);  // sets centre_ and radius_
   Reconstruction rec_;

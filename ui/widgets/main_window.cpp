@@ -16,11 +16,17 @@
 #include <QStatusBar>
 #include <QTabWidget>
 #include <QToolBar>
+#include <QUndoStack>
+#include <QComboBox>
 
 #include "base/error.h"
 #include "base/log.h"
 #include "io/model_io.h"
 #include "scene/scene_builder.h"
+#include "pipeline/hole_edits.h"
+#include "scene/hole_list.h"
+#include "widgets/hole_commands.h"
+#include "widgets/holes_panel.h"
 #include "widgets/image_browser.h"
 #include "widgets/new_project_dialog.h"
 #include "widgets/parameter_panel.h"
@@ -53,6 +59,13 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   params_ = new ParameterPanel(pipeline_, paramDock);
   paramDock->setWidget(params_);
   addDockWidget(Qt::RightDockWidgetArea, paramDock);
+
+  auto* holesDock = new QDockWidget(tr("Holes"), this);
+  holesDock->setObjectName("holesDock");
+  holes_panel_ = new HolesPanel(holesDock);
+  holesDock->setWidget(holes_panel_);
+  addDockWidget(Qt::RightDockWidgetArea, holesDock);
+  undo_ = new QUndoStack(this);
 
   auto* logDock = new QDockWidget(tr("Log"), this);
   logDock->setObjectName("logDock");
@@ -90,6 +103,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   });
   connect(runner_, &StageRunner::finished, this, [this](bool ok, bool cancelled, QString message) {
     last_message_ = message;
+    setBusyUi(false);
     progress_->setVisible(false);
     cancel_->setEnabled(false);
     status_->setText(ok ? tr("Ready") : message);
@@ -107,6 +121,14 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   });
   connect(tree_, &ProjectTree::stageSelected, this, [this](QString stage) {
     params_->showStage(project_.get(), stage.toStdString());
+  });
+  connect(tree_, &ProjectTree::itemSelected, this, [this](QString key) { showItem(key); });
+  connect(holes_panel_, &HolesPanel::holeHovered, viewport_, &Viewport::highlightHole);
+  connect(holes_panel_, &HolesPanel::holeSelected, viewport_, &Viewport::flyToHole);
+  connect(holes_panel_, &HolesPanel::fillRequested, this, &MainWindow::fillHoles);
+  connect(viewport_, &Viewport::holeClicked, this, [this](int id) {
+    holes_panel_->selectHole(id);
+    appendLog(tr("hole %1 selected").arg(id));
   });
   // Only the tree: a full refresh would rebuild the panel while its own editor is still emitting.
   connect(params_, &ParameterPanel::parametersChanged, this, [this](QString) { tree_->refresh(project_.get()); });
@@ -152,13 +174,39 @@ void MainWindow::buildMenus() {
   file->addSeparator();
   file->addAction(tr("&Quit"), qApp, &QApplication::quit)->setShortcut(QKeySequence::Quit);
 
+  QMenu* edit = menuBar()->addMenu(tr("&Edit"));
+  undo_act_ = edit->addAction(tr("Undo"), this, &MainWindow::undo);
+  undo_act_->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_Z));
+  redo_act_ = edit->addAction(tr("Redo"), this, &MainWindow::redo);
+  redo_act_->setShortcuts({QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_Z), QKeySequence(Qt::CTRL | Qt::Key_Y)});
+  auto updateUndo = [this] {
+    undo_act_->setEnabled(undo_->canUndo() && !busy());
+    redo_act_->setEnabled(undo_->canRedo() && !busy());
+    undo_act_->setText(undo_->canUndo() ? tr("Undo %1").arg(undo_->undoText()) : tr("Undo"));
+    redo_act_->setText(undo_->canRedo() ? tr("Redo %1").arg(undo_->redoText()) : tr("Redo"));
+  };
+  connect(undo_, &QUndoStack::indexChanged, this, updateUndo);
+  connect(undo_, &QUndoStack::cleanChanged, this, updateUndo);
+  updateUndo();
+  holes_panel_->setUndoActions(undo_act_, redo_act_);
+
   QToolBar* bar = addToolBar(tr("Run"));
   bar->setObjectName("runToolbar");
   QAction* runAct = bar->addAction(tr("Run all"), this, [this] { runAll(); });
   runAct->setObjectName("runAll");
   bar->addAction(tr("Run selected stage"), this, [this] {
     if (!params_->stage().empty()) runStages({QString::fromStdString(params_->stage())}, true);
-  });
+  })->setToolTip(tr("Run the selected stage again, even when it is up to date"));
+  bar->addAction(tr("Run from here"), this, [this] {
+    if (params_->stage().empty()) return;
+    QStringList from;
+    bool on = false;
+    for (const auto& n : pipeline_.stageNames()) {
+      on = on || n == params_->stage();
+      if (on) from << QString::fromStdString(n);
+    }
+    runStages(from, true);
+  })->setToolTip(tr("Run the selected stage again and every stage after it"));
   bar->addSeparator();
   for (const char* v : {"front", "iso", "top"})
     bar->addAction(tr(v), this, [this, v] { viewport_->setView(v); });
@@ -169,6 +217,18 @@ void MainWindow::buildMenus() {
   point_size_->setValue(3);
   bar->addWidget(point_size_);
   connect(point_size_, QOverload<double>::of(&QDoubleSpinBox::valueChanged), viewport_, &Viewport::setPointSize);
+  bar->addWidget(new QLabel(tr("  Surface "), bar));
+  mode_box_ = new QComboBox(bar);
+  mode_box_->setObjectName("surfaceMode");
+  const std::pair<const char*, const char*> modes[] = {{"As photographed", "auto"}, {"Shaded", "shaded"},
+                                                       {"Textured", "textured"}, {"Wireframe", "wireframe"},
+                                                       {"Holes in red", "holes"}, {"Points only", "points"}};
+  for (const auto& [label, mode] : modes) mode_box_->addItem(tr(label), QString(mode));
+  mode_box_->setToolTip(tr("How the surface is drawn: with its photo texture, shaded, as a wireframe, with its open holes "
+                           "in red (click near one to select it), or hidden to show the points"));
+  bar->addWidget(mode_box_);
+  connect(mode_box_, QOverload<int>::of(&QComboBox::activated), this,
+          [this](int i) { viewport_->setMeshMode(mode_box_->itemData(i).toString()); });
   QAction* cams = bar->addAction(tr("Cameras"));
   cams->setCheckable(true);
   cams->setChecked(true);
@@ -199,6 +259,7 @@ bool MainWindow::openProject(const QString& dir) {
   }
   addRecent(QString::fromStdString(project_->dir().string()));
   browser_->setProject(project_.get());
+  rebuildUndoStack();
   refresh();
   showSparse();
   return true;
@@ -220,6 +281,7 @@ bool MainWindow::createProject(const QString& images_dir, const QString& project
     return false;
   }
   addRecent(QString::fromStdString(project_->dir().string()));
+  rebuildUndoStack();
   refresh();
   return true;
 }
@@ -232,6 +294,7 @@ void MainWindow::runStages(const QStringList& stages_in, bool force) {
   progress_->setValue(0);
   progress_->setVisible(true);
   cancel_->setEnabled(true);
+  setBusyUi(true);
   status_->setText(tr("Running..."));
   runner_->start(*project_, stages, force);
 }
@@ -253,28 +316,121 @@ void MainWindow::refresh() {
   showSparse();
 }
 
-void MainWindow::showSparse() {
+namespace {
+std::string fileKey(const std::filesystem::path& f) {
+  std::error_code ec;
+  if (!std::filesystem::exists(f, ec)) return "-";
+  return std::to_string(std::filesystem::file_size(f, ec)) + ":" +
+         std::to_string(std::filesystem::last_write_time(f, ec).time_since_epoch().count());
+}
+}  // namespace
+
+void MainWindow::showItem(const QString& key) {
+  shown_item_ = key;
   if (!project_) return;
   auto it = project_->stages.find("sfm");
   if (it == project_->stages.end() || it->second.status == "never") {
     viewport_->clear();
     shown_model_.clear();
+    holes_panel_->setHoles({});
     return;
   }
-  // Reload only a model the viewport does not show yet, so a parameter change keeps the user's view.
-  // The densest cloud the project has: the dense one once it exists, else the sparse one.
-  std::string key = project_->dir().string() + "|" + it->second.fingerprint + "|" + std::to_string(it->second.seconds);
-  for (const char* stage : {"dense", "mesh", "holes", "texture"})
-    if (auto d = project_->stages.find(stage); d != project_->stages.end() && d->second.status == "done")
-      key += std::string("|") + stage + "|" + d->second.fingerprint + "|" + std::to_string(d->second.seconds);
-  if (key == shown_model_) return;
+  namespace fs = std::filesystem;
+  const fs::path textured = project_->textureDir() / "model.ply", filled = project_->meshDir() / "mesh_filled.ply",
+                 raw = project_->meshDir() / "mesh.ply";
+  // What the item holds: the sparse stages their cloud and cameras, dense its cloud, mesh the raw
+  // surface, holes the repaired one with its rims; the rest (and no item) the most finished model.
+  bool dense = true;
+  fs::path mesh_file;
+  QString mode = "auto";
+  if (key == "images" || key == "cameras" || key == "features" || key == "match" || key == "sfm") {
+    dense = false;
+    mode = "points";
+  } else if (key == "dense") {
+    mode = "points";
+  } else if (key == "mesh") {
+    mesh_file = raw;
+    mode = "shaded";
+  } else if (key == "holes") {
+    mesh_file = fs::exists(filled) ? filled : raw;
+    mode = "holes";
+  } else {
+    for (const fs::path& f : {textured, filled, raw})
+      if (fs::exists(f)) {
+        mesh_file = f;
+        break;
+      }
+  }
+  HoleList holes;
   try {
-    // The most finished surface over the cloud: the textured model, else the filled mesh, else the mesh.
-    const DisplayMesh mesh = loadDisplayMesh(project_->dir());
-    viewport_->showModel(loadSceneSource(project_->dir()), &mesh);
-    shown_model_ = key;
+    holes = readHoleList(project_->meshDir() / "holes.json");
   } catch (const std::exception& e) {
-    appendLog(QString::fromStdString(std::string("cannot show the sparse model: ") + e.what()));
+    appendLog(QString::fromStdString(e.what()));
+  }
+  holes_panel_->setHoles(holes);
+  const std::string shown = key.toStdString() + "|" + mode.toStdString() + "|" + fileKey(mesh_file) + "|" +
+                            fileKey(project_->sparseDir() / "images.txt") + "|" +
+                            (dense ? fileKey(project_->denseDir() / "fused.ply") : "") + "|" +
+                            fileKey(project_->meshDir() / "holes.json");
+  if (shown == shown_model_) return;
+  try {
+    const Reconstruction rec = dense ? loadSceneSource(project_->dir()) : readColmapText(project_->sparseDir());
+    std::shared_ptr<DisplayMesh> mesh;
+    if (!mesh_file.empty() && fs::exists(mesh_file)) mesh = std::make_shared<DisplayMesh>(loadDisplayMesh(mesh_file));
+    viewport_->showModel(rec, mesh, mesh ? mode : "points");
+    viewport_->setHoles(holes);
+    const int i = mode_box_->findData(mesh ? mode : "points");
+    if (i >= 0) mode_box_->setCurrentIndex(i);
+    shown_model_ = shown;
+  } catch (const std::exception& e) {
+    appendLog(QString::fromStdString(std::string("cannot show the model: ") + e.what()));
+  }
+}
+
+void MainWindow::setBusyUi(bool busy) {
+  holes_panel_->setBusy(busy);
+  undo_act_->setEnabled(!busy && undo_->canUndo());
+  redo_act_->setEnabled(!busy && undo_->canRedo());
+}
+
+void MainWindow::fillHoles(const QList<int>& ids) {
+  if (!project_ || busy() || ids.isEmpty()) return;
+  std::vector<int> v(ids.begin(), ids.end());
+  const auto dir = project_->dir();
+  try {
+    undo_->push(new FillHolesCommand(dir, v, [this] { runStages({"holes"}); }));
+  } catch (const std::exception& e) {
+    QMessageBox::warning(this, "Parallax", QString::fromStdString(e.what()));
+  }
+}
+
+void MainWindow::undo() {
+  if (busy() || !undo_->canUndo()) return;
+  try {
+    undo_->undo();
+  } catch (const std::exception& e) {
+    QMessageBox::warning(this, "Parallax", QString::fromStdString(e.what()));
+  }
+}
+
+void MainWindow::redo() {
+  if (busy() || !undo_->canRedo()) return;
+  try {
+    undo_->redo();
+  } catch (const std::exception& e) {
+    QMessageBox::warning(this, "Parallax", QString::fromStdString(e.what()));
+  }
+}
+
+void MainWindow::rebuildUndoStack() {
+  // The stack is a view of mesh/hole_edits.json: one command per fill already recorded.
+  undo_->clear();
+  if (!project_) return;
+  try {
+    for (const HoleEdit& e : readHoleEdits(*project_))
+      undo_->push(new FillHolesCommand(project_->dir(), {e.hole}, [this] { runStages({"holes"}); }, true));
+  } catch (const std::exception& e) {
+    appendLog(QString::fromStdString(e.what()));
   }
 }
 

@@ -12,6 +12,9 @@ class QProgressBar;
 class QPushButton;
 class QTabWidget;
 class QDoubleSpinBox;
+class QComboBox;
+class QUndoStack;
+class QAction;
 
 namespace parallax::ui {
 
@@ -20,6 +23,7 @@ class ParameterPanel;
 class Viewport;
 class ImageBrowser;
 class StageRunner;
+class HolesPanel;
 
 class MainWindow : public QMainWindow {
   Q_OBJECT
@@ -45,6 +49,15 @@ class MainWindow : public QMainWindow {
   QString statusText() const;
   void showImagesTab();
   void show3DTab();
+  HolesPanel* holesPanel() const { return holes_panel_; }
+  QUndoStack* undoStack() const { return undo_; }
+  // Manual hole repair: records the fills as one undoable edit and reruns the holes stage.
+  void fillHoles(const QList<int>& ids);
+  void undo();
+  void redo();
+  // Shows what a tree item holds ("dense", "mesh", "holes", "texture", ...; "" = the most finished).
+  void showItem(const QString& key);
+  QString shownItem() const { return shown_item_; }
 
  signals:
   void runFinished(bool ok, bool cancelled);
@@ -52,7 +65,9 @@ class MainWindow : public QMainWindow {
  private:
   void buildMenus();
   void refresh();
-  void showSparse();
+  void showSparse() { showItem(shown_item_); }
+  void rebuildUndoStack();
+  void setBusyUi(bool busy);
   void explainUnregistered();
   void appendLog(const QString& line);
   void addRecent(const QString& dir);
@@ -73,7 +88,13 @@ class MainWindow : public QMainWindow {
   StageRunner* runner_;
   class QMenu* recent_menu_ = nullptr;
   QString last_message_;
-  std::string shown_model_;  // fingerprint of the sparse model in the viewport
+  std::string shown_model_;  // what the viewport shows: item and the files' fingerprints
+  QString shown_item_;       // the tree item whose content the viewport shows ("": the most finished)
+  HolesPanel* holes_panel_;
+  QUndoStack* undo_;
+  QAction* undo_act_ = nullptr;
+  QAction* redo_act_ = nullptr;
+  QComboBox* mode_box_ = nullptr;
 };
 
 }  // namespace parallax::ui

@@ -19,6 +19,9 @@ ProjectTree::ProjectTree(QWidget* parent) : QTreeWidget(parent) {
   setColumnCount(2);
   setHeaderLabels({tr("Item"), tr("Status")});
   header()->setSectionResizeMode(0, QHeaderView::ResizeToContents);
+  header()->setStretchLastSection(true);
+  // Wide enough for "12 / 12 registered, 4521 points" beside the item names at the default size.
+  setMinimumWidth(360);
   setRootIsDecorated(false);
   for (const auto& k : kKeys) {
     auto* it = new QTreeWidgetItem(this, {tr(k[1]), tr("—")});
@@ -26,7 +29,9 @@ ProjectTree::ProjectTree(QWidget* parent) : QTreeWidget(parent) {
     it->setData(0, Qt::UserRole + 1, QString(k[2]));
   }
   connect(this, &QTreeWidget::currentItemChanged, this, [this](QTreeWidgetItem* cur, QTreeWidgetItem*) {
-    if (cur) emit stageSelected(stageOf(cur));
+    if (!cur) return;
+    emit stageSelected(stageOf(cur));
+    emit itemSelected(cur->data(0, Qt::UserRole).toString());
   });
 }
 
@@ -39,7 +44,10 @@ QTreeWidgetItem* ProjectTree::item(const QString& key) const {
 QString ProjectTree::stageOf(QTreeWidgetItem* item) { return item ? item->data(0, Qt::UserRole + 1).toString() : QString(); }
 
 void ProjectTree::refresh(const Project* p) {
-  auto set = [this](const char* key, const QString& text) { item(key)->setText(1, text); };
+  auto set = [this](const char* key, const QString& text) {
+    item(key)->setText(1, text);
+    item(key)->setToolTip(1, text);
+  };
   for (const auto& k : kKeys) item(k[0])->setText(1, tr("—"));
   if (!p) return;
   auto status = [&](const std::string& stage) -> const StageRecord* {

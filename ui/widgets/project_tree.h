@@ -18,6 +18,7 @@ class ProjectTree : public QTreeWidget {
 
  signals:
   void stageSelected(QString stage);
+  void itemSelected(QString key);  // the item's key, as item() takes it
 };
 
 }  // namespace parallax::ui

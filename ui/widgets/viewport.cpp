@@ -2,6 +2,7 @@
 
 #include <QMouseEvent>
 #include <QVBoxLayout>
+#include <cmath>
 #include <QVTKOpenGLNativeWidget.h>
 #include <vtkCellPicker.h>
 #include <vtkGenericOpenGLRenderWindow.h>
@@ -34,13 +35,61 @@ void Viewport::render() {
   widget_->update();
 }
 
-void Viewport::showModel(const Reconstruction& rec, const DisplayMesh* mesh) {
+void Viewport::showModel(const Reconstruction& rec, std::shared_ptr<const DisplayMesh> mesh, const QString& mode) {
   scene_->show(rec);
-  if (mesh && mesh->present()) {
-    scene_->showMesh(*mesh, "auto");
+  mesh_ = std::move(mesh);
+  mode_ = mode;
+  if (mesh_ && mesh_->present() && mode_ != "points") {
+    scene_->showMesh(*mesh_, mode_.toStdString());
     scene_->setView("iso");
   }
   render();
+}
+
+void Viewport::setMeshMode(const QString& mode) {
+  mode_ = mode;
+  if (!mesh_ || !mesh_->present()) return;
+  scene_->showMesh(*mesh_, mode.toStdString());
+  render();
+}
+
+void Viewport::setHoles(const HoleList& holes) {
+  holes_ = holes;
+  scene_->highlightRim({});
+  render();
+}
+
+void Viewport::highlightHole(int id) {
+  const HoleInfo* h = holes_.find(id);
+  scene_->highlightRim(h ? h->rim : std::vector<Eigen::Vector3f>{});
+  render();
+}
+
+void Viewport::flyToHole(int id) {
+  const HoleInfo* h = holes_.find(id);
+  if (!h) return;
+  // Far enough to see the hole and some surface around it.
+  const double radius = std::max(h->perimeter / M_PI, 0.02 * holes_.model_size);
+  scene_->lookAt(h->centre, h->normal, radius);
+  highlightHole(id);
+}
+
+bool Viewport::widgetPointOf(const Eigen::Vector3d& p, QPoint& out) const {
+  Eigen::Vector2d d;
+  if (!scene_->worldToDisplay(p, d)) return false;
+  const double ratio = widget_->devicePixelRatioF();
+  out = QPoint(int(std::lround(d.x() / ratio)), int(std::lround(widget_->height() - d.y() / ratio)));
+  return true;
+}
+
+int Viewport::holeAt(const QPoint& pos, double pixels) const {
+  const Eigen::Vector2d click(pos.x(), pos.y());
+  return nearestHole(holes_, click, [this](const Eigen::Vector3d& p, Eigen::Vector2d& s) {
+    QPoint q;
+    if (!widgetPointOf(p, q)) return false;
+    s = Eigen::Vector2d(q.x(), q.y());
+    return true;
+  }, pixels);
 }
 
 void Viewport::clear() {
@@ -84,7 +133,16 @@ bool Viewport::eventFilter(QObject* obj, QEvent* ev) {
   if (obj == widget_ && ev->type() == QEvent::MouseButtonPress) press_ = static_cast<QMouseEvent*>(ev)->pos();
   if (obj == widget_ && ev->type() == QEvent::MouseButtonRelease) {
     auto* me = static_cast<QMouseEvent*>(ev);
-    if ((me->pos() - press_).manhattanLength() < 4 && scene_->camerasActor()) {
+    const bool click = (me->pos() - press_).manhattanLength() < 4;
+    // A click near an open hole's rim selects that hole (when holes are shown).
+    if (click && !holes_.holes.empty() && mode_ == "holes") {
+      const int hole = holeAt(me->pos());
+      if (hole >= 0) {
+        emit holeClicked(hole);
+        return QWidget::eventFilter(obj, ev);
+      }
+    }
+    if (click && scene_->camerasActor()) {
       auto picker = vtkSmartPointer<vtkCellPicker>::New();
       picker->SetTolerance(0.01);
       const double ratio = widget_->devicePixelRatioF();

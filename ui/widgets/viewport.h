@@ -7,6 +7,7 @@
 #include <functional>
 #include <memory>
 
+#include "scene/hole_list.h"
 #include "scene/scene_builder.h"
 
 class QVTKOpenGLNativeWidget;
@@ -20,8 +21,21 @@ class Viewport : public QWidget {
  public:
   explicit Viewport(QWidget* parent = nullptr);
   ~Viewport() override;
-  // The model, and the mesh over it when given (textured when it has a texture).
-  void showModel(const Reconstruction& rec, const DisplayMesh* mesh = nullptr);
+  // The model, and the mesh over it when given, drawn in a mode of SceneBuilder::showMesh ("auto":
+  // textured when it has a texture, else shaded).
+  void showModel(const Reconstruction& rec, std::shared_ptr<const DisplayMesh> mesh = nullptr, const QString& mode = "auto");
+  // Redraws the mesh shown in another mode (the view stays where it is).
+  void setMeshMode(const QString& mode);
+  QString meshMode() const { return mode_; }
+  const DisplayMesh* mesh() const { return mesh_.get(); }
+  // The holes a click can pick, and the one drawn highlighted.
+  void setHoles(const HoleList& holes);
+  void highlightHole(int id);  // -1: none
+  void flyToHole(int id);
+  // The open hole whose rim passes within `pixels` of a point of this widget, -1 when none.
+  int holeAt(const QPoint& pos, double pixels = 12) const;
+  // Where a world point appears in this widget (for tests and tools); false behind the eye.
+  bool widgetPointOf(const Eigen::Vector3d& p, QPoint& out) const;
   void clear();
   void setView(const QString& view);
   void setPointSize(double size);
@@ -34,6 +48,7 @@ class Viewport : public QWidget {
 
  signals:
   void cameraClicked(int image_id);
+  void holeClicked(int hole_id);
 
  protected:
   bool eventFilter(QObject* obj, QEvent* ev) override;
@@ -45,6 +60,9 @@ class Viewport : public QWidget {
   QPoint press_;  // where the last mouse press was, per viewport
   vtkRenderer* renderer_;
   std::unique_ptr<SceneBuilder> scene_;
+  std::shared_ptr<const DisplayMesh> mesh_;
+  QString mode_ = "auto";
+  HoleList holes_;
 };
 
 }  // namespace parallax::ui
