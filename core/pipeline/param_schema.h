@@ -11,12 +11,16 @@ namespace parallax {
 
 enum class ParamType { Int, Float, Bool, Choice };
 enum class Preset { Fast, Balanced, High };
+// Basic parameters are shown in the GUI panel; More ones are folded under "More".
+enum class ParamLevel { Basic, More };
 
 Preset presetFromName(const std::string& name);  // throws Error
 std::string presetName(Preset p);
 
 struct ParamSpec {
   std::string name;
+  std::string label;  // what the GUI shows, in words ("Most features per photo")
+  ParamLevel level = ParamLevel::Basic;
   ParamType type = ParamType::Float;
   nlohmann::json def;  // the Balanced value
   double min = -std::numeric_limits<double>::infinity();

@@ -18,6 +18,7 @@
 #include "io/ply_mesh.h"
 #include "mesh/mesh_cleanup.h"
 #include "pipeline/hole_edits.h"
+#include "widgets/export_dialog.h"
 #include "widgets/holes_panel.h"
 #include "widgets/image_browser.h"
 #include "widgets/main_window.h"
@@ -132,7 +133,7 @@ class GuiTest : public QObject {
     Eigen::Vector3f lo = cut.vertices[0], hi = cut.vertices[0];
     for (const auto& v : cut.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
     const float size = (hi - lo).norm(), radius = 0.015f * size;
-    const std::vector<Eigen::Vector3f> centres = cutRoundHoles(cut, 2, radius, 0.2f * size);
+    const std::vector<Eigen::Vector3f> centres = cutRoundHoles(cut, 2, radius, 0.2f * size, 3 * radius);
     QCOMPARE(centres.size(), size_t(2));
     writeMeshPly(cut, project_ / "mesh" / "mesh.ply");
     MainWindow w;
@@ -223,6 +224,50 @@ class GuiTest : public QObject {
     QVERIFY2(again.tree()->item("holes")->text(1).startsWith("1 filled"), qPrintable(again.tree()->item("holes")->text(1)));
   }
 
+  void exportFromGuiOpensInMeshLabAndBlender() {
+    MainWindow w;
+    w.show();
+    QVERIFY(w.openProject(QString::fromStdString(project_.string())));
+    // The dialog's preview says what will be written and where.
+    ui::ExportDialog dlg(Pipeline(), *w.project(), &w);
+    QVERIFY2(dlg.preview().contains("triangles") && dlg.preview().contains(QString::fromStdString(project_.string())),
+             qPrintable(dlg.preview()));
+    dlg.setChoice("obj", true);
+    dlg.setChoice("glb", true);
+    dlg.setChoice("ply", true);
+    QSignalSpy spy(&w, &MainWindow::runFinished);
+    w.exportModel(dlg.choices());
+    QVERIFY(spy.wait(300000));
+    QVERIFY2(spy.first().at(0).toBool(), qPrintable(w.lastMessage()));
+    const fs::path dir = project_ / "export";
+    QVERIFY2(w.lastExportMessage().contains(QString::fromStdString(dir.string())) && w.lastExportMessage().contains("model.glb"),
+             qPrintable(w.lastExportMessage()));
+    // The exported model is the repaired one (the fill by hand of the hole test is in it).
+    const TriangleMesh model = readMeshPly(project_ / "texture" / "model.ply");
+    QCOMPARE(model.faces.size(), readMeshPly(project_ / "mesh" / "mesh_filled.ply").faces.size());
+    if (haveClient("blender")) {
+      QVERIFY(w.openCommand("blender").join(" ").contains("model.glb"));
+      for (const char* name : {"model.obj", "model.glb"}) {
+        const nlohmann::json b = blenderCounts(dir / name);
+        QVERIFY2(!b.contains("error"), qPrintable(QString::fromStdString(b.dump())));
+        QCOMPARE(b["faces"].get<size_t>(), model.faces.size());
+        QVERIFY2(!b["images"].empty(), name);
+      }
+    } else if (inCI()) {
+      QFAIL("blender missing in CI (packaging/install-deps.sh installs it)");
+    }
+    if (haveClient("meshlabserver") && haveClient("xvfb-run")) {
+      QVERIFY(w.openCommand("meshlab").join(" ").contains("model.ply"));
+      size_t v = 0, f = 0;
+      std::string log;
+      QVERIFY2(meshlabCounts(dir / "model.ply", dir_->path(), &v, &f, &log), log.c_str());
+      QCOMPARE(f, model.faces.size());
+      QCOMPARE(v, model.vertices.size());
+    } else if (inCI()) {
+      QFAIL("meshlabserver missing in CI (packaging/install-deps.sh installs meshlab)");
+    }
+  }
+
   void cancelLeavesProjectUnchanged() {
     MainWindow w;
     w.show();
@@ -255,6 +300,13 @@ class GuiTest : public QObject {
     auto* box = qobject_cast<QSpinBox*>(w.parameters()->editorFor("max_features"));
     QVERIFY(box);
     QVERIFY(!box->toolTip().isEmpty());
+    // Labels in words; the expert knobs folded under "More" until asked for.
+    QCOMPARE(w.parameters()->labelFor("max_features"), QString("Most features per photo"));
+    QVERIFY(!w.parameters()->isFolded("max_features"));
+    QVERIFY(w.parameters()->isFolded("contrast_threshold"));
+    QVERIFY(!w.parameters()->editorFor("contrast_threshold")->isVisible());
+    w.parameters()->setMoreShown(true);
+    QVERIFY(w.parameters()->editorFor("contrast_threshold")->isVisible());
     // An invalid value is refused with the reason, and nothing is written.
     const std::string before = readTextFile(project_ / "project.json");
     const QString why = w.parameters()->setValueText("max_features", "5");

@@ -121,7 +121,7 @@ TEST_F(SampleSurface, HolesCutOnPurposeAreFoundAndFilledOnTheSurface) {
   ASSERT_EQ(t0.non_manifold_edges + t0.non_manifold_vertices, 0u);
   // Centres: mesh vertices on the true surface, spread apart.
   const float radius = 0.08f;
-  const std::vector<Eigen::Vector3f> centres = cutRoundHoles(mesh, 3, radius, 0.6f, [](const Eigen::Vector3f& p) {
+  const std::vector<Eigen::Vector3f> centres = cutRoundHoles(mesh, 3, radius, 0.6f, 0.0f, [](const Eigen::Vector3f& p) {
     return sampleSurfaceDistance(p.cast<double>()) < 0.003 && p.norm() < 1.5;
   });
   ASSERT_EQ(centres.size(), 3u);
@@ -213,29 +213,6 @@ TEST_F(SampleSurface, TexturedModelSeenFromAnInputCameraMatchesThePhoto) {
   EXPECT_LT(black, mesh.colors.size() / 1000);
 }
 
-namespace {
-// A client program that must be there in CI (install-deps installs it), and may be missing elsewhere.
-bool haveClient(const std::string& name) { return runCommand("command -v " + name + " >/dev/null") == 0; }
-
-nlohmann::json blenderCounts(const fs::path& file) {
-  std::string out;
-  const int rc = runCommand("blender -b --python " + std::string(PARALLAX_SOURCE_DIR) + "/tests/clients/blender_counts.py -- " +
-                            file.string(), &out);
-  const auto at = out.find("PARALLAX {");
-  if (rc != 0 || at == std::string::npos) return {{"error", out.substr(out.size() > 2000 ? out.size() - 2000 : 0)}};
-  return nlohmann::json::parse(out.substr(at + 9, out.find('\n', at) - at - 9));
-}
-
-// meshlabserver loads `in` and saves it as PLY; the counts of what it saved.
-bool meshlabCounts(const fs::path& in, const fs::path& scratch, size_t* vertices, size_t* faces, std::string* log) {
-  const fs::path out = scratch / (in.stem().string() + "_meshlab.ply");
-  const int rc = runCommand("xvfb-run -a meshlabserver -i " + in.string() + " -o " + out.string(), log);
-  if (rc != 0 || !fs::exists(out)) return false;
-  const TriangleMesh m = readMeshPly(out);
-  *vertices = m.vertices.size(), *faces = m.faces.size();
-  return true;
-}
-}  // namespace
 
 TEST_F(SampleSurface, ExportsOpenInAssimpMeshLabAndBlender) {
   Pipeline pipeline;

@@ -95,18 +95,18 @@ int runCommand(const std::string& cmd, std::string* output) {
 
 std::string cliPath() { return PARALLAX_CLI; }
 
-std::vector<Eigen::Vector3f> cutRoundHoles(TriangleMesh& mesh, size_t count, float radius, float spacing,
+std::vector<Eigen::Vector3f> cutRoundHoles(TriangleMesh& mesh, size_t count, float radius, float spacing, float rim_clearance,
                                            const std::function<bool(const Eigen::Vector3f&)>& accept) {
   std::vector<Eigen::Vector3f> rims;
-  for (const auto& h : findHoles(mesh))
-    for (int v : h.loop) rims.push_back(mesh.vertices[v]);
+  if (rim_clearance > 0)
+    for (const auto& h : findHoles(mesh))
+      for (int v : h.loop) rims.push_back(mesh.vertices[v]);
   std::vector<Eigen::Vector3f> centres;
-  const size_t step = std::max<size_t>(1, std::min<size_t>(997, mesh.vertices.size() / 3000));
-  for (size_t v = 0; v < mesh.vertices.size() && centres.size() < count; v += step) {
+  for (size_t v = 0; v < mesh.vertices.size() && centres.size() < count; v += 997) {
     const Eigen::Vector3f& p = mesh.vertices[v];
     if (accept && !accept(p)) continue;
     bool far = true;
-    for (const auto& r : rims) far = far && (r - p).norm() > 3 * radius;
+    for (const auto& r : rims) far = far && (r - p).norm() > rim_clearance;
     for (const auto& c : centres) far = far && (c - p).norm() > spacing;
     if (far) centres.push_back(p);
   }
@@ -120,6 +120,26 @@ std::vector<Eigen::Vector3f> cutRoundHoles(TriangleMesh& mesh, size_t count, flo
   CleanupReport cr;
   cleanMesh(mesh, co, Progress(), cr);
   return centres;
+}
+
+bool haveClient(const std::string& name) { return runCommand("command -v " + name + " >/dev/null") == 0; }
+
+nlohmann::json blenderCounts(const fs::path& file) {
+  std::string out;
+  const int rc = runCommand("blender -b --python " + std::string(PARALLAX_SOURCE_DIR) + "/tests/clients/blender_counts.py -- " +
+                            file.string(), &out);
+  const auto at = out.find("PARALLAX {");
+  if (rc != 0 || at == std::string::npos) return {{"error", out.substr(out.size() > 2000 ? out.size() - 2000 : 0)}};
+  return nlohmann::json::parse(out.substr(at + 9, out.find('\n', at) - at - 9));
+}
+
+bool meshlabCounts(const fs::path& in, const fs::path& scratch, size_t* vertices, size_t* faces, std::string* log) {
+  const fs::path out = scratch / (in.stem().string() + "_meshlab.ply");
+  const int rc = runCommand("xvfb-run -a meshlabserver -i " + in.string() + " -o " + out.string(), log);
+  if (rc != 0 || !fs::exists(out)) return false;
+  const TriangleMesh m = readMeshPly(out);
+  *vertices = m.vertices.size(), *faces = m.faces.size();
+  return true;
 }
 
 }  // namespace parallax::test

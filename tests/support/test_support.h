@@ -43,11 +43,19 @@ Project runAll(const fs::path& images_dir, const fs::path& project_dir, const nl
 // when given.
 double texturedPhotoDifference(const Project& project, size_t view, double* coverage, const fs::path& save_png = {});
 
-// Cuts `count` round holes of `radius` into a mesh around vertices at least `spacing` apart and 3
-// radii from any rim it has, that `accept` takes (all when empty), then repairs what a cut pinched
-// (as the holes stage does). Returns the centres; fewer than count when the mesh has no room.
-std::vector<Eigen::Vector3f> cutRoundHoles(TriangleMesh& mesh, size_t count, float radius, float spacing,
+// Cuts `count` round holes of `radius` into a mesh around vertices at least `spacing` apart and
+// `rim_clearance` from any rim it has, that `accept` takes (all when empty), then repairs what a cut
+// pinched (as the holes stage does). Returns the centres; fewer than count when there is no room.
+std::vector<Eigen::Vector3f> cutRoundHoles(TriangleMesh& mesh, size_t count, float radius, float spacing, float rim_clearance,
                                            const std::function<bool(const Eigen::Vector3f&)>& accept = {});
+
+// A client program that must be there in CI (install-deps installs it), and may be missing elsewhere.
+bool haveClient(const std::string& name);
+// What Blender 3.4 (`blender -b`) sees in a model file: {"faces", "vertices", "images", "colours"}, or
+// {"error": its output} when it fails.
+nlohmann::json blenderCounts(const fs::path& file);
+// meshlabserver loads `in` and saves it as PLY into scratch; the counts of what it saved.
+bool meshlabCounts(const fs::path& in, const fs::path& scratch, size_t* vertices, size_t* faces, std::string* log);
 
 // Runs a shell command, returns its exit code; stdout+stderr go to *output when given.
 int runCommand(const std::string& cmd, std::string* output = nullptr);

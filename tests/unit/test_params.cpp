@@ -1,3 +1,4 @@
+#include <cctype>
 #include <gtest/gtest.h>
 
 #include "pipeline/pipeline.h"
@@ -5,7 +6,7 @@
 using namespace parallax;
 
 TEST(ParamSchema, ValidateAndParse) {
-  ParamSpec p{"max_features", ParamType::Int, 8000, 100, 100000, "features", "help", {}, 4000, 16000};
+  ParamSpec p{"max_features", "Most features per photo", ParamLevel::Basic, ParamType::Int, 8000, 100, 100000, "features", "help", {}, 4000, 16000};
   EXPECT_EQ(p.validate(5000), "");
   EXPECT_NE(p.validate(50), "");
   EXPECT_NE(p.validate(2.5), "");
@@ -14,10 +15,10 @@ TEST(ParamSchema, ValidateAndParse) {
   EXPECT_THROW(p.parse("99"), std::exception);
   EXPECT_EQ(p.presetValue(Preset::Fast).get<int>(), 4000);
   EXPECT_EQ(p.presetValue(Preset::Balanced).get<int>(), 8000);
-  ParamSpec c{"mode", ParamType::Choice, "a", 0, 0, "", "help", {"a", "b"}};
+  ParamSpec c{"mode", "Mode", ParamLevel::Basic, ParamType::Choice, "a", 0, 0, "", "help", {"a", "b"}};
   EXPECT_EQ(c.validate("b"), "");
   EXPECT_NE(c.validate("z").find("a, b"), std::string::npos);
-  ParamSpec b{"flag", ParamType::Bool, true, 0, 0, "", "help"};
+  ParamSpec b{"flag", "Flag", ParamLevel::More, ParamType::Bool, true, 0, 0, "", "help"};
   EXPECT_FALSE(b.parse("false").get<bool>());
   EXPECT_THROW(b.parse("maybe"), std::exception);
 }
@@ -28,6 +29,11 @@ TEST(ParamSchema, EveryStageDeclaresValidDefaultsAndPresets) {
   for (const auto& s : pipeline.stages()) {
     for (const auto& p : s->schema().params) {
       EXPECT_FALSE(p.help.empty()) << s->name() << "." << p.name;
+      // The GUI's label is words, not the identifier.
+      EXPECT_FALSE(p.label.empty()) << s->name() << "." << p.name;
+      EXPECT_EQ(p.label.find('_'), std::string::npos) << s->name() << "." << p.name << ": " << p.label;
+      EXPECT_NE(p.label, p.name) << s->name() << "." << p.name;
+      EXPECT_TRUE(std::isupper(static_cast<unsigned char>(p.label[0]))) << p.label;
       for (Preset pr : {Preset::Fast, Preset::Balanced, Preset::High})
         EXPECT_EQ(p.validate(p.presetValue(pr)), "") << s->name() << "." << p.name << " preset " << presetName(pr);
     }

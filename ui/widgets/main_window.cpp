@@ -18,13 +18,17 @@
 #include <QToolBar>
 #include <QUndoStack>
 #include <QComboBox>
+#include <QProcess>
+#include <QStandardPaths>
 
+#include "base/atomic_file.h"
 #include "base/error.h"
 #include "base/log.h"
 #include "io/model_io.h"
 #include "scene/scene_builder.h"
 #include "pipeline/hole_edits.h"
 #include "scene/hole_list.h"
+#include "widgets/export_dialog.h"
 #include "widgets/hole_commands.h"
 #include "widgets/holes_panel.h"
 #include "widgets/image_browser.h"
@@ -117,6 +121,24 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
       refresh();
     }
     if (ok) explainUnregistered();
+    if (export_pending_) {
+      export_pending_ = false;
+      if (ok && project_) {
+        QStringList files;
+        try {
+          const auto j = nlohmann::json::parse(readTextFile(project_->exportDir() / "summary.json"));
+          for (const auto& f : j.at("files")) files << QString::fromStdString(f.at("file").get<std::string>());
+        } catch (const std::exception&) {
+        }
+        export_message_ = tr("Exported to %1: %2").arg(QString::fromStdString(project_->exportDir().string()), files.join(", "));
+        appendLog(export_message_);
+        status_->setText(export_message_);
+        auto* box = new QMessageBox(QMessageBox::Information, tr("Export finished"), export_message_, QMessageBox::Ok, this);
+        box->setObjectName("exportDone");
+        box->setAttribute(Qt::WA_DeleteOnClose);
+        box->open();
+      }
+    }
     emit runFinished(ok, cancelled);
   });
   connect(tree_, &ProjectTree::stageSelected, this, [this](QString stage) {
@@ -171,6 +193,26 @@ void MainWindow::buildMenus() {
     const QString f = QFileDialog::getSaveFileName(this, tr("Screenshot"), "view.png", "PNG (*.png)");
     if (!f.isEmpty() && !viewport_->saveScreenshot(f)) QMessageBox::warning(this, "Parallax", tr("Could not write %1").arg(f));
   });
+  file->addSeparator();
+  file->addAction(tr("&Export..."), this, [this] {
+    if (!project_) return;
+    ExportDialog dlg(pipeline_, *project_, this);
+    if (dlg.exec() == QDialog::Accepted) exportModel(dlg.choices());
+  })->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_E));
+  for (const auto& [program, label] : {std::pair<QString, QString>{"meshlab", tr("Open in MeshLab")}, {"blender", tr("Open in Blender")}}) {
+    QAction* a = file->addAction(label, this, [this, program = program] {
+      const QStringList cmd = openCommand(program);
+      if (cmd.isEmpty()) {
+        QMessageBox::information(this, "Parallax", tr("Export the model first (File > Export...)."));
+        return;
+      }
+      if (!QProcess::startDetached(cmd.first(), cmd.mid(1)))
+        QMessageBox::warning(this, "Parallax", tr("Could not start %1").arg(cmd.first()));
+    });
+    const bool installed = !QStandardPaths::findExecutable(program).isEmpty();
+    a->setEnabled(installed);
+    a->setToolTip(installed ? tr("Opens the exported model") : tr("%1 is not installed").arg(program));
+  }
   file->addSeparator();
   file->addAction(tr("&Quit"), qApp, &QApplication::quit)->setShortcut(QKeySequence::Quit);
 
@@ -385,6 +427,48 @@ void MainWindow::showItem(const QString& key) {
   } catch (const std::exception& e) {
     appendLog(QString::fromStdString(std::string("cannot show the model: ") + e.what()));
   }
+}
+
+void MainWindow::exportModel(const nlohmann::json& choices) {
+  if (!project_ || busy()) return;
+  const Stage* stage = pipeline_.find("export");
+  auto& params = project_->stage("export").params;
+  const Preset preset = presetFromName(project_->preset);
+  for (auto it = choices.begin(); it != choices.end(); ++it) {
+    const ParamSpec* spec = stage->schema().find(it.key());
+    if (!spec || !spec->validate(it.value()).empty()) continue;
+    if (it.value() == spec->presetValue(preset)) params.erase(it.key());
+    else params[it.key()] = it.value();
+  }
+  project_->save();
+  export_pending_ = true;
+  export_message_.clear();
+  runAll();
+}
+
+QStringList MainWindow::openCommand(const QString& program) const {
+  if (!project_) return {};
+  const QString exe = QStandardPaths::findExecutable(program);
+  if (exe.isEmpty()) return {};
+  const auto dir = project_->exportDir();
+  auto path = [&](const char* name) { return QString::fromStdString((dir / name).string()); };
+  if (program == "meshlab") {
+    // Debian 12's MeshLab cannot read OBJ files (bug 1054006); its PLY carries the texture too.
+    if (!std::filesystem::exists(dir / "model.ply")) return {};
+    return {exe, path("model.ply")};
+  }
+  if (program == "blender") {
+    const char* file = std::filesystem::exists(dir / "model.glb") ? "model.glb" : "model.obj";
+    if (!std::filesystem::exists(dir / file)) return {};
+    QString p = path(file);
+    p.replace("\\", "\\\\").replace("'", "\\'");
+    const QString import = QString(file).endsWith(".glb")
+                               ? "bpy.ops.import_scene.gltf(filepath='" + p + "')"
+                               : "bpy.ops.wm.obj_import(filepath='" + p + "')";
+    // An empty scene, not the default cube, then the model.
+    return {exe, "--python-expr", "import bpy; bpy.ops.wm.read_factory_settings(use_empty=True); " + import};
+  }
+  return {};
 }
 
 void MainWindow::setBusyUi(bool busy) {

@@ -55,6 +55,13 @@ class MainWindow : public QMainWindow {
   void fillHoles(const QList<int>& ids);
   void undo();
   void redo();
+  // Export: the formats chosen ({"obj": true, ...}) go into the project's export parameters, then
+  // every stage still to run runs; when done, a message names the folder and files.
+  void exportModel(const nlohmann::json& choices);
+  QString lastExportMessage() const { return export_message_; }
+  // The command that opens the exported model in "meshlab" or "blender": program first, then its
+  // arguments; empty when the program is not installed or nothing is exported yet.
+  QStringList openCommand(const QString& program) const;
   // Shows what a tree item holds ("dense", "mesh", "holes", "texture", ...; "" = the most finished).
   void showItem(const QString& key);
   QString shownItem() const { return shown_item_; }
@@ -95,6 +102,8 @@ class MainWindow : public QMainWindow {
   QAction* undo_act_ = nullptr;
   QAction* redo_act_ = nullptr;
   QComboBox* mode_box_ = nullptr;
+  bool export_pending_ = false;
+  QString export_message_;
 };
 
 }  // namespace parallax::ui

@@ -8,7 +8,9 @@
 #include <QLineEdit>
 #include <QPushButton>
 #include <QSpinBox>
+#include <QToolButton>
 #include <QVBoxLayout>
+#include <cctype>
 #include <cmath>
 
 #include "base/error.h"
@@ -32,6 +34,21 @@ ParameterPanel::ParameterPanel(const Pipeline& pipeline, QWidget* parent) : QWid
   layout->addLayout(presetRow);
   form_ = new QFormLayout;
   layout->addLayout(form_);
+  // Parameters most people never need, folded away.
+  more_ = new QToolButton(this);
+  more_->setObjectName("moreParameters");
+  more_->setText(tr("More"));
+  more_->setCheckable(true);
+  more_->setToolButtonStyle(Qt::ToolButtonTextBesideIcon);
+  more_->setArrowType(Qt::RightArrow);
+  more_->setAutoRaise(true);
+  layout->addWidget(more_);
+  more_box_ = new QWidget(this);
+  more_form_ = new QFormLayout(more_box_);
+  more_form_->setContentsMargins(0, 0, 0, 0);
+  more_box_->setVisible(false);
+  layout->addWidget(more_box_);
+  connect(more_, &QToolButton::toggled, this, &ParameterPanel::setMoreShown);
   error_ = new QLabel(this);
   error_->setStyleSheet("color: #d04040;");
   error_->setWordWrap(true);
@@ -65,6 +82,22 @@ void ParameterPanel::showStage(Project* project, const std::string& stage) {
 QWidget* ParameterPanel::editorFor(const std::string& param) const {
   auto it = editors_.find(param);
   return it == editors_.end() ? nullptr : it->second;
+}
+
+QString ParameterPanel::labelFor(const std::string& param) const {
+  auto it = labels_.find(param);
+  return it == labels_.end() ? QString() : it->second;
+}
+
+bool ParameterPanel::isFolded(const std::string& param) const {
+  const QWidget* e = editorFor(param);
+  return e && e->parentWidget() == more_box_;
+}
+
+void ParameterPanel::setMoreShown(bool on) {
+  if (more_->isChecked() != on) more_->setChecked(on);
+  more_->setArrowType(on ? Qt::DownArrow : Qt::RightArrow);
+  more_box_->setVisible(on);
 }
 
 QString ParameterPanel::apply(const ParamSpec& spec, const nlohmann::json& value) {
@@ -104,7 +137,9 @@ QString ParameterPanel::setValueText(const std::string& param, const QString& te
 void ParameterPanel::rebuild() {
   building_ = true;
   while (form_->rowCount() > 0) form_->removeRow(0);
+  while (more_form_->rowCount() > 0) more_form_->removeRow(0);
   editors_.clear();
+  labels_.clear();
   error_->clear();
   const Stage* s = pipeline_.find(stage_);
   if (!project_ || !s) {
@@ -124,12 +159,16 @@ void ParameterPanel::rebuild() {
   for (const auto& spec : s->schema().params) {
     QWidget* editor = nullptr;
     const nlohmann::json v = values[spec.name];
-    const QString tip = QString::fromStdString(spec.help + (spec.unit.empty() ? "" : " (" + spec.unit + ")") +
-                                               "\nDefault: " + valueToText(spec.def));
+    std::string help = spec.help;
+    if (!help.empty()) help[0] = char(std::toupper(static_cast<unsigned char>(help[0])));
+    const QString tip = QString::fromStdString(help + (spec.unit.empty() ? "" : " (" + spec.unit + ")") +
+                                               ".\nDefault: " + valueToText(spec.def) + ". In project.json and the command line: " +
+                                               s->schema().stage + "." + spec.name);
+    QWidget* parent = spec.level == ParamLevel::More ? more_box_ : static_cast<QWidget*>(this);
     const ParamSpec* sp = &spec;
     switch (spec.type) {
       case ParamType::Int: {
-        auto* box = new QSpinBox(this);
+        auto* box = new QSpinBox(parent);
         box->setRange(static_cast<int>(std::max(-1e9, spec.min)), static_cast<int>(std::min(1e9, spec.max)));
         box->setValue(v.get<int>());
         if (!spec.unit.empty()) box->setSuffix(" " + QString::fromStdString(spec.unit));
@@ -138,7 +177,7 @@ void ParameterPanel::rebuild() {
         break;
       }
       case ParamType::Float: {
-        auto* box = new QDoubleSpinBox(this);
+        auto* box = new QDoubleSpinBox(parent);
         box->setDecimals(4);
         box->setRange(std::max(-1e9, spec.min), std::min(1e9, spec.max));
         box->setSingleStep(std::abs(v.get<double>()) > 1 ? 0.5 : 0.01);
@@ -149,14 +188,14 @@ void ParameterPanel::rebuild() {
         break;
       }
       case ParamType::Bool: {
-        auto* box = new QCheckBox(this);
+        auto* box = new QCheckBox(parent);
         box->setChecked(v.get<bool>());
         connect(box, &QCheckBox::toggled, this, [this, sp](bool on) { if (!building_) apply(*sp, on); });
         editor = box;
         break;
       }
       case ParamType::Choice: {
-        auto* box = new QComboBox(this);
+        auto* box = new QComboBox(parent);
         for (const auto& c : spec.choices) box->addItem(QString::fromStdString(c));
         box->setCurrentText(QString::fromStdString(v.get<std::string>()));
         connect(box, &QComboBox::currentTextChanged, this, [this, sp](const QString& t) { if (!building_) apply(*sp, t.toStdString()); });
@@ -166,11 +205,15 @@ void ParameterPanel::rebuild() {
     }
     editor->setToolTip(tip);
     editor->setObjectName(QString::fromStdString("param_" + spec.name));
-    auto* label = new QLabel(QString::fromStdString(spec.name), this);
+    const QString text = QString::fromStdString(spec.label.empty() ? spec.name : spec.label);
+    auto* label = new QLabel(text, parent);
     label->setToolTip(tip);
-    form_->addRow(label, editor);
+    label->setWordWrap(true);
+    (spec.level == ParamLevel::More ? more_form_ : form_)->addRow(label, editor);
     editors_[spec.name] = editor;
+    labels_[spec.name] = text;
   }
+  more_->setVisible(more_form_->rowCount() > 0);
   building_ = false;
 }
 

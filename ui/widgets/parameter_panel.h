@@ -11,6 +11,7 @@
 class QFormLayout;
 class QLabel;
 class QComboBox;
+class QToolButton;
 
 namespace parallax::ui {
 
@@ -24,6 +25,10 @@ class ParameterPanel : public QWidget {
   // Sets a parameter as if typed by the user; returns the refusal reason ("" when accepted).
   QString setValueText(const std::string& param, const QString& text);
   QWidget* editorFor(const std::string& param) const;
+  // The label shown beside a parameter's editor, and whether it is folded under "More".
+  QString labelFor(const std::string& param) const;
+  bool isFolded(const std::string& param) const;
+  void setMoreShown(bool on);
 
  signals:
   void parametersChanged(QString stage);  // the project was edited and saved
@@ -35,6 +40,10 @@ class ParameterPanel : public QWidget {
   Project* project_ = nullptr;
   std::string stage_;
   QFormLayout* form_ = nullptr;
+  QFormLayout* more_form_ = nullptr;
+  QWidget* more_box_ = nullptr;
+  QToolButton* more_ = nullptr;
+  std::map<std::string, QString> labels_;
   QLabel* title_ = nullptr;
   QLabel* error_ = nullptr;
   QComboBox* preset_ = nullptr;

@@ -22,13 +22,13 @@ class ExportStage : public Stage {
         "export",
         "Export",
         {
-            {"ply", ParamType::Bool, true, {}, {}, "", "PLY with vertex colours (MeshLab, CloudCompare, Blender)"},
-            {"obj", ParamType::Bool, true, {}, {}, "", "OBJ + MTL + PNG textures (MeshLab, Blender, most 3D programs)"},
-            {"glb", ParamType::Bool, true, {}, {}, "", "glTF binary with the textures inside (Blender, web viewers)"},
-            {"stl", ParamType::Bool, false, {}, {}, "", "STL, shape only (3D printing)"},
-            {"fbx", ParamType::Bool, false, {}, {}, "", "FBX (game engines)"},
-            {"clouds", ParamType::Bool, true, {}, {}, "", "also write the sparse and dense clouds as tiny coloured triangles, which Blender shows in colour"},
-            {"recentre", ParamType::Bool, false, {}, {}, "", "move the model's centre to the origin (large scenes; the offset is saved in offset.json)"},
+            {"ply", "PLY (MeshLab, CloudCompare)", ParamLevel::Basic, ParamType::Bool, true, {}, {}, "", "PLY with vertex colours (MeshLab, CloudCompare, Blender)"},
+            {"obj", "OBJ with textures (MeshLab, Blender)", ParamLevel::Basic, ParamType::Bool, true, {}, {}, "", "OBJ + MTL + PNG textures (MeshLab, Blender, most 3D programs)"},
+            {"glb", "glTF binary (Blender, web)", ParamLevel::Basic, ParamType::Bool, true, {}, {}, "", "glTF binary with the textures inside (Blender, web viewers)"},
+            {"stl", "STL shape only (3D printing)", ParamLevel::Basic, ParamType::Bool, false, {}, {}, "", "STL, shape only (3D printing)"},
+            {"fbx", "FBX (game engines)", ParamLevel::Basic, ParamType::Bool, false, {}, {}, "", "FBX (game engines)"},
+            {"clouds", "Clouds Blender shows in colour", ParamLevel::More, ParamType::Bool, true, {}, {}, "", "also write the sparse and dense clouds as tiny coloured triangles, which Blender shows in colour"},
+            {"recentre", "Move the model to the origin", ParamLevel::More, ParamType::Bool, false, {}, {}, "", "move the model's centre to the origin (large scenes; the offset is saved in offset.json)"},
         }};
     return s;
   }

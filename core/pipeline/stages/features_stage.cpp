@@ -21,13 +21,13 @@ class FeaturesStage : public Stage {
         "features",
         "Detect features",
         {
-            {"type", ParamType::Choice, "sift", 0, 0, "", "detector: sift, asift (affine-simulated SIFT, for strong viewpoint changes) or akaze",
+            {"type", "Feature detector", ParamLevel::Basic, ParamType::Choice, "sift", 0, 0, "", "detector: sift, asift (affine-simulated SIFT, for strong viewpoint changes) or akaze",
              {"sift", "asift", "akaze"}},
-            {"max_features", ParamType::Int, 8000, 100, 100000, "features", "most features kept per image (strongest first)", {}, 4000, 16000},
-            {"max_image_size", ParamType::Int, 1800, 200, 20000, "px", "images with a longer side are downscaled for detection (memory grows with its square)", {}, 1400, 3200},
-            {"root_sift", ParamType::Bool, true, 0, 0, "", "RootSIFT descriptors (Hellinger kernel), better matching"},
-            {"contrast_threshold", ParamType::Float, 0.02, 0.001, 0.2, "", "SIFT contrast threshold: lower finds more features in flat images"},
-            {"normalize_contrast", ParamType::Bool, true, 0, 0, "", "stretch each photo's brightness range before detection (dark or hazy photos)"},
+            {"max_features", "Most features per photo", ParamLevel::Basic, ParamType::Int, 8000, 100, 100000, "features", "most features kept per image (strongest first)", {}, 4000, 16000},
+            {"max_image_size", "Largest photo size for features", ParamLevel::Basic, ParamType::Int, 1800, 200, 20000, "px", "images with a longer side are downscaled for detection (memory grows with its square)", {}, 1400, 3200},
+            {"root_sift", "RootSIFT descriptors", ParamLevel::More, ParamType::Bool, true, 0, 0, "", "RootSIFT descriptors (Hellinger kernel), better matching"},
+            {"contrast_threshold", "Weakest contrast kept", ParamLevel::More, ParamType::Float, 0.02, 0.001, 0.2, "", "SIFT contrast threshold: lower finds more features in flat images"},
+            {"normalize_contrast", "Even out dark or hazy photos", ParamLevel::More, ParamType::Bool, true, 0, 0, "", "stretch each photo's brightness range before detection (dark or hazy photos)"},
         }};
     return s;
   }

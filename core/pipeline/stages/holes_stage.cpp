@@ -23,11 +23,11 @@ class HolesStage : public Stage {
         "holes",
         "Holes",
         {
-            {"auto_fill", ParamType::Bool, true, {}, {}, "", "fill small holes automatically"},
-            {"max_auto_size", ParamType::Float, 0.1, 0.0, 10.0, "share", "holes whose rim is shorter than this share of the model's size are filled automatically"},
-            {"refine", ParamType::Bool, true, {}, {}, "", "give the patch as many triangles as the surface around it"},
-            {"fair", ParamType::Bool, true, {}, {}, "", "bend the patch so it continues the surface smoothly"},
-            {"max_edges", ParamType::Int, 5000, 3, 1000000, "edges", "never fill a hole whose rim has more edges than this"},
+            {"auto_fill", "Fill small holes automatically", ParamLevel::Basic, ParamType::Bool, true, {}, {}, "", "fill small holes automatically"},
+            {"max_auto_size", "Largest hole filled automatically", ParamLevel::Basic, ParamType::Float, 0.1, 0.0, 10.0, "share", "holes whose rim is shorter than this share of the model's size are filled automatically"},
+            {"refine", "Match the surrounding triangle size", ParamLevel::More, ParamType::Bool, true, {}, {}, "", "give the patch as many triangles as the surface around it"},
+            {"fair", "Blend the patch into the surface", ParamLevel::More, ParamType::Bool, true, {}, {}, "", "bend the patch so it continues the surface smoothly"},
+            {"max_edges", "Largest rim ever filled", ParamLevel::More, ParamType::Int, 5000, 3, 1000000, "edges", "never fill a hole whose rim has more edges than this"},
         }};
     return s;
   }

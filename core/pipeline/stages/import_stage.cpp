@@ -26,10 +26,10 @@ class ImportStage : public Stage {
         "import",
         "Import photos",
         {
-            {"camera_mode", ParamType::Choice, "per-model", 0, 0, "",
+            {"camera_mode", "Photos share one camera", ParamLevel::Basic, ParamType::Choice, "per-model", 0, 0, "",
              "per-model: one camera per EXIF model and image size; single: all images share one camera",
              {"per-model", "single"}},
-            {"default_focal_factor", ParamType::Float, 1.2, 0.3, 5.0, "x max(w,h)",
+            {"default_focal_factor", "Focal length guess without EXIF", ParamLevel::More, ParamType::Float, 1.2, 0.3, 5.0, "x max(w,h)",
              "focal length guess, as a multiple of the long image side, for images without EXIF focal length"},
         }};
     return s;

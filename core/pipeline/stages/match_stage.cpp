@@ -21,15 +21,15 @@ class MatchStage : public Stage {
         "match",
         "Match images",
         {
-            {"mode", ParamType::Choice, "exhaustive", 0, 0, "", "exhaustive: every pair; sequential: each image with the next 'overlap' by name",
+            {"mode", "Which photos to compare", ParamLevel::Basic, ParamType::Choice, "exhaustive", 0, 0, "", "exhaustive: every pair; sequential: each image with the next 'overlap' by name",
              {"exhaustive", "sequential"}},
-            {"overlap", ParamType::Int, 10, 1, 1000, "images", "sequential mode: how many following images to match"},
-            {"loop", ParamType::Bool, false, 0, 0, "", "sequential mode: the sequence is a closed ring (last matches first)"},
-            {"ratio", ParamType::Float, 0.8, 0.3, 1.0, "", "Lowe's ratio test: best / second-best distance"},
-            {"max_distance", ParamType::Float, 0.7, 0.1, 1.42, "", "largest descriptor distance accepted (unit vectors)"},
-            {"cross_check", ParamType::Bool, true, 0, 0, "", "keep only mutual best matches"},
-            {"max_error", ParamType::Float, 4.0, 0.5, 20.0, "px", "epipolar / homography error for geometric inliers"},
-            {"min_inliers", ParamType::Int, 15, 8, 1000, "matches", "pairs with fewer verified matches are discarded"},
+            {"overlap", "Following photos to compare", ParamLevel::Basic, ParamType::Int, 10, 1, 1000, "images", "sequential mode: how many following images to match"},
+            {"loop", "Photos go round in a ring", ParamLevel::Basic, ParamType::Bool, false, 0, 0, "", "sequential mode: the sequence is a closed ring (last matches first)"},
+            {"ratio", "Match distinctiveness (ratio test)", ParamLevel::More, ParamType::Float, 0.8, 0.3, 1.0, "", "Lowe's ratio test: best / second-best distance"},
+            {"max_distance", "Largest descriptor distance", ParamLevel::More, ParamType::Float, 0.7, 0.1, 1.42, "", "largest descriptor distance accepted (unit vectors)"},
+            {"cross_check", "Only mutual best matches", ParamLevel::More, ParamType::Bool, true, 0, 0, "", "keep only mutual best matches"},
+            {"max_error", "Largest geometric error", ParamLevel::More, ParamType::Float, 4.0, 0.5, 20.0, "px", "epipolar / homography error for geometric inliers"},
+            {"min_inliers", "Fewest matches per photo pair", ParamLevel::More, ParamType::Int, 15, 8, 1000, "matches", "pairs with fewer verified matches are discarded"},
         }};
     return s;
   }

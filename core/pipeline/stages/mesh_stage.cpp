@@ -24,14 +24,14 @@ class MeshStage : public Stage {
         "mesh",
         "Mesh",
         {
-            {"depth", ParamType::Int, 10, 5, 13, "levels", "detail of the surface: each level halves the smallest cell (10: about 1/1000 of the scene)", {}, 9, 11},
-            {"scale", ParamType::Float, 1.1, 1.0, 2.0, "", "room around the cloud for the solver (box = cloud box times this)"},
-            {"linear_fit", ParamType::Bool, false, {}, {}, "", "place surface vertices by linear interpolation (smoother on clean clouds)"},
-            {"trim_density", ParamType::Float, 0.02, 0.0, 0.5, "share", "drop the least supported share of the surface (where few points were)"},
-            {"trim_distance", ParamType::Float, 2.0, 0.0, 100.0, "cells", "drop surface farther than this from every point (no bubbles where no camera saw; 0: off)"},
-            {"min_component_share", ParamType::Float, 0.01, 0.0, 1.0, "share", "drop loose pieces smaller than this share of the largest piece"},
-            {"target_faces", ParamType::Int, 0, 0, 100000000, "faces", "simplify to at most this many triangles (0: keep all)"},
-            {"smooth_iterations", ParamType::Int, 0, 0, 50, "rounds", "light smoothing that does not shrink the surface (0: none)"},
+            {"depth", "Surface detail", ParamLevel::Basic, ParamType::Int, 10, 5, 13, "levels", "detail of the surface: each level halves the smallest cell (10: about 1/1000 of the scene)", {}, 9, 11},
+            {"scale", "Room around the cloud", ParamLevel::More, ParamType::Float, 1.1, 1.0, 2.0, "", "room around the cloud for the solver (box = cloud box times this)"},
+            {"linear_fit", "Smoother vertex placement", ParamLevel::More, ParamType::Bool, false, {}, {}, "", "place surface vertices by linear interpolation (smoother on clean clouds)"},
+            {"trim_density", "Trim weakly supported surface", ParamLevel::More, ParamType::Float, 0.02, 0.0, 0.5, "share", "drop the least supported share of the surface (where few points were)"},
+            {"trim_distance", "Trim surface far from the points", ParamLevel::Basic, ParamType::Float, 2.0, 0.0, 100.0, "cells", "drop surface farther than this from every point (no bubbles where no camera saw; 0: off)"},
+            {"min_component_share", "Drop loose pieces smaller than", ParamLevel::Basic, ParamType::Float, 0.01, 0.0, 1.0, "share", "drop loose pieces smaller than this share of the largest piece"},
+            {"target_faces", "Most triangles", ParamLevel::Basic, ParamType::Int, 0, 0, 100000000, "faces", "simplify to at most this many triangles (0: keep all)"},
+            {"smooth_iterations", "Smoothing rounds", ParamLevel::Basic, ParamType::Int, 0, 0, 50, "rounds", "light smoothing that does not shrink the surface (0: none)"},
         }};
     return s;
   }

@@ -22,11 +22,11 @@ class TextureStage : public Stage {
         "texture",
         "Texture",
         {
-            {"smoothness", ParamType::Float, 1.0, 0.0, 100.0, "", "how hard to avoid seams between photos, against taking the sharpest photo for every face"},
-            {"smoothing_rounds", ParamType::Int, 8, 0, 100, "rounds", "rounds of trading sharpness for fewer seams"},
-            {"max_page_size", ParamType::Int, 4096, 256, 16384, "px", "texture images are at most this many pixels square (more pages when needed)", {}, 2048, 8192},
-            {"padding", ParamType::Int, 2, 0, 16, "px", "photo pixels kept around each patch, so filtering does not bleed"},
-            {"level_seams", ParamType::Bool, true, {}, {}, "", "even out brightness and colour where two photos meet"},
+            {"smoothness", "Fewer seams versus sharper photos", ParamLevel::Basic, ParamType::Float, 1.0, 0.0, 100.0, "", "how hard to avoid seams between photos, against taking the sharpest photo for every face"},
+            {"smoothing_rounds", "Seam smoothing rounds", ParamLevel::More, ParamType::Int, 8, 0, 100, "rounds", "rounds of trading sharpness for fewer seams"},
+            {"max_page_size", "Largest texture image", ParamLevel::Basic, ParamType::Int, 4096, 256, 16384, "px", "texture images are at most this many pixels square (more pages when needed)", {}, 2048, 8192},
+            {"padding", "Padding around patches", ParamLevel::More, ParamType::Int, 2, 0, 16, "px", "photo pixels kept around each patch, so filtering does not bleed"},
+            {"level_seams", "Even out colours at seams", ParamLevel::Basic, ParamType::Bool, true, {}, {}, "", "even out brightness and colour where two photos meet"},
         }};
     return s;
   }
