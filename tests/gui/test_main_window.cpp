@@ -15,6 +15,7 @@
 #include "eval/synthetic_scene.h"
 #include "io/model_io.h"
 #include "support/test_support.h"
+#include "io/ply_cloud.h"
 #include "io/ply_mesh.h"
 #include "mesh/mesh_cleanup.h"
 #include "pipeline/hole_edits.h"
@@ -88,9 +89,21 @@ class GuiTest : public QObject {
     QVERIFY(QTest::qWaitForWindowExposed(&w));
     QVERIFY(w.createProject(QString::fromStdString(images_.string()), QString::fromStdString(project_.string()), "fast"));
     QSignalSpy spy(&w, &MainWindow::runFinished);
+    QSignalSpy overall(&w, &MainWindow::overallProgress);
     w.runAll();
     QVERIFY(spy.wait(300000));
     QCOMPARE(spy.first().at(0).toBool(), true);
+    // One progress over the whole run, never going back, with an estimate of the time left.
+    QVERIFY(overall.count() > 20);
+    double last = 0;
+    int estimates = 0;
+    for (const auto& e : overall) {
+      QVERIFY(e.at(0).toDouble() >= last);
+      last = e.at(0).toDouble();
+      estimates += e.at(1).toDouble() > 0;
+    }
+    QVERIFY2(last > 0.99, qPrintable(QString::number(last)));
+    QVERIFY(estimates > 5);
     // The tree mirrors the project's counts.
     QCOMPARE(w.tree()->item("images")->text(1), QString("12 usable / 12"));
     QVERIFY2(w.tree()->item("sfm")->text(1).startsWith("12 / 12 registered"), qPrintable(w.tree()->item("sfm")->text(1)));
@@ -114,6 +127,34 @@ class GuiTest : public QObject {
     // Camera frustums (yellow) and blending shift the mean a little; the cloud's colours dominate.
     QVERIFY2(std::abs(s.r - r) < 60 && std::abs(s.g - g) < 60 && std::abs(s.b - b) < 60,
              qPrintable(QString("screen %1 %2 %3 vs cloud %4 %5 %6").arg(s.r).arg(s.g).arg(s.b).arg(r).arg(g).arg(b)));
+    // Each surface item shows what it holds, in the colours of its data.
+    auto meanColour = [](const std::vector<std::array<uint8_t, 3>>& c) {
+      std::array<double, 3> m{0, 0, 0};
+      for (const auto& x : c)
+        for (int k = 0; k < 3; ++k) m[k] += x[k];
+      for (int k = 0; k < 3; ++k) m[k] /= std::max<size_t>(1, c.size());
+      return m;
+    };
+    const PointCloud dense = readCloudPly(project_ / "dense" / "fused.ply");
+    const TriangleMesh raw = readMeshPly(project_ / "mesh" / "mesh.ply");
+    const std::pair<const char*, std::array<double, 3>> views[] = {
+        {"dense", meanColour(dense.rgb)}, {"mesh", meanColour(raw.colors)}, {"texture", meanColour(raw.colors)}};
+    for (const auto& [item, expect] : views) {
+      w.tree()->setCurrentItem(w.tree()->item(item));
+      QCOMPARE(w.shownItem(), QString(item));
+      w.viewport()->setView("iso");
+      QTest::qWait(100);
+      const QImage view = w.viewport()->screenshot();
+      saveShot(view, (std::string("view_") + item + ".png").c_str());
+      const PixelStats v = stats(view, kBackground);
+      QVERIFY2(v.coverage > 0.03, qPrintable(QString("%1: coverage %2").arg(item).arg(v.coverage)));
+      // Lighting darkens the shaded views somewhat; the data's colours still dominate.
+      QVERIFY2(std::abs(v.r - expect[0]) < 70 && std::abs(v.g - expect[1]) < 70 && std::abs(v.b - expect[2]) < 70,
+               qPrintable(QString("%1: screen %2 %3 %4 vs data %5 %6 %7").arg(item).arg(v.r).arg(v.g).arg(v.b)
+                              .arg(expect[0]).arg(expect[1]).arg(expect[2])));
+    }
+    QCOMPARE(w.viewport()->meshMode(), QString("auto"));
+    QVERIFY(w.viewport()->mesh()->mesh.hasTexture());
     // The image browser draws keypoints and verified matches.
     w.showImagesTab();
     QTest::qWait(100);

@@ -4,6 +4,7 @@
 #include <QApplication>
 #include <QColorDialog>
 #include <QDockWidget>
+#include <QElapsedTimer>
 #include <QDoubleSpinBox>
 #include <QFileDialog>
 #include <QLabel>
@@ -78,26 +79,50 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   log_->setMaximumBlockCount(5000);
   logDock->setWidget(log_);
   addDockWidget(Qt::BottomDockWidgetArea, logDock);
+  // The 3D view gets the height; the log a few lines, the holes table more than the parameters need.
+  resizeDocks({logDock}, {130}, Qt::Vertical);
+  resizeDocks({paramDock, holesDock}, {300, 360}, Qt::Vertical);
 
   status_ = new QLabel(tr("No project: File > New project"), this);
   progress_ = new QProgressBar(this);
   progress_->setRange(0, 1000);
-  progress_->setMaximumWidth(260);
+  progress_->setMaximumWidth(200);
   progress_->setVisible(false);
+  progress_->setToolTip(tr("This stage"));
+  overall_ = new QProgressBar(this);
+  overall_->setObjectName("overallProgress");
+  overall_->setRange(0, 1000);
+  overall_->setMaximumWidth(320);
+  overall_->setVisible(false);
+  overall_->setToolTip(tr("The whole run"));
+  clock_.start();
   cancel_ = new QPushButton(tr("Cancel"), this);
   cancel_->setObjectName("cancelButton");
   cancel_->setEnabled(false);
   statusBar()->addWidget(status_, 1);
+  statusBar()->addPermanentWidget(overall_);
   statusBar()->addPermanentWidget(progress_);
   statusBar()->addPermanentWidget(cancel_);
 
   runner_ = new StageRunner(pipeline_, this);
   connect(cancel_, &QPushButton::clicked, this, &MainWindow::cancel);
-  connect(runner_, &StageRunner::progress, this, [this](QString stage, double f, QString msg) {
+  auto showOverall = [this] {
+    const double left = estimate_.secondsLeft();
+    overall_->setValue(static_cast<int>(estimate_.fraction() * 1000));
+    QString eta = left < 0 ? tr("estimating time left") : left < 60 ? tr("about %1 s left").arg(std::max(1, int(left + 0.5)))
+                                                                    : tr("about %1 min left").arg(int(left / 60 + 0.5));
+    overall_->setFormat(tr("Stage %1 of %2 - %3").arg(estimate_.stageNumber()).arg(estimate_.stageCount()).arg(eta));
+    emit overallProgress(estimate_.fraction(), left);
+  };
+  connect(runner_, &StageRunner::progress, this, [this, showOverall](QString stage, double f, QString msg) {
     progress_->setValue(static_cast<int>(f * 1000));
     status_->setText(stage + ": " + msg);
+    estimate_.stageProgress(stage.toStdString(), f, clock_.elapsed() / 1000.0);
+    showOverall();
   });
-  connect(runner_, &StageRunner::stageDone, this, [this](QString stage, double s, bool skipped) {
+  connect(runner_, &StageRunner::stageDone, this, [this, showOverall](QString stage, double s, bool skipped) {
+    estimate_.stageDone(stage.toStdString(), skipped, clock_.elapsed() / 1000.0);
+    showOverall();
     appendLog(skipped ? tr("%1: up to date (skipped)").arg(stage) : tr("%1: done in %2 s").arg(stage).arg(s, 0, 'f', 1));
   });
   connect(runner_, &StageRunner::projectUpdated, this, [this](std::shared_ptr<Project> p) {
@@ -109,6 +134,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     last_message_ = message;
     setBusyUi(false);
     progress_->setVisible(false);
+    overall_->setVisible(false);
     cancel_->setEnabled(false);
     status_->setText(ok ? tr("Ready") : message);
     appendLog(ok ? tr("finished") : (cancelled ? message : tr("error: ") + message));
@@ -335,6 +361,12 @@ void MainWindow::runStages(const QStringList& stages_in, bool force) {
     for (const auto& n : pipeline_.stageNames()) stages << QString::fromStdString(n);
   progress_->setValue(0);
   progress_->setVisible(true);
+  std::vector<std::string> names;
+  for (const QString& st : stages) names.push_back(st.toStdString());
+  estimate_.start(names, clock_.elapsed() / 1000.0);
+  overall_->setValue(0);
+  overall_->setFormat(tr("Stage 1 of %1").arg(stages.size()));
+  overall_->setVisible(stages.size() > 1);
   cancel_->setEnabled(true);
   setBusyUi(true);
   status_->setText(tr("Running..."));

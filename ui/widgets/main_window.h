@@ -1,10 +1,12 @@
 #pragma once
 // The main window: project tree, 3D viewport and image browser, the selected stage's parameter
 // panel, a log dock, and a status bar with progress and Cancel. Stages run off the UI thread.
+#include <QElapsedTimer>
 #include <QMainWindow>
 #include <memory>
 
 #include "pipeline/pipeline.h"
+#include "widgets/run_estimate.h"
 
 class QLabel;
 class QPlainTextEdit;
@@ -68,6 +70,8 @@ class MainWindow : public QMainWindow {
 
  signals:
   void runFinished(bool ok, bool cancelled);
+  // The whole run's progress (0..1) and the estimated seconds left (< 0: not known yet).
+  void overallProgress(double fraction, double seconds_left);
 
  private:
   void buildMenus();
@@ -89,6 +93,9 @@ class MainWindow : public QMainWindow {
   QTabWidget* tabs_;
   QPlainTextEdit* log_;
   QProgressBar* progress_;
+  QProgressBar* overall_;
+  RunEstimate estimate_;
+  QElapsedTimer clock_;
   QLabel* status_;
   QPushButton* cancel_;
   QDoubleSpinBox* point_size_;
