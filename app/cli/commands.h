@@ -37,6 +37,6 @@ int cmdMeshCloud(const Pipeline& pipeline, const std::string& cloud, const std::
 int cmdFillHole(const Pipeline& pipeline, const RunRequest& req, const std::vector<int>& ids, bool undo);
 int cmdSample(const std::string& dir, int views, int width, int height);
 int cmdRender(const std::string& source, const std::string& out, const std::string& view, int width, int height,
-              double point_size, bool cameras, bool verbose = false, const std::string& mode = "auto");
+              double point_size, bool cameras, bool verbose = false, const std::string& mode = "auto", int turntable = 0);
 
 }  // namespace parallax::cli

@@ -119,6 +119,9 @@ int main(int argc, char** argv) {
   c_render->add_option("--point-size", point_size, "point size in pixels")->check(CLI::Range(1.0, 50.0));
   c_render->add_flag("--no-cameras", no_cameras, "hide the camera frustums");
   std::string render_mode = "auto";
+  int turntable = 0;
+  c_render->add_option("--turntable", turntable, "write N frames turning once around the model (NAME_000.png ...), for a video")
+      ->check(CLI::Range(0, 3600));
   c_render->add_option("--mode", render_mode, "auto | points | shaded | textured | wireframe | holes (auto: the textured mesh, else the mesh, else points)");
 
   try {
@@ -185,7 +188,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "error: --size %s: expected WIDTHxHEIGHT, e.g. 1024x768\n", render_size.c_str());
         return kUsage;
       }
-      return cmdRender(src, render_out, render_view, w, h, point_size, !no_cameras, verbose, render_mode);
+      return cmdRender(src, render_out, render_view, w, h, point_size, !no_cameras, verbose, render_mode, turntable);
     }
   } catch (const Cancelled&) {
     std::fprintf(stderr, "\ncancelled: the project is as it was before this stage\n");

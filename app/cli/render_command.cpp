@@ -4,6 +4,7 @@
 #include <GL/osmesa.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <vector>
 
 #include <vtkLogger.h>
@@ -45,7 +46,7 @@ struct OsMesaContext {
 }  // namespace
 
 int cmdRender(const std::string& source, const std::string& out, const std::string& view, int width, int height,
-              double point_size, bool cameras, bool verbose, const std::string& mode) {
+              double point_size, bool cameras, bool verbose, const std::string& mode, int turntable) {
   DisplayMesh mesh;
   if (mode != "points") mesh = loadDisplayMesh(source);
   if (mode != "points" && mode != "auto" && !mesh.present())
@@ -65,18 +66,23 @@ int cmdRender(const std::string& source, const std::string& out, const std::stri
   req.view = view;
   req.style.point_size = point_size;
   req.style.show_cameras = cameras;
+  req.turntable = turntable;
   OsMesaContext gl;
   // VTK reports "GLEW could not be initialized" on OSMesa and then renders fine (see NOTES.md);
   // keep VTK's own log quiet unless asked for (-v).
   if (!verbose) vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF);
-  renderToPng(rec, req, [&](int w, int h) { return gl.makeCurrent(w, h); }, out);
+  const auto files = renderToPng(rec, req, [&](int w, int h) { return gl.makeCurrent(w, h); }, out);
+  if (turntable > 0)
+    std::printf("Turntable: %d frames, %s ... %s (a video: ffmpeg -framerate 24 -i %s_%%03d.png turntable.mp4)\n", turntable,
+                files.front().string().c_str(), files.back().string().c_str(),
+                (std::filesystem::path(out).parent_path() / std::filesystem::path(out).stem()).string().c_str());
   if (mesh.present())
     std::printf("Rendered the mesh %s (%zu faces, %s) and %d cameras to %s (%dx%d, view %s)\n", mesh.file.string().c_str(),
                 mesh.mesh.faces.size(), mode == "auto" ? (mesh.mesh.hasTexture() ? "textured" : "shaded") : mode.c_str(),
-                rec.numRegistered(), out.c_str(), width, height, view.c_str());
+                rec.numRegistered(), files.front().string().c_str(), width, height, view.c_str());
   else
     std::printf("Rendered %zu points and %d cameras to %s (%dx%d, view %s)\n", rec.points.size(), rec.numRegistered(),
-                out.c_str(), width, height, view.c_str());
+                files.front().string().c_str(), width, height, view.c_str());
   return kOk;
 }
 

@@ -57,3 +57,36 @@ TEST(RenderOffscreen, TempleSparseModelWithoutDisplay) {
   EXPECT_EQ(runCommand(cliPath() + " render " + (dir / "p").string() + " --view sideways --out " + (dir / "y.png").string(), &out), 1);
   EXPECT_NE(out.find("sideways"), std::string::npos) << out;
 }
+
+TEST(RenderOffscreen, TurntableFramesTurnAroundTheModel) {
+  PARALLAX_REQUIRE_DATASET(temple, "middlebury_temple_sparse_ring");
+  TempDir dir("turntable");
+  runAll(temple, dir / "p");
+  std::string out;
+  ASSERT_EQ(runCommand("env -u DISPLAY " + cliPath() + " render " + (dir / "p").string() + " --out " + (dir / "spin.png").string() +
+                           " --turntable 4 --size 320x240", &out), 0) << out;
+  ASSERT_EQ(runCommand("env -u DISPLAY " + cliPath() + " render " + (dir / "p").string() + " --out " + (dir / "still.png").string() +
+                           " --size 320x240", &out), 0) << out;
+  std::vector<cv::Mat> frames;
+  for (int f = 0; f < 4; ++f) {
+    char name[32];
+    std::snprintf(name, sizeof name, "spin_%03d.png", f);
+    frames.push_back(cv::imread((dir / name).string()));
+    ASSERT_FALSE(frames.back().empty()) << name;
+    EXPECT_GT(measure(frames.back()).covered, 0.01) << name;
+  }
+  EXPECT_FALSE(fs::exists(dir / "spin_004.png"));
+  auto difference = [](const cv::Mat& a, const cv::Mat& b) {
+    double d = 0;
+    for (int y = 0; y < a.rows; ++y)
+      for (int x = 0; x < a.cols; ++x)
+        for (int k = 0; k < 3; ++k) d += std::abs(a.at<cv::Vec3b>(y, x)[k] - b.at<cv::Vec3b>(y, x)[k]);
+    return d / (3.0 * a.total());
+  };
+  // The first frame is the still view; each further one has turned (a quarter turn apart).
+  const double still = difference(frames[0], cv::imread((dir / "still.png").string()));
+  std::cout << "[ MEASURED ] turntable: frame 0 vs still " << still << ", frame 1 vs 0 " << difference(frames[1], frames[0])
+            << " (mean absolute difference, 0-255)\n";
+  EXPECT_LT(still, 0.5);
+  for (int f = 1; f < 4; ++f) EXPECT_GT(difference(frames[f], frames[f - 1]), 2.0) << f;
+}
