@@ -1,5 +1,7 @@
 // GUI tests (QtTest) under Xvfb: the new-project flow to a sparse model, the viewport's picture,
 // cancelling, the generated parameter panel, and the offscreen renderer against the viewport.
+#include <iostream>
+
 #include <QApplication>
 #include <QElapsedTimer>
 #include <QImage>
@@ -164,6 +166,21 @@ class GuiTest : public QObject {
     QVERIFY(w.images()->matchesShown() > 50);
     QTest::qWait(100);
     saveShot(w.grab().toImage(), "image_browser.png");
+    // The dense stage's depth and normal maps of the photo, in colour, black where nothing was measured.
+    for (const char* mode : {"depth", "normal"}) {
+      w.images()->setMapMode(mode);
+      w.images()->showImage(1);
+      QTest::qWait(50);
+      QVERIFY2(w.images()->mapCoverage() > 0.2, qPrintable(w.images()->caption()));
+      const QImage map = w.images()->currentPicture();
+      QVERIFY(!map.isNull());
+      const PixelStats ms = stats(map, QColor(0, 0, 0));
+      QVERIFY2(ms.coverage > 0.2, qPrintable(QString("%1 map: %2 coloured").arg(mode).arg(ms.coverage)));
+      // Normals of surfaces seen from the front are mostly blue.
+      if (std::string(mode) == "normal") QVERIFY2(ms.b > ms.r, qPrintable(QString("normal map mean %1 %2 %3").arg(ms.r).arg(ms.g).arg(ms.b)));
+      saveShot(w.grab().toImage(), (std::string("image_browser_") + mode + ".png").c_str());
+    }
+    w.images()->setMapMode("photo");
     w.show3DTab();
   }
 
@@ -306,6 +323,39 @@ class GuiTest : public QObject {
       QCOMPARE(v, model.vertices.size());
     } else if (inCI()) {
       QFAIL("meshlabserver missing in CI (packaging/install-deps.sh installs meshlab)");
+    }
+  }
+
+  void offscreenRenderMatchesViewportForDenseCloudAndTexturedModel() {
+    MainWindow w;
+    w.show();
+    QVERIFY(w.openProject(QString::fromStdString(project_.string())));
+    w.viewport()->vtkWidget()->setFixedSize(640, 480);
+    QTest::qWait(200);
+    const std::pair<const char*, const char*> cases[] = {{"dense", "points"}, {"texture", "textured"}};
+    for (const auto& [item, mode] : cases) {
+      w.tree()->setCurrentItem(w.tree()->item(item));
+      w.viewport()->setView("iso");
+      QTest::qWait(100);
+      const QImage gui = w.viewport()->screenshot();
+      QCOMPARE(gui.width(), 640);
+      const fs::path png = dir_->path() / (std::string("offscreen_") + item + ".png");
+      std::string out;
+      QCOMPARE(runCommand("env -u DISPLAY " + cliPath() + " render " + project_.string() + " --out " + png.string() +
+                              " --view iso --size 640x480 --mode " + mode, &out), 0);
+      const QImage off(QString::fromStdString(png.string()));
+      QVERIFY(!off.isNull());
+      saveShot(gui, (std::string("gui_") + item + ".png").c_str());
+      saveShot(off, (std::string("offscreen_") + item + ".png").c_str());
+      const PixelStats a = stats(gui, kBackground), b = stats(off, kBackground);
+      std::cout << "[ MEASURED ] " << item << ": coverage gui " << a.coverage << " offscreen " << b.coverage << ", mean colour gui "
+                << a.r << " " << a.g << " " << a.b << " offscreen " << b.r << " " << b.g << " " << b.b << "\n";
+      QVERIFY2(b.coverage > 0.03, qPrintable(QString("%1: offscreen coverage %2").arg(item).arg(b.coverage)));
+      QVERIFY2(std::abs(a.coverage - b.coverage) < 0.2 * std::max(a.coverage, b.coverage),
+               qPrintable(QString("%1: coverage gui %2 offscreen %3").arg(item).arg(a.coverage).arg(b.coverage)));
+      QVERIFY2(std::abs(a.r - b.r) < 20 && std::abs(a.g - b.g) < 20 && std::abs(a.b - b.b) < 20,
+               qPrintable(QString("%1: mean colour gui %2 %3 %4 offscreen %5 %6 %7").arg(item).arg(a.r).arg(a.g).arg(a.b)
+                              .arg(b.r).arg(b.g).arg(b.b)));
     }
   }
 

@@ -13,6 +13,7 @@
 
 #include "io/database.h"
 #include "io/image_metadata.h"
+#include "mvs/map_pictures.h"
 
 namespace parallax::ui {
 
@@ -33,7 +34,16 @@ ImageBrowser::ImageBrowser(QWidget* parent) : QWidget(parent) {
   layout->addWidget(thumbs_);
   auto* right = new QVBoxLayout;
   auto* row = new QHBoxLayout;
-  row->addWidget(new QLabel(tr("Matches with:"), this));
+  row->addWidget(new QLabel(tr("Show:"), this));
+  show_ = new QComboBox(this);
+  show_->setObjectName("imageShows");
+  show_->addItem(tr("Photo"), "photo");
+  show_->addItem(tr("Depth map"), "depth");
+  show_->addItem(tr("Normal map"), "normal");
+  show_->setToolTip(tr("The photo with its features and matches, or what the dense stage measured in it: the distance "
+                       "to the surface (near red, far blue) or the surface's direction; black where nothing was measured"));
+  row->addWidget(show_);
+  row->addWidget(new QLabel(tr("  Matches with:"), this));
   partner_ = new QComboBox(this);
   row->addWidget(partner_, 1);
   right->addLayout(row);
@@ -48,6 +58,7 @@ ImageBrowser::ImageBrowser(QWidget* parent) : QWidget(parent) {
     if (row < 0 || !project_) return;
     showImage(thumbs_->item(row)->data(Qt::UserRole).toInt(), -1);
   });
+  connect(show_, QOverload<int>::of(&QComboBox::activated), this, [this](int idx) { setMapMode(show_->itemData(idx).toString()); });
   connect(partner_, QOverload<int>::of(&QComboBox::currentIndexChanged), this, [this](int idx) {
     if (idx < 0 || current_ < 0) return;
     showImage(current_, partner_->itemData(idx).toInt());
@@ -92,6 +103,46 @@ void ImageBrowser::setProject(const Project* project) {
   }
 }
 
+QString ImageBrowser::caption() const { return caption_->text(); }
+
+void ImageBrowser::setMapMode(const QString& mode) {
+  map_mode_ = mode;
+  const int i = show_->findData(mode);
+  if (i >= 0 && show_->currentIndex() != i) show_->setCurrentIndex(i);
+  partner_->setEnabled(mode == "photo");
+  if (current_ >= 0) showImage(current_, mode == "photo" ? partner_->currentData().toInt() : -1);
+}
+
+bool ImageBrowser::showMap(const ProjectImage& im) {
+  map_coverage_ = 0;
+  const DenseMapFiles files = denseMapFiles(project_->denseDir(), im.name);
+  const bool depth = map_mode_ == "depth";
+  const std::filesystem::path& file = depth ? files.depth : files.normal;
+  if (file.empty()) {
+    view_->clear();
+    caption_->setText(tr("%1: no %2 yet (run the dense stage)").arg(QString::fromStdString(im.name), depth ? tr("depth map") : tr("normal map")));
+    return false;
+  }
+  MapPictureStats st;
+  cv::Mat picture;
+  try {
+    picture = depth ? depthPicture(readDepthMap(file), &st) : normalPicture(readNormalMap(file), &st);
+  } catch (const std::exception& e) {
+    caption_->setText(QString::fromStdString(e.what()));
+    return false;
+  }
+  map_coverage_ = st.covered;
+  const QImage img = toQImage(picture);
+  view_->setPixmap(QPixmap::fromImage(img).scaled(view_->size(), Qt::KeepAspectRatio, Qt::SmoothTransformation));
+  caption_->setText(depth ? tr("%1: depth map, %2 x %3 px, %4 % measured, from %5 (red) to %6 (blue) scene units")
+                                .arg(QString::fromStdString(im.name)).arg(picture.cols).arg(picture.rows)
+                                .arg(100 * st.covered, 0, 'f', 0).arg(st.near, 0, 'g', 3).arg(st.far, 0, 'g', 3)
+                          : tr("%1: normal map, %2 x %3 px, %4 % measured (facing the camera: blue)")
+                                .arg(QString::fromStdString(im.name)).arg(picture.cols).arg(picture.rows)
+                                .arg(100 * st.covered, 0, 'f', 0));
+  return true;
+}
+
 QImage ImageBrowser::currentPicture() const { return view_->pixmap(Qt::ReturnByValue).toImage(); }
 
 void ImageBrowser::showImage(int image_id, int other) {
@@ -123,6 +174,10 @@ void ImageBrowser::showImage(int image_id, int other) {
   {
     const QSignalBlocker block(partner_);
     partner_->setCurrentIndex(std::max(0, partner_->findData(other)));
+  }
+  if (map_mode_ != "photo") {
+    showMap(*a);
+    return;
   }
   std::vector<Keypoint> ka, kb;
   std::vector<FeatureMatch> inliers;

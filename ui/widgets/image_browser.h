@@ -1,6 +1,7 @@
 #pragma once
 // Image browser: thumbnails of the project's photos; the selected photo with its keypoints; the
-// verified matches between two photos side by side.
+// verified matches between two photos side by side; or the photo's depth map or normal map from the
+// dense stage.
 #include <QWidget>
 
 #include <map>
@@ -26,6 +27,11 @@ class ImageBrowser : public QWidget {
   int keypointsShown() const { return keypoints_shown_; }
   int matchesShown() const { return matches_shown_; }
   QImage currentPicture() const;
+  // "photo" (keypoints / matches), "depth" or "normal": what showImage draws.
+  void setMapMode(const QString& mode);
+  QString mapMode() const { return map_mode_; }
+  double mapCoverage() const { return map_coverage_; }  // share of the shown map's pixels with an estimate
+  QString caption() const;
 
  private:
   void loadGeometries();
@@ -34,6 +40,10 @@ class ImageBrowser : public QWidget {
   std::map<std::pair<int, int>, TwoViewGeometry> geometries_;  // verified pairs, read once per refresh
   QListWidget* thumbs_;
   QComboBox* partner_;
+  QComboBox* show_;
+  QString map_mode_ = "photo";
+  double map_coverage_ = 0;
+  bool showMap(const ProjectImage& image);
   QLabel* view_;
   QLabel* caption_;
   int keypoints_shown_ = 0, matches_shown_ = 0;

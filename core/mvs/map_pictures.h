@@ -1,0 +1,30 @@
+#pragma once
+// Pictures of a view's depth and normal maps, for people looking at what the dense stage saw:
+// depth through a colour scale (near: red, far: blue), normals as colours, no estimate in black.
+#include <filesystem>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "mvs/depth_map.h"
+
+namespace parallax {
+
+// The depth and normal map files of one photo in a dense workspace (the project's dense/), the
+// geometric ones when they exist, else the photometric ones; empty paths when there are none.
+struct DenseMapFiles {
+  std::filesystem::path depth, normal;
+};
+DenseMapFiles denseMapFiles(const std::filesystem::path& dense_dir, const std::string& image_name);
+
+struct MapPictureStats {
+  double covered = 0;       // share of pixels with an estimate
+  double near = 0, far = 0;  // the depths the colour scale spans (2nd and 98th percentiles)
+};
+
+// BGR pictures of the size of the map.
+cv::Mat depthPicture(const DepthMap& depth, MapPictureStats* stats = nullptr);
+// x to red, y (image down) to green, towards the camera to blue, each mapped from [-1, 1].
+cv::Mat normalPicture(const NormalMap& normals, MapPictureStats* stats = nullptr);
+
+}  // namespace parallax
