@@ -1,10 +1,15 @@
 // parallax: the desktop application. `parallax path/to/project` opens that project.
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+
 #include <QApplication>
 #include <QCommandLineParser>
 #include <QSurfaceFormat>
 #include <QVTKOpenGLNativeWidget.h>
 
 #include "widgets/main_window.h"
+#include "widgets/viewport.h"
 
 int main(int argc, char** argv) {
   // VTK's widget needs its OpenGL format before the application exists.
@@ -17,9 +22,30 @@ int main(int argc, char** argv) {
   parser.addHelpOption();
   parser.addVersionOption();
   parser.addPositionalArgument("project", "project folder to open");
+  QCommandLineOption fps("measure-fps", "open the project, turn its dense cloud and its model once around in N frames each, "
+                                        "print the frames per second and quit (tests/bench/gui_fps.sh)", "N");
+  parser.addOption(fps);
   parser.process(app);
   parallax::ui::MainWindow window;
   window.show();
   if (!parser.positionalArguments().isEmpty()) window.openProject(parser.positionalArguments().first());
+  if (parser.isSet(fps)) {
+    const int frames = std::max(1, parser.value(fps).toInt());
+    window.resize(1280, 800);
+    QApplication::processEvents();
+    if (const char* ps = std::getenv("PARALLAX_POINT_SIZE")) window.viewport()->setPointSize(std::atof(ps));
+    for (const char* item : {"dense", "mesh", "texture"}) {
+      window.showItem(item);
+      QApplication::processEvents();
+      const auto* mesh = window.viewport()->mesh();
+      const double f = window.viewport()->measureFps(frames);
+      const double turning = window.viewport()->measureFps(frames, true);
+      std::printf("fps %s: %.1f still, %.1f while turning (%d frames, %zu points, %zu faces, viewport %dx%d)\n", item, f, turning, frames,
+                  window.viewport()->scene().shownPoints(), mesh && window.viewport()->meshMode() != "points" ? mesh->mesh.faces.size() : size_t(0),
+                  window.viewport()->width(), window.viewport()->height());
+      std::fflush(stdout);
+    }
+    return 0;
+  }
   return app.exec();
 }

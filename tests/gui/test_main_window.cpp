@@ -8,6 +8,7 @@
 #include <QSignalSpy>
 #include <QSpinBox>
 #include <QSurfaceFormat>
+#include <QMouseEvent>
 #include <QPushButton>
 #include <QTest>
 #include <QUndoStack>
@@ -357,6 +358,23 @@ class GuiTest : public QObject {
                qPrintable(QString("%1: mean colour gui %2 %3 %4 offscreen %5 %6 %7").arg(item).arg(a.r).arg(a.g).arg(a.b)
                               .arg(b.r).arg(b.g).arg(b.b)));
     }
+    // Turning a big model with the mouse draws its subsample; releasing draws it whole again.
+    QVERIFY(w.viewport()->scene().hasInteractiveStandIn());
+    QWidget* vtk = w.viewport()->vtkWidget();
+    const QPoint c = vtk->rect().center();
+    auto send = [&](QEvent::Type type, const QPoint& at, Qt::MouseButtons buttons) {
+      QMouseEvent e(type, at, vtk->mapToGlobal(at), Qt::LeftButton, buttons, Qt::NoModifier);
+      QApplication::sendEvent(vtk, &e);
+    };
+    send(QEvent::MouseButtonPress, c, Qt::LeftButton);
+    for (int i = 1; i <= 5; ++i) send(QEvent::MouseMove, c + QPoint(8 * i, 2 * i), Qt::LeftButton);
+    QVERIFY(w.viewport()->scene().interacting());
+    send(QEvent::MouseButtonRelease, c + QPoint(40, 10), Qt::NoButton);
+    QVERIFY(!w.viewport()->scene().interacting());
+    const double still = w.viewport()->measureFps(6), turning = w.viewport()->measureFps(6, true);
+    std::cout << "[ MEASURED ] sample textured model (" << w.viewport()->mesh()->mesh.faces.size() << " faces): " << still
+              << " fps still, " << turning << " fps while turning (Xvfb, software rendering)\n";
+    QVERIFY(turning > 0 && still > 0);
   }
 
   void cancelLeavesProjectUnchanged() {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <sstream>
 
 #include <Eigen/Eigenvalues>
@@ -43,6 +44,36 @@ Reconstruction cloudAsModel(const PointCloud& cloud, size_t max_points, Reconstr
 
 constexpr size_t kMaxShownPoints = 3000000;
 
+// Every k-th of n points as an unlit point actor, at most `budget` of them.
+vtkSmartPointer<vtkActor> standIn(size_t n, size_t budget, const std::function<Eigen::Vector3d(size_t)>& xyz,
+                                  const std::function<std::array<uint8_t, 3>(size_t)>& colour, double point_size) {
+  const size_t step = std::max<size_t>(1, (n + budget - 1) / budget);
+  auto pts = vtkSmartPointer<vtkPoints>::New();
+  auto verts = vtkSmartPointer<vtkCellArray>::New();
+  auto colors = vtkSmartPointer<vtkUnsignedCharArray>::New();
+  colors->SetNumberOfComponents(3);
+  for (size_t i = 0; i < n; i += step) {
+    const Eigen::Vector3d p = xyz(i);
+    const vtkIdType id = pts->InsertNextPoint(p.data());
+    verts->InsertNextCell(1, &id);
+    const std::array<uint8_t, 3> c = colour(i);
+    colors->InsertNextTypedTuple(c.data());
+  }
+  auto poly = vtkSmartPointer<vtkPolyData>::New();
+  poly->SetPoints(pts);
+  poly->SetVerts(verts);
+  poly->GetPointData()->SetScalars(colors);
+  auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+  mapper->SetInputData(poly);
+  mapper->SetColorModeToDirectScalars();
+  auto actor = vtkSmartPointer<vtkActor>::New();
+  actor->SetMapper(mapper);
+  actor->GetProperty()->SetPointSize(point_size);
+  actor->GetProperty()->SetLighting(false);
+  actor->SetVisibility(false);
+  return actor;
+}
+
 double median(std::vector<double> v) {
   if (v.empty()) return 0;
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
@@ -79,12 +110,32 @@ void SceneBuilder::setStyle(const SceneStyle& style) {
   style_ = style;
   renderer_->SetBackground(style_.background.data());
   if (points_) points_->GetProperty()->SetPointSize(style_.point_size);
+  if (cloud_lod_) cloud_lod_->GetProperty()->SetPointSize(style_.point_size);
   if (cameras_) cameras_->SetVisibility(style_.show_cameras);
 }
 
 void SceneBuilder::removeMeshActors() {
   for (auto& a : mesh_actors_) renderer_->RemoveActor(a);
   mesh_actors_.clear();
+  if (mesh_lod_) renderer_->RemoveActor(mesh_lod_);
+  mesh_lod_ = nullptr;
+}
+
+bool SceneBuilder::hasInteractiveStandIn() const { return mesh_actors_.empty() ? bool(cloud_lod_) : bool(mesh_lod_); }
+
+void SceneBuilder::setInteracting(bool on) {
+  interacting_ = on;
+  applyInteracting();
+}
+
+void SceneBuilder::applyInteracting() {
+  const bool mesh = !mesh_actors_.empty();
+  const bool swap_mesh = interacting_ && mesh && mesh_lod_;
+  for (auto& a : mesh_actors_) a->SetVisibility(!swap_mesh);
+  if (mesh_lod_) mesh_lod_->SetVisibility(swap_mesh);
+  const bool swap_cloud = interacting_ && !mesh && cloud_lod_;
+  if (points_) points_->SetVisibility(!mesh && !swap_cloud);
+  if (cloud_lod_) cloud_lod_->SetVisibility(swap_cloud);
 }
 
 void SceneBuilder::frame(const std::vector<Eigen::Vector3d>& points) {
@@ -104,7 +155,7 @@ void SceneBuilder::showMesh(const DisplayMesh& mesh, const std::string& mode) {
   removeMeshActors();
   if (mode == "points" || !mesh.present()) {
     if (mode != "points" && mode != "auto" && !mesh.present()) throw Error("mode '" + mode + "'", "there is no mesh to show");
-    if (points_) points_->SetVisibility(true);
+    applyInteracting();
     return;
   }
   const bool holes = mode == "holes";
@@ -114,7 +165,14 @@ void SceneBuilder::showMesh(const DisplayMesh& mesh, const std::string& mode) {
   if (holes)
     if (auto rims = makeHoleRimActor(mesh.mesh, 3.0)) mesh_actors_.push_back(rims);
   for (auto& a : mesh_actors_) renderer_->AddActor(a);
-  if (points_) points_->SetVisibility(false);
+  if (mesh.mesh.faces.size() > kInteractivePoints) {
+    const TriangleMesh& m = mesh.mesh;
+    mesh_lod_ = standIn(m.vertices.size(), kInteractivePoints, [&](size_t i) { return m.vertices[i].cast<double>().eval(); },
+                        [&](size_t i) { return m.hasColors() ? m.colors[i] : std::array<uint8_t, 3>{200, 200, 195}; },
+                        std::max(2.0, style_.point_size));
+    renderer_->AddActor(mesh_lod_);
+  }
+  applyInteracting();
   std::vector<Eigen::Vector3d> sample;
   const size_t step = std::max<size_t>(1, mesh.mesh.vertices.size() / 200000);
   for (size_t i = 0; i < mesh.mesh.vertices.size(); i += step) sample.push_back(mesh.mesh.vertices[i].cast<double>());
@@ -126,7 +184,8 @@ void SceneBuilder::clear() {
   highlightRim({});
   if (points_) renderer_->RemoveActor(points_);
   if (cameras_) renderer_->RemoveActor(cameras_);
-  points_ = cameras_ = nullptr;
+  if (cloud_lod_) renderer_->RemoveActor(cloud_lod_);
+  points_ = cameras_ = cloud_lod_ = nullptr;
   cell_to_image_.clear();
 }
 
@@ -156,6 +215,15 @@ void SceneBuilder::show(const Reconstruction& rec) {
   points_->GetProperty()->SetPointSize(style_.point_size);
   points_->GetProperty()->SetLighting(false);
   renderer_->AddActor(points_);
+  if (rec.points.size() > kInteractivePoints) {
+    std::vector<const Point3D*> list;
+    list.reserve(rec.points.size());
+    for (const auto& [id, p] : rec.points) list.push_back(&p);
+    cloud_lod_ = standIn(list.size(), kInteractivePoints, [&](size_t i) { return list[i]->xyz; },
+                         [&](size_t i) { return list[i]->color; }, style_.point_size);
+    renderer_->AddActor(cloud_lod_);
+  }
+  applyInteracting();
 
   // The robust centre and size of the cloud.
   std::vector<Eigen::Vector3d> xyz;

@@ -46,6 +46,14 @@ class SceneBuilder {
   void setView(const std::string& view);
   void fitView();
   vtkActor* pointsActor() const { return points_; }
+  size_t shownPoints() const { return rec_.points.size(); }
+  // While the user turns the view, big clouds and meshes are drawn as a subsample of at most
+  // kInteractivePoints points (the full scene again once the mouse is released), so turning stays
+  // fluid on a laptop without a GPU.
+  static constexpr size_t kInteractivePoints = 100000;
+  void setInteracting(bool on);
+  bool interacting() const { return interacting_; }
+  bool hasInteractiveStandIn() const;
   vtkActor* camerasActor() const { return cameras_; }
   // Median distance between neighbouring cameras, or the cloud's size: sizes the frustums.
   double sceneScale() const { return scale_; }
@@ -65,6 +73,9 @@ class SceneBuilder {
   vtkSmartPointer<vtkActor> points_, cameras_;
   std::vector<vtkSmartPointer<vtkActor>> mesh_actors_;
   vtkSmartPointer<vtkActor> highlight_;
+  vtkSmartPointer<vtkActor> cloud_lod_, mesh_lod_;  // the stand-ins while interacting (null: not needed)
+  bool interacting_ = false;
+  void applyInteracting();
   void removeMeshActors();
   void frame(const std::vector<Eigen::Vector3d>& points);  // sets centre_ and radius_
   Reconstruction rec_;

@@ -4,8 +4,14 @@
 #include <QVBoxLayout>
 #include <cmath>
 #include <QVTKOpenGLNativeWidget.h>
+#include <QElapsedTimer>
+#include <vtkCallbackCommand.h>
+#include <vtkCamera.h>
+#include <vtkInteractorObserver.h>
+#include <vtkRenderWindowInteractor.h>
 #include <vtkCellPicker.h>
 #include <vtkGenericOpenGLRenderWindow.h>
+#include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
 #include <vtkSmartPointer.h>
 
@@ -26,6 +32,21 @@ Viewport::Viewport(QWidget* parent) : QWidget(parent) {
   layout->addWidget(widget_);
   widget_->installEventFilter(this);
   setMinimumSize(320, 240);
+  // Turning a big scene draws its subsample; releasing the mouse draws it whole again.
+  if (vtkInteractorObserver* style = widget_->interactor() ? widget_->interactor()->GetInteractorStyle() : nullptr) {
+    auto start = vtkSmartPointer<vtkCallbackCommand>::New();
+    start->SetClientData(this);
+    start->SetCallback([](vtkObject*, unsigned long, void* self, void*) { static_cast<Viewport*>(self)->scene_->setInteracting(true); });
+    style->AddObserver(vtkCommand::StartInteractionEvent, start);
+    auto end = vtkSmartPointer<vtkCallbackCommand>::New();
+    end->SetClientData(this);
+    end->SetCallback([](vtkObject*, unsigned long, void* self, void*) {
+      auto* v = static_cast<Viewport*>(self);
+      v->scene_->setInteracting(false);
+      v->render();
+    });
+    style->AddObserver(vtkCommand::EndInteractionEvent, end);
+  }
 }
 
 Viewport::~Viewport() = default;
@@ -112,6 +133,26 @@ void Viewport::restyle(const std::function<void(SceneStyle&)>& change) {
 void Viewport::setPointSize(double size) { restyle([&](SceneStyle& s) { s.point_size = size; }); }
 void Viewport::setBackground(const QColor& c) { restyle([&](SceneStyle& s) { s.background = {c.redF(), c.greenF(), c.blueF()}; }); }
 void Viewport::setCamerasVisible(bool on) { restyle([&](SceneStyle& s) { s.show_cameras = on; }); }
+
+double Viewport::measureFps(int frames, bool interacting) {
+  vtkRenderWindow* window = widget_->renderWindow();
+  if (!window || frames <= 0) return 0;
+  scene_->setInteracting(interacting);
+  window->Render();  // the first frame uploads the buffers: not counted
+  window->WaitForCompletion();
+  QElapsedTimer t;
+  t.start();
+  for (int i = 0; i < frames; ++i) {
+    renderer_->GetActiveCamera()->Azimuth(360.0 / frames);
+    renderer_->ResetCameraClippingRange();
+    window->Render();
+    window->WaitForCompletion();
+  }
+  const double fps = frames / std::max(1e-9, t.nsecsElapsed() * 1e-9);
+  scene_->setInteracting(false);
+  render();
+  return fps;
+}
 
 QImage Viewport::screenshot() {
   render();

@@ -42,6 +42,10 @@ class Viewport : public QWidget {
   void setBackground(const QColor& c);
   void setCamerasVisible(bool on);
   QImage screenshot();  // what the viewport shows now
+  // Turns the view once around the scene in `frames` steps, each rendered to completion; returns
+  // the frames per second (what a user turning the model would get).
+  // interacting: as while the mouse turns it (big scenes drawn as their stand-in subsample).
+  double measureFps(int frames, bool interacting = false);
   bool saveScreenshot(const QString& png_path);
   SceneBuilder& scene() { return *scene_; }
   QVTKOpenGLNativeWidget* vtkWidget() const { return widget_; }
