@@ -179,31 +179,14 @@ std::vector<FillResult> fillHoles(TriangleMesh& m, const std::vector<Hole>& hole
   if (m.hasColors()) {
     // Vertices below original_vertices kept their index (patches only add); new ones average their
     // already coloured neighbours, sweeping until every new vertex has a colour.
-    out.colors.assign(out.vertices.size(), {128, 128, 128});
+    std::vector<Eigen::Vector3f> colour(out.vertices.size(), Eigen::Vector3f(128, 128, 128));
     std::vector<bool> known(out.vertices.size(), false);
-    for (size_t v = 0; v < std::min(original_vertices, out.vertices.size()); ++v) out.colors[v] = m.colors[v], known[v] = true;
-    for (int sweep = 0; sweep < 64; ++sweep) {
-      bool all = true;
-      std::vector<Eigen::Vector3f> sum(out.vertices.size(), Eigen::Vector3f::Zero());
-      std::vector<int> count(out.vertices.size(), 0);
-      for (const auto& t : out.faces)
-        for (int k = 0; k < 3; ++k)
-          for (int j = 1; j < 3; ++j) {
-            const int a = t[k], b = t[(k + j) % 3];
-            if (!known[a] && known[b]) {
-              sum[a] += Eigen::Vector3f(out.colors[b][0], out.colors[b][1], out.colors[b][2]);
-              ++count[a];
-            }
-          }
-      for (size_t v = original_vertices; v < out.vertices.size(); ++v) {
-        if (known[v]) continue;
-        if (count[v] == 0) { all = false; continue; }
-        const Eigen::Vector3f c = sum[v] / float(count[v]);
-        out.colors[v] = {uint8_t(c.x() + 0.5f), uint8_t(c.y() + 0.5f), uint8_t(c.z() + 0.5f)};
-        known[v] = true;
-      }
-      if (all) break;
-    }
+    for (size_t v = 0; v < std::min(original_vertices, out.vertices.size()); ++v)
+      colour[v] = Eigen::Vector3f(m.colors[v][0], m.colors[v][1], m.colors[v][2]), known[v] = true;
+    spreadToUnknownVertices(out.faces, colour, known, Eigen::Vector3f(Eigen::Vector3f::Zero()));
+    out.colors.resize(out.vertices.size());
+    for (size_t v = 0; v < out.vertices.size(); ++v)
+      out.colors[v] = {uint8_t(colour[v].x() + 0.5f), uint8_t(colour[v].y() + 0.5f), uint8_t(colour[v].z() + 0.5f)};
   }
   out.computeVertexNormals();
   m = std::move(out);

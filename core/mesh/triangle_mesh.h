@@ -54,4 +54,30 @@ std::vector<int> cornerFans(const TriangleMesh& mesh);
 // Face-adjacency components (faces sharing an edge), as a component id per face; returns the count.
 size_t faceComponents(const TriangleMesh& mesh, std::vector<int>& component);
 
+// Gives every vertex not yet `known` the mean value of its known neighbours, sweeping outwards (over
+// a hole's patch, a region no photo saw) until nothing more can be reached. Returns how many vertices
+// stay unknown (islands without any known vertex). T: a value type with += and / float (a colour).
+template <class T>
+size_t spreadToUnknownVertices(const std::vector<Eigen::Vector3i>& faces, std::vector<T>& values, std::vector<bool>& known,
+                               const T& zero) {
+  size_t unknown = 0;
+  for (bool k : known) unknown += !k;
+  while (unknown > 0) {
+    std::vector<T> sum(values.size(), zero);
+    std::vector<int> count(values.size(), 0);
+    for (const auto& t : faces)
+      for (int k = 0; k < 3; ++k)
+        for (int j = 1; j < 3; ++j) {
+          const int a = t[k], b = t[(k + j) % 3];
+          if (!known[a] && known[b]) sum[a] += values[b], ++count[a];
+        }
+    size_t reached = 0;
+    for (size_t v = 0; v < values.size(); ++v)
+      if (!known[v] && count[v] > 0) values[v] = sum[v] / float(count[v]), known[v] = true, ++reached;
+    if (reached == 0) break;
+    unknown -= reached;
+  }
+  return unknown;
+}
+
 }  // namespace parallax

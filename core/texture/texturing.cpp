@@ -396,24 +396,7 @@ std::vector<cv::Mat> textureMesh(TriangleMesh& m, const std::vector<TextureInput
       vertex_colour[v] = cv::Vec3f(m.colors[v][2], m.colors[v][1], m.colors[v][0]);  // BGR
       vertex_known[v] = true;
     }
-  for (int sweep = 0; sweep < 1000; ++sweep) {
-    std::vector<cv::Vec3f> sum(m.vertices.size(), cv::Vec3f(0, 0, 0));
-    std::vector<int> count(m.vertices.size(), 0);
-    bool missing = false;
-    for (const auto& t : m.faces)
-      for (int k = 0; k < 3; ++k)
-        for (int j = 1; j < 3; ++j)
-          if (!vertex_known[t[k]] && vertex_known[t[(k + j) % 3]]) sum[t[k]] += vertex_colour[t[(k + j) % 3]], ++count[t[k]];
-    bool progress_made = false;
-    for (size_t v = 0; v < m.vertices.size(); ++v) {
-      if (vertex_known[v]) continue;
-      if (count[v] == 0) { missing = true; continue; }
-      vertex_colour[v] = sum[v] / float(count[v]);
-      vertex_known[v] = true;
-      progress_made = true;
-    }
-    if (!missing || !progress_made) break;
-  }
+  spreadToUnknownVertices(m.faces, vertex_colour, vertex_known, cv::Vec3f(0, 0, 0));
   for (size_t v = 0; v < m.vertices.size(); ++v)
     if (!vertex_known[v]) vertex_colour[v] = cv::Vec3f(128, 128, 128);  // an island no photo saw, with no colour
   for (const auto& r : rects) {

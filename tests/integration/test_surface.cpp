@@ -157,18 +157,28 @@ TEST_F(SampleSurface, HolesCutOnPurposeAreFoundAndFilledOnTheSurface) {
 }
 
 TEST_F(SampleSurface, HolesStageListsFillsByHandAndUndoes) {
+  // A round hole cut on purpose where the true surface is (the mesh's own holes are wherever the
+  // photos did not reach, some of them too ragged to fill).
+  TriangleMesh cut = readMeshPly(project_->meshDir() / "mesh.ply");
+  const auto centres = cutRoundHoles(cut, 1, 0.08f, 0.6f, 0.3f, [](const Eigen::Vector3f& p) {
+    return sampleSurfaceDistance(p.cast<double>()) < 0.003 && p.norm() < 1.5;
+  });
+  ASSERT_EQ(centres.size(), 1u);
+  writeMeshPly(cut, project_->meshDir() / "mesh.ply");
   Pipeline pipeline;
-  auto r = pipeline.runStage(*project_, "holes", {{"auto_fill", false}}, Progress());
+  auto r = pipeline.runStage(*project_, "holes", {{"auto_fill", false}}, Progress(), /*force=*/true);
   const size_t found = r.summary["holes"].get<size_t>();
   ASSERT_GT(found, 0u);
   EXPECT_EQ(r.summary["filled"].get<size_t>(), 0u);
   const auto listing = nlohmann::json::parse(readTextFile(project_->meshDir() / "holes.json"));
   ASSERT_EQ(listing["holes"].size(), found);
-  // The smallest hole, by the CLI the GUI's hole tool mirrors.
-  int smallest = 0;
-  for (const auto& h : listing["holes"])
-    if (h.at("perimeter").template get<double>() < listing["holes"][smallest].at("perimeter").template get<double>())
-      smallest = h.at("id").template get<int>();
+  int smallest = -1;  // the cut one, by the CLI the GUI's hole tool mirrors
+  for (const auto& h : listing["holes"]) {
+    const auto c = h.at("centre");
+    if ((Eigen::Vector3f(c[0].get<float>(), c[1].get<float>(), c[2].get<float>()) - centres[0]).norm() < 0.08f)
+      smallest = h.at("id").get<int>();
+  }
+  ASSERT_GE(smallest, 0);
   std::string out;
   ASSERT_EQ(runCommand(cliPath() + " fill-hole " + project_->dir().string() + " --id " + std::to_string(smallest), &out), 0) << out;
   *project_ = Project::open(project_->dir());

@@ -24,7 +24,7 @@ class ExportStage : public Stage {
         {
             {"ply", "PLY (MeshLab, CloudCompare)", ParamLevel::Basic, ParamType::Bool, true, {}, {}, "", "PLY with vertex colours (MeshLab, CloudCompare, Blender)"},
             {"obj", "OBJ with textures (MeshLab, Blender)", ParamLevel::Basic, ParamType::Bool, true, {}, {}, "", "OBJ + MTL + PNG textures (MeshLab, Blender, most 3D programs)"},
-            {"glb", "glTF binary (Blender, web)", ParamLevel::Basic, ParamType::Bool, true, {}, {}, "", "glTF binary with the textures inside (Blender, web viewers)"},
+            {"glb", "GLB, glTF binary (Blender, web)", ParamLevel::Basic, ParamType::Bool, true, {}, {}, "", "glTF binary with the textures inside (Blender, web viewers)"},
             {"stl", "STL shape only (3D printing)", ParamLevel::Basic, ParamType::Bool, false, {}, {}, "", "STL, shape only (3D printing)"},
             {"fbx", "FBX (game engines)", ParamLevel::Basic, ParamType::Bool, false, {}, {}, "", "FBX (game engines)"},
             {"clouds", "Clouds Blender shows in colour", ParamLevel::More, ParamType::Bool, true, {}, {}, "", "also write the sparse and dense clouds as tiny coloured triangles, which Blender shows in colour"},
