@@ -158,6 +158,20 @@ class GuiTest : public QObject {
     }
     QCOMPARE(w.viewport()->meshMode(), QString("auto"));
     QVERIFY(w.viewport()->mesh()->mesh.hasTexture());
+    // The dense cloud coloured by its normals: the same points, other colours.
+    w.tree()->setCurrentItem(w.tree()->item("dense"));
+    w.viewport()->setView("iso");
+    const PixelStats photo = stats(w.viewport()->screenshot(), kBackground);
+    w.viewport()->setColourByNormal(true);
+    const QImage by_normal = w.viewport()->screenshot();
+    saveShot(by_normal, "view_dense_normals.png");
+    const PixelStats normal = stats(by_normal, kBackground);
+    w.viewport()->setColourByNormal(false);
+    QVERIFY2(std::abs(normal.coverage - photo.coverage) < 0.2 * photo.coverage,
+             qPrintable(QString("coverage %1 vs %2").arg(normal.coverage).arg(photo.coverage)));
+    QVERIFY2(std::abs(normal.r - photo.r) + std::abs(normal.g - photo.g) + std::abs(normal.b - photo.b) > 30,
+             qPrintable(QString("normals %1 %2 %3 vs photo %4 %5 %6").arg(normal.r).arg(normal.g).arg(normal.b)
+                            .arg(photo.r).arg(photo.g).arg(photo.b)));
     // The image browser draws keypoints and verified matches.
     w.showImagesTab();
     QTest::qWait(100);

@@ -31,13 +31,16 @@ namespace {
 
 // A point cloud as a model without cameras; above max_points every k-th point is kept, so the
 // view stays fluid (the file itself is untouched).
-Reconstruction cloudAsModel(const PointCloud& cloud, size_t max_points, Reconstruction rec = {}) {
+Reconstruction cloudAsModel(const PointCloud& cloud, size_t max_points, Reconstruction rec = {},
+                            std::vector<Eigen::Vector3f>* normals = nullptr) {
   const size_t step = std::max<size_t>(1, (cloud.size() + max_points - 1) / max_points);
   rec.points.clear();
   rec.points.reserve(cloud.size() / step + 1);
+  if (normals) normals->clear();
   for (size_t i = 0; i < cloud.size(); i += step) {
     const int64_t id = rec.addPoint(cloud.xyz[i].cast<double>(), {});
     if (cloud.hasColors()) rec.points[id].color = cloud.rgb[i];
+    if (normals && cloud.hasNormals()) normals->push_back(cloud.normal[i]);
   }
   return rec;
 }
@@ -82,11 +85,12 @@ double median(std::vector<double> v) {
 
 }  // namespace
 
-Reconstruction loadSceneSource(const fs::path& path) {
+Reconstruction loadSceneSource(const fs::path& path, std::vector<Eigen::Vector3f>* normals) {
+  if (normals) normals->clear();
   if (fs::is_regular_file(path)) {
     std::string ext = path.extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
-    if (ext == ".ply") return cloudAsModel(readCloudPly(path), kMaxShownPoints);
+    if (ext == ".ply") return cloudAsModel(readCloudPly(path), kMaxShownPoints, {}, normals);
     throw Error(path.string(), "not a model I can show (give a project folder, a COLMAP text model folder or a .ply)");
   }
   if (Project::exists(path)) {
@@ -95,7 +99,7 @@ Reconstruction loadSceneSource(const fs::path& path) {
     if (!fs::exists(sparse / "images.txt")) throw Error(path.string(), "project has no sparse model yet (run it first)");
     // The densest cloud the project has, with the cameras of the sparse model.
     const fs::path fused = project.denseDir() / "fused.ply";
-    if (fs::exists(fused)) return cloudAsModel(readCloudPly(fused), kMaxShownPoints, readColmapText(sparse));
+    if (fs::exists(fused)) return cloudAsModel(readCloudPly(fused), kMaxShownPoints, readColmapText(sparse), normals);
     return readColmapText(sparse);
   }
   if (fs::exists(path / "images.txt")) return readColmapText(path);
@@ -107,7 +111,9 @@ SceneBuilder::SceneBuilder(vtkRenderer* renderer) : renderer_(renderer) {
 }
 
 void SceneBuilder::setStyle(const SceneStyle& style) {
+  const bool recolour = style.colour_by_normal != style_.colour_by_normal;
   style_ = style;
+  if (recolour) colourPoints();
   renderer_->SetBackground(style_.background.data());
   if (points_) points_->GetProperty()->SetPointSize(style_.point_size);
   if (cloud_lod_) cloud_lod_->GetProperty()->SetPointSize(style_.point_size);
@@ -189,9 +195,26 @@ void SceneBuilder::clear() {
   cell_to_image_.clear();
 }
 
-void SceneBuilder::show(const Reconstruction& rec) {
+void SceneBuilder::colourPoints() {
+  if (!points_) return;
+  auto* poly = vtkPolyData::SafeDownCast(points_->GetMapper()->GetInput());
+  auto* colors = poly ? vtkUnsignedCharArray::SafeDownCast(poly->GetPointData()->GetScalars()) : nullptr;
+  if (!colors || colors->GetNumberOfTuples() != vtkIdType(rec_.points.size())) return;
+  const bool by_normal = style_.colour_by_normal && normals_.size() == rec_.points.size();
+  vtkIdType i = 0;
+  for (const auto& [id, p] : rec_.points) {
+    std::array<uint8_t, 3> c = p.color;
+    if (by_normal)
+      for (int k = 0; k < 3; ++k) c[k] = static_cast<uint8_t>(std::clamp(127.5f * (normals_[i][k] + 1.0f), 0.0f, 255.0f));
+    colors->SetTypedTuple(i++, c.data());
+  }
+  colors->Modified();
+}
+
+void SceneBuilder::show(const Reconstruction& rec, const std::vector<Eigen::Vector3f>& normals) {
   clear();
   rec_ = rec;
+  normals_ = normals;
   // Points with their colours, drawn as vertices.
   auto pts = vtkSmartPointer<vtkPoints>::New();
   auto verts = vtkSmartPointer<vtkCellArray>::New();
@@ -215,6 +238,7 @@ void SceneBuilder::show(const Reconstruction& rec) {
   points_->GetProperty()->SetPointSize(style_.point_size);
   points_->GetProperty()->SetLighting(false);
   renderer_->AddActor(points_);
+  if (style_.colour_by_normal) colourPoints();
   if (rec.points.size() > kInteractivePoints) {
     std::vector<const Point3D*> list;
     list.reserve(rec.points.size());

@@ -22,19 +22,22 @@ struct SceneStyle {
   bool show_cameras = true;
   std::array<double, 3> background{{0.10, 0.11, 0.13}};
   std::array<double, 3> camera_color{{0.95, 0.75, 0.2}};
+  bool colour_by_normal = false;  // points coloured by their normals (x, y, z to red, green, blue)
 };
 
 // Loads a sparse model from a project folder (its sparse/), a COLMAP text model folder, or a .ply
-// point cloud (x y z [red green blue]). Throws Error naming the path.
-Reconstruction loadSceneSource(const std::filesystem::path& path);
+// point cloud (x y z [red green blue]). Throws Error naming the path. `normals` (when given) gets the
+// normals of the points shown, in the model's point order, when the cloud has them (else empty).
+Reconstruction loadSceneSource(const std::filesystem::path& path, std::vector<Eigen::Vector3f>* normals = nullptr);
 
 class SceneBuilder {
  public:
   explicit SceneBuilder(vtkRenderer* renderer);
   void setStyle(const SceneStyle& style);
   const SceneStyle& style() const { return style_; }
-  // Replaces what is shown with this model.
-  void show(const Reconstruction& rec);
+  // Replaces what is shown with this model; normals (one per point, in the model's point order)
+  // allow colouring by normal.
+  void show(const Reconstruction& rec, const std::vector<Eigen::Vector3f>& normals = {});
   void clear();
   // Adds a mesh to what show() put up: mode "shaded", "textured", "wireframe" or "holes" (shaded
   // with the rims of its holes in red) hides the points; "points" shows the points and no mesh.
@@ -79,6 +82,8 @@ class SceneBuilder {
   void removeMeshActors();
   void frame(const std::vector<Eigen::Vector3d>& points);  // sets centre_ and radius_
   Reconstruction rec_;
+  std::vector<Eigen::Vector3f> normals_;
+  void colourPoints();
   std::vector<int> cell_to_image_;
   double scale_ = 1.0;
   double radius_ = 1.0;  // 90th percentile of point distances from the centre

@@ -297,6 +297,11 @@ void MainWindow::buildMenus() {
   bar->addWidget(mode_box_);
   connect(mode_box_, QOverload<int>::of(&QComboBox::activated), this,
           [this](int i) { viewport_->setMeshMode(mode_box_->itemData(i).toString()); });
+  QAction* normals = bar->addAction(tr("Normals as colours"));
+  normals->setObjectName("normalsAsColours");
+  normals->setCheckable(true);
+  normals->setToolTip(tr("Colour the dense points by the direction their surface faces, instead of the photos' colours"));
+  connect(normals, &QAction::toggled, viewport_, &Viewport::setColourByNormal);
   QAction* cams = bar->addAction(tr("Cameras"));
   cams->setCheckable(true);
   cams->setChecked(true);
@@ -448,10 +453,11 @@ void MainWindow::showItem(const QString& key) {
                             fileKey(project_->meshDir() / "holes.json");
   if (shown == shown_model_) return;
   try {
-    const Reconstruction rec = dense ? loadSceneSource(project_->dir()) : readColmapText(project_->sparseDir());
+    std::vector<Eigen::Vector3f> normals;
+    const Reconstruction rec = dense ? loadSceneSource(project_->dir(), &normals) : readColmapText(project_->sparseDir());
     std::shared_ptr<DisplayMesh> mesh;
     if (!mesh_file.empty() && fs::exists(mesh_file)) mesh = std::make_shared<DisplayMesh>(loadDisplayMesh(mesh_file));
-    viewport_->showModel(rec, mesh, mesh ? mode : "points");
+    viewport_->showModel(rec, mesh, mesh ? mode : "points", normals);
     viewport_->setHoles(holes);
     const int i = mode_box_->findData(mesh ? mode : "points");
     if (i >= 0) mode_box_->setCurrentIndex(i);

@@ -56,8 +56,9 @@ void Viewport::render() {
   widget_->update();
 }
 
-void Viewport::showModel(const Reconstruction& rec, std::shared_ptr<const DisplayMesh> mesh, const QString& mode) {
-  scene_->show(rec);
+void Viewport::showModel(const Reconstruction& rec, std::shared_ptr<const DisplayMesh> mesh, const QString& mode,
+                         const std::vector<Eigen::Vector3f>& normals) {
+  scene_->show(rec, normals);
   mesh_ = std::move(mesh);
   mode_ = mode;
   if (mesh_ && mesh_->present() && mode_ != "points") {
@@ -132,6 +133,7 @@ void Viewport::restyle(const std::function<void(SceneStyle&)>& change) {
 
 void Viewport::setPointSize(double size) { restyle([&](SceneStyle& s) { s.point_size = size; }); }
 void Viewport::setBackground(const QColor& c) { restyle([&](SceneStyle& s) { s.background = {c.redF(), c.greenF(), c.blueF()}; }); }
+void Viewport::setColourByNormal(bool on) { restyle([&](SceneStyle& s) { s.colour_by_normal = on; }); }
 void Viewport::setCamerasVisible(bool on) { restyle([&](SceneStyle& s) { s.show_cameras = on; }); }
 
 double Viewport::measureFps(int frames, bool interacting) {

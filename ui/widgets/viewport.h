@@ -23,7 +23,9 @@ class Viewport : public QWidget {
   ~Viewport() override;
   // The model, and the mesh over it when given, drawn in a mode of SceneBuilder::showMesh ("auto":
   // textured when it has a texture, else shaded).
-  void showModel(const Reconstruction& rec, std::shared_ptr<const DisplayMesh> mesh = nullptr, const QString& mode = "auto");
+  void showModel(const Reconstruction& rec, std::shared_ptr<const DisplayMesh> mesh = nullptr, const QString& mode = "auto",
+                 const std::vector<Eigen::Vector3f>& normals = {});
+  void setColourByNormal(bool on);
   // Redraws the mesh shown in another mode (the view stays where it is).
   void setMeshMode(const QString& mode);
   QString meshMode() const { return mode_; }
