@@ -25,6 +25,7 @@
 #include "widgets/export_dialog.h"
 #include "widgets/holes_panel.h"
 #include "widgets/image_browser.h"
+#include "widgets/new_project_dialog.h"
 #include "widgets/main_window.h"
 #include "widgets/parameter_panel.h"
 #include "widgets/project_tree.h"
@@ -90,6 +91,15 @@ class GuiTest : public QObject {
     w.resize(1200, 800);
     w.show();
     QVERIFY(QTest::qWaitForWindowExposed(&w));
+    {
+      // The dialog a first-time user starts from, as the README shows it.
+      ui::NewProjectDialog dlg(&w);
+      dlg.setImagesDir(QString::fromStdString(images_.string()));
+      dlg.show();
+      QTest::qWait(50);
+      QVERIFY(dlg.projectDir().size() > 0);
+      saveShot(dlg.grab().toImage(), "new_project.png");
+    }
     QVERIFY(w.createProject(QString::fromStdString(images_.string()), QString::fromStdString(project_.string()), "fast"));
     QSignalSpy spy(&w, &MainWindow::runFinished);
     QSignalSpy overall(&w, &MainWindow::overallProgress);
@@ -112,7 +122,12 @@ class GuiTest : public QObject {
     QVERIFY2(w.tree()->item("sfm")->text(1).startsWith("12 / 12 registered"), qPrintable(w.tree()->item("sfm")->text(1)));
     QCOMPARE(w.tree()->item("cameras")->text(1), QString("1 camera(s)"));
     // Run goes on to the textured model, and the tree says what each surface stage made.
-    QVERIFY2(w.tree()->item("mesh")->text(1).contains(" faces, "), qPrintable(w.tree()->item("mesh")->text(1)));
+    QVERIFY2(w.tree()->item("dense")->text(1).contains(" points from 12 / 12 views"), qPrintable(w.tree()->item("dense")->text(1)));
+    const auto& ms = w.project()->stages.at("mesh").summary;
+    QCOMPARE(w.tree()->item("mesh")->text(1), QString("%1 vertices, %2 faces, %3 pieces").arg(ms.value("vertices", 0))
+                                                  .arg(ms.value("faces", 0)).arg(ms.value("components", 0)));
+    const auto& hs = w.project()->stages.at("holes").summary;
+    QCOMPARE(w.tree()->item("holes")->text(1), QString("%1 filled, %2 open").arg(hs.value("filled", 0)).arg(hs.value("open_after", 0)));
     QVERIFY2(w.tree()->item("texture")->text(1).contains(" px"), qPrintable(w.tree()->item("texture")->text(1)));
     QVERIFY2(w.tree()->item("export")->text(1).contains("files in export/"), qPrintable(w.tree()->item("export")->text(1)));
     QVERIFY(fs::exists(project_ / "export" / "model.glb"));
@@ -167,6 +182,19 @@ class GuiTest : public QObject {
     saveShot(by_normal, "view_dense_normals.png");
     const PixelStats normal = stats(by_normal, kBackground);
     w.viewport()->setColourByNormal(false);
+    // The sparse cloud on top of the dense one, on request.
+    QVERIFY(w.viewport()->scene().sparseOverlayActor() && !w.viewport()->scene().sparseOverlayActor()->GetVisibility());
+    w.viewport()->setSparseShown(true);
+    QVERIFY(w.viewport()->scene().sparseOverlayActor()->GetVisibility());
+    long magenta = 0;
+    const QImage with_sparse = w.viewport()->screenshot().convertToFormat(QImage::Format_RGB888);
+    for (int y = 0; y < with_sparse.height(); ++y)
+      for (int x = 0; x < with_sparse.width(); ++x) {
+        const QColor c = with_sparse.pixelColor(x, y);
+        magenta += c.red() > 230 && c.green() < 90 && c.blue() > 180;
+      }
+    QVERIFY2(magenta > 200, qPrintable(QString("%1 sparse-point pixels").arg(magenta)));
+    w.viewport()->setSparseShown(false);
     QVERIFY2(std::abs(normal.coverage - photo.coverage) < 0.2 * photo.coverage,
              qPrintable(QString("coverage %1 vs %2").arg(normal.coverage).arg(photo.coverage)));
     QVERIFY2(std::abs(normal.r - photo.r) + std::abs(normal.g - photo.g) + std::abs(normal.b - photo.b) > 30,
@@ -308,6 +336,10 @@ class GuiTest : public QObject {
     dlg.setChoice("obj", true);
     dlg.setChoice("glb", true);
     dlg.setChoice("ply", true);
+    dlg.show();
+    QTest::qWait(50);
+    saveShot(dlg.grab().toImage(), "export_dialog.png");
+    dlg.hide();
     QSignalSpy spy(&w, &MainWindow::runFinished);
     w.exportModel(dlg.choices());
     QVERIFY(spy.wait(300000));

@@ -117,6 +117,7 @@ void SceneBuilder::setStyle(const SceneStyle& style) {
   renderer_->SetBackground(style_.background.data());
   if (points_) points_->GetProperty()->SetPointSize(style_.point_size);
   if (cloud_lod_) cloud_lod_->GetProperty()->SetPointSize(style_.point_size);
+  if (sparse_) sparse_->SetVisibility(style_.show_sparse);
   if (cameras_) cameras_->SetVisibility(style_.show_cameras);
 }
 
@@ -125,6 +126,18 @@ void SceneBuilder::removeMeshActors() {
   mesh_actors_.clear();
   if (mesh_lod_) renderer_->RemoveActor(mesh_lod_);
   mesh_lod_ = nullptr;
+}
+
+void SceneBuilder::setSparseOverlay(const Reconstruction& sparse) {
+  if (sparse_) renderer_->RemoveActor(sparse_);
+  std::vector<const Point3D*> list;
+  for (const auto& [id, p] : sparse.points) list.push_back(&p);
+  // Bright and a little bigger than the dense points, so the sparse ones stand out on top.
+  sparse_ = standIn(list.size(), list.size() + 1, [&](size_t i) { return list[i]->xyz; },
+                    [&](size_t) { return std::array<uint8_t, 3>{255, 60, 200}; }, style_.point_size + 2);
+  sparse_->GetMapper()->SetResolveCoincidentTopologyToPolygonOffset();
+  sparse_->SetVisibility(style_.show_sparse);
+  renderer_->AddActor(sparse_);
 }
 
 bool SceneBuilder::hasInteractiveStandIn() const { return mesh_actors_.empty() ? bool(cloud_lod_) : bool(mesh_lod_); }
@@ -191,7 +204,8 @@ void SceneBuilder::clear() {
   if (points_) renderer_->RemoveActor(points_);
   if (cameras_) renderer_->RemoveActor(cameras_);
   if (cloud_lod_) renderer_->RemoveActor(cloud_lod_);
-  points_ = cameras_ = cloud_lod_ = nullptr;
+  if (sparse_) renderer_->RemoveActor(sparse_);
+  points_ = cameras_ = cloud_lod_ = sparse_ = nullptr;
   cell_to_image_.clear();
 }
 

@@ -23,6 +23,7 @@ struct SceneStyle {
   std::array<double, 3> background{{0.10, 0.11, 0.13}};
   std::array<double, 3> camera_color{{0.95, 0.75, 0.2}};
   bool colour_by_normal = false;  // points coloured by their normals (x, y, z to red, green, blue)
+  bool show_sparse = false;       // the sparse cloud drawn over a dense cloud or a mesh
 };
 
 // Loads a sparse model from a project folder (its sparse/), a COLMAP text model folder, or a .ply
@@ -55,6 +56,9 @@ class SceneBuilder {
   // fluid on a laptop without a GPU.
   static constexpr size_t kInteractivePoints = 100000;
   void setInteracting(bool on);
+  // The sparse model's points drawn on top (when style.show_sparse) of what show() put up.
+  void setSparseOverlay(const Reconstruction& sparse);
+  vtkActor* sparseOverlayActor() const { return sparse_; }
   bool interacting() const { return interacting_; }
   bool hasInteractiveStandIn() const;
   vtkActor* camerasActor() const { return cameras_; }
@@ -76,7 +80,7 @@ class SceneBuilder {
   vtkSmartPointer<vtkActor> points_, cameras_;
   std::vector<vtkSmartPointer<vtkActor>> mesh_actors_;
   vtkSmartPointer<vtkActor> highlight_;
-  vtkSmartPointer<vtkActor> cloud_lod_, mesh_lod_;  // the stand-ins while interacting (null: not needed)
+  vtkSmartPointer<vtkActor> cloud_lod_, mesh_lod_, sparse_;  // the stand-ins while interacting (null: not needed)
   bool interacting_ = false;
   void applyInteracting();
   void removeMeshActors();

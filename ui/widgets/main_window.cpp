@@ -297,6 +297,11 @@ void MainWindow::buildMenus() {
   bar->addWidget(mode_box_);
   connect(mode_box_, QOverload<int>::of(&QComboBox::activated), this,
           [this](int i) { viewport_->setMeshMode(mode_box_->itemData(i).toString()); });
+  QAction* sparse = bar->addAction(tr("Sparse points"));
+  sparse->setObjectName("sparseOnTop");
+  sparse->setCheckable(true);
+  sparse->setToolTip(tr("Draw the sparse cloud (the points structure from motion found) over the dense cloud or the mesh"));
+  connect(sparse, &QAction::toggled, viewport_, &Viewport::setSparseShown);
   QAction* normals = bar->addAction(tr("Normals as colours"));
   normals->setObjectName("normalsAsColours");
   normals->setCheckable(true);
@@ -458,6 +463,7 @@ void MainWindow::showItem(const QString& key) {
     std::shared_ptr<DisplayMesh> mesh;
     if (!mesh_file.empty() && fs::exists(mesh_file)) mesh = std::make_shared<DisplayMesh>(loadDisplayMesh(mesh_file));
     viewport_->showModel(rec, mesh, mesh ? mode : "points", normals);
+    if (dense) viewport_->setSparseOverlay(readColmapText(project_->sparseDir()));
     viewport_->setHoles(holes);
     const int i = mode_box_->findData(mesh ? mode : "points");
     if (i >= 0) mode_box_->setCurrentIndex(i);

@@ -81,7 +81,10 @@ void ProjectTree::refresh(const Project* p) {
                      .arg(r->summary.value("views", 0)) + stale(r));
   else set("dense", tr("not run"));
   if (const auto* r = status("mesh"); r && r->status != "never")
-    set("mesh", tr("%1 faces, %2 pieces").arg(r->summary.value("faces", 0)).arg(r->summary.value("components", 0)) + stale(r));
+    set("mesh", tr("%1 vertices, %2 faces, %3 pieces")
+                    .arg(r->summary.value("vertices", 0))
+                    .arg(r->summary.value("faces", 0))
+                    .arg(r->summary.value("components", 0)) + stale(r));
   else set("mesh", tr("not run"));
   if (const auto* r = status("holes"); r && r->status != "never")
     set("holes", tr("%1 filled, %2 open").arg(r->summary.value("filled", 0)).arg(r->summary.value("open_after", 0)) + stale(r));

@@ -133,6 +133,11 @@ void Viewport::restyle(const std::function<void(SceneStyle&)>& change) {
 
 void Viewport::setPointSize(double size) { restyle([&](SceneStyle& s) { s.point_size = size; }); }
 void Viewport::setBackground(const QColor& c) { restyle([&](SceneStyle& s) { s.background = {c.redF(), c.greenF(), c.blueF()}; }); }
+void Viewport::setSparseOverlay(const Reconstruction& sparse) {
+  scene_->setSparseOverlay(sparse);
+  render();
+}
+void Viewport::setSparseShown(bool on) { restyle([&](SceneStyle& s) { s.show_sparse = on; }); }
 void Viewport::setColourByNormal(bool on) { restyle([&](SceneStyle& s) { s.colour_by_normal = on; }); }
 void Viewport::setCamerasVisible(bool on) { restyle([&](SceneStyle& s) { s.show_cameras = on; }); }
 

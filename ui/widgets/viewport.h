@@ -26,6 +26,8 @@ class Viewport : public QWidget {
   void showModel(const Reconstruction& rec, std::shared_ptr<const DisplayMesh> mesh = nullptr, const QString& mode = "auto",
                  const std::vector<Eigen::Vector3f>& normals = {});
   void setColourByNormal(bool on);
+  void setSparseOverlay(const Reconstruction& sparse);
+  void setSparseShown(bool on);
   // Redraws the mesh shown in another mode (the view stays where it is).
   void setMeshMode(const QString& mode);
   QString meshMode() const { return mode_; }
