@@ -47,8 +47,8 @@ Reconstruction cloudAsModel(const PointCloud& cloud, size_t max_points, Reconstr
 
 constexpr size_t kMaxShownPoints = 3000000;
 
-// Every k-th of n points as an unlit point actor, at most `budget` of them.
-vtkSmartPointer<vtkActor> standIn(size_t n, size_t budget, const std::function<Eigen::Vector3d(size_t)>& xyz,
+// Every k-th of n points as an unlit point actor, at most `budget` of them (all: budget >= n).
+vtkSmartPointer<vtkActor> pointActor(size_t n, size_t budget, const std::function<Eigen::Vector3d(size_t)>& xyz,
                                   const std::function<std::array<uint8_t, 3>(size_t)>& colour, double point_size) {
   const size_t step = std::max<size_t>(1, (n + budget - 1) / budget);
   auto pts = vtkSmartPointer<vtkPoints>::New();
@@ -73,6 +73,13 @@ vtkSmartPointer<vtkActor> standIn(size_t n, size_t budget, const std::function<E
   actor->SetMapper(mapper);
   actor->GetProperty()->SetPointSize(point_size);
   actor->GetProperty()->SetLighting(false);
+  return actor;
+}
+
+// A stand-in: hidden until the view is turned.
+vtkSmartPointer<vtkActor> standIn(size_t n, size_t budget, const std::function<Eigen::Vector3d(size_t)>& xyz,
+                                  const std::function<std::array<uint8_t, 3>(size_t)>& colour, double point_size) {
+  auto actor = pointActor(n, budget, xyz, colour, point_size);
   actor->SetVisibility(false);
   return actor;
 }
@@ -133,7 +140,7 @@ void SceneBuilder::setSparseOverlay(const Reconstruction& sparse) {
   std::vector<const Point3D*> list;
   for (const auto& [id, p] : sparse.points) list.push_back(&p);
   // Bright and a little bigger than the dense points, so the sparse ones stand out on top.
-  sparse_ = standIn(list.size(), list.size() + 1, [&](size_t i) { return list[i]->xyz; },
+  sparse_ = pointActor(list.size(), list.size() + 1, [&](size_t i) { return list[i]->xyz; },
                     [&](size_t) { return std::array<uint8_t, 3>{255, 60, 200}; }, style_.point_size + 2);
   sparse_->GetMapper()->SetResolveCoincidentTopologyToPolygonOffset();
   sparse_->SetVisibility(style_.show_sparse);
@@ -230,33 +237,14 @@ void SceneBuilder::show(const Reconstruction& rec, const std::vector<Eigen::Vect
   rec_ = rec;
   normals_ = normals;
   // Points with their colours, drawn as vertices.
-  auto pts = vtkSmartPointer<vtkPoints>::New();
-  auto verts = vtkSmartPointer<vtkCellArray>::New();
-  auto colors = vtkSmartPointer<vtkUnsignedCharArray>::New();
-  colors->SetNumberOfComponents(3);
-  colors->SetName("colors");
-  for (const auto& [id, p] : rec.points) {
-    const vtkIdType i = pts->InsertNextPoint(p.xyz.data());
-    verts->InsertNextCell(1, &i);
-    colors->InsertNextTypedTuple(p.color.data());
-  }
-  auto poly = vtkSmartPointer<vtkPolyData>::New();
-  poly->SetPoints(pts);
-  poly->SetVerts(verts);
-  poly->GetPointData()->SetScalars(colors);
-  auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
-  mapper->SetInputData(poly);
-  mapper->SetColorModeToDirectScalars();
-  points_ = vtkSmartPointer<vtkActor>::New();
-  points_->SetMapper(mapper);
-  points_->GetProperty()->SetPointSize(style_.point_size);
-  points_->GetProperty()->SetLighting(false);
+  std::vector<const Point3D*> list;
+  list.reserve(rec.points.size());
+  for (const auto& [id, p] : rec.points) list.push_back(&p);
+  points_ = pointActor(list.size(), list.size() + 1, [&](size_t i) { return list[i]->xyz; },
+                       [&](size_t i) { return list[i]->color; }, style_.point_size);
   renderer_->AddActor(points_);
   if (style_.colour_by_normal) colourPoints();
   if (rec.points.size() > kInteractivePoints) {
-    std::vector<const Point3D*> list;
-    list.reserve(rec.points.size());
-    for (const auto& [id, p] : rec.points) list.push_back(&p);
     cloud_lod_ = standIn(list.size(), kInteractivePoints, [&](size_t i) { return list[i]->xyz; },
                          [&](size_t i) { return list[i]->color; }, style_.point_size);
     renderer_->AddActor(cloud_lod_);

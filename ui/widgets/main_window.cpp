@@ -525,26 +525,21 @@ void MainWindow::fillHoles(const QList<int>& ids) {
   if (!project_ || busy() || ids.isEmpty()) return;
   std::vector<int> v(ids.begin(), ids.end());
   const auto dir = project_->dir();
-  try {
-    undo_->push(new FillHolesCommand(dir, v, [this] { runStages({"holes"}); }));
-  } catch (const std::exception& e) {
-    QMessageBox::warning(this, "Parallax", QString::fromStdString(e.what()));
-  }
+  guarded([&] { undo_->push(new FillHolesCommand(dir, v, [this] { runStages({"holes"}); })); });
 }
 
 void MainWindow::undo() {
-  if (busy() || !undo_->canUndo()) return;
-  try {
-    undo_->undo();
-  } catch (const std::exception& e) {
-    QMessageBox::warning(this, "Parallax", QString::fromStdString(e.what()));
-  }
+  if (!busy() && undo_->canUndo()) guarded([this] { undo_->undo(); });
 }
 
 void MainWindow::redo() {
-  if (busy() || !undo_->canRedo()) return;
+  if (!busy() && undo_->canRedo()) guarded([this] { undo_->redo(); });
+}
+
+void MainWindow::guarded(const std::function<void()>& edit) {
+  // An edit of the project that cannot be written (a full disk, a read-only folder) is said, not fatal.
   try {
-    undo_->redo();
+    edit();
   } catch (const std::exception& e) {
     QMessageBox::warning(this, "Parallax", QString::fromStdString(e.what()));
   }

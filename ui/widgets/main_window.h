@@ -3,6 +3,7 @@
 // panel, a log dock, and a status bar with progress and Cancel. Stages run off the UI thread.
 #include <QElapsedTimer>
 #include <QMainWindow>
+#include <functional>
 #include <memory>
 
 #include "pipeline/pipeline.h"
@@ -78,6 +79,7 @@ class MainWindow : public QMainWindow {
   void refresh();
   void showSparse() { showItem(shown_item_); }
   void rebuildUndoStack();
+  void guarded(const std::function<void()>& edit);
   void setBusyUi(bool busy);
   void explainUnregistered();
   void appendLog(const QString& line);
