@@ -1,7 +1,6 @@
 // parallax: the desktop application. `parallax path/to/project` opens that project.
 #include <algorithm>
 #include <cstdio>
-#include <cstdlib>
 
 #include <QApplication>
 #include <QCommandLineParser>
@@ -33,7 +32,6 @@ int main(int argc, char** argv) {
     const int frames = std::max(1, parser.value(fps).toInt());
     window.resize(1280, 800);
     QApplication::processEvents();
-    if (const char* ps = std::getenv("PARALLAX_POINT_SIZE")) window.viewport()->setPointSize(std::atof(ps));
     for (const char* item : {"dense", "mesh", "texture"}) {
       window.showItem(item);
       QApplication::processEvents();

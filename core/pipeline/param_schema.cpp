@@ -1,5 +1,6 @@
 #include "pipeline/param_schema.h"
 
+#include <cctype>
 #include <cmath>
 #include <sstream>
 
@@ -27,6 +28,12 @@ nlohmann::json ParamSpec::presetValue(Preset p) const {
   if (p == Preset::Fast && !fast.is_null()) return fast;
   if (p == Preset::High && !high.is_null()) return high;
   return def;
+}
+
+std::string ParamSpec::helpSentence() const {
+  std::string h = help;
+  if (!h.empty()) h[0] = char(std::toupper(static_cast<unsigned char>(h[0])));
+  return h;
 }
 
 std::string ParamSpec::typeName() const {

@@ -37,6 +37,8 @@ struct ParamSpec {
   // Parses text typed by a user into a typed value; throws Error with the reason.
   nlohmann::json parse(const std::string& text) const;
   std::string typeName() const;
+  // The help as a sentence start (capitalised), for tooltips.
+  std::string helpSentence() const;
 };
 
 struct StageSchema {

@@ -4,7 +4,6 @@
 #include <QDialogButtonBox>
 #include <QLabel>
 #include <QVBoxLayout>
-#include <cctype>
 
 namespace parallax::ui {
 
@@ -46,9 +45,7 @@ ExportDialog::ExportDialog(const Pipeline& pipeline, const Project& project, QWi
     auto* box = new QCheckBox(QString::fromStdString(spec.label), this);
     box->setObjectName(QString::fromStdString("export_" + spec.name));
     box->setChecked(values.value(spec.name, false));
-    std::string help = spec.help;
-    if (!help.empty()) help[0] = char(std::toupper(static_cast<unsigned char>(help[0])));
-    box->setToolTip(QString::fromStdString(help));
+    box->setToolTip(QString::fromStdString(spec.helpSentence()));
     layout->addWidget(box);
     boxes_[spec.name] = box;
   }

@@ -10,7 +10,6 @@
 #include <QSpinBox>
 #include <QToolButton>
 #include <QVBoxLayout>
-#include <cctype>
 #include <cmath>
 
 #include "base/error.h"
@@ -159,9 +158,7 @@ void ParameterPanel::rebuild() {
   for (const auto& spec : s->schema().params) {
     QWidget* editor = nullptr;
     const nlohmann::json v = values[spec.name];
-    std::string help = spec.help;
-    if (!help.empty()) help[0] = char(std::toupper(static_cast<unsigned char>(help[0])));
-    const QString tip = QString::fromStdString(help + (spec.unit.empty() ? "" : " (" + spec.unit + ")") +
+    const QString tip = QString::fromStdString(spec.helpSentence() + (spec.unit.empty() ? "" : " (" + spec.unit + ")") +
                                                ".\nDefault: " + valueToText(spec.def) + ". In project.json and the command line: " +
                                                s->schema().stage + "." + spec.name);
     QWidget* parent = spec.level == ParamLevel::More ? more_box_ : static_cast<QWidget*>(this);
