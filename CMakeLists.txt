@@ -43,6 +43,7 @@ find_library(OPENMESH_TOOLS OpenMeshTools REQUIRED)
 find_package(assimp REQUIRED)
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 pkg_check_modules(EXIV2 REQUIRED IMPORTED_TARGET exiv2)
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 # VTK for the viewport and offscreen rendering; found here so vtk_module_autoinit is visible everywhere.
 find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel RenderingCore RenderingOpenGL2 IOImage
   InteractionStyle OPTIONAL_COMPONENTS GUISupportQt)

@@ -60,3 +60,9 @@ add_dependencies(surface_test parallax-cli)
 set_tests_properties(surface_test PROPERTIES TIMEOUT 1200)
 parallax_test(dataset_dense_test integration/test_datasets_dense.cpp)
 set_tests_properties(dataset_dense_test PROPERTIES TIMEOUT 2400)
+
+# Crash safety: seeded SIGKILLs in every sparse stage, one writer per project, `check`.
+parallax_test(crash_safety_test integration/test_crash_safety.cpp)
+target_link_libraries(crash_safety_test PRIVATE PkgConfig::SQLITE3)
+add_dependencies(crash_safety_test parallax-cli)
+set_tests_properties(crash_safety_test PROPERTIES TIMEOUT 1200)

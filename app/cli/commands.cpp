@@ -75,11 +75,17 @@ void printSurfaceSummary(const Project& project, const std::vector<std::string>&
 }
 }  // namespace
 
+ProjectLock lockProject(const std::string& dir) {
+  ensureWritableDir(dir);
+  return ProjectLock::acquire(dir);
+}
+
 int cmdNew(const Pipeline& pipeline, const RunRequest& req) {
   if (Project::exists(req.project_dir)) {
     logError(req.project_dir, ": a project already exists here");
     return kFailed;
   }
+  const ProjectLock lock = lockProject(req.project_dir);
   Project p = Project::create(req.project_dir, req.images_dir);
   if (!req.preset.empty()) {
     presetFromName(req.preset);
@@ -91,6 +97,9 @@ int cmdNew(const Pipeline& pipeline, const RunRequest& req) {
 }
 
 int cmdRunStages(const Pipeline& pipeline, const RunRequest& req, const std::vector<std::string>& stages_in) {
+  if (!Project::exists(req.project_dir) && req.images_dir.empty())
+    throw Error(req.project_dir, "no project here; give --images to create one");
+  const ProjectLock lock = lockProject(req.project_dir);
   Project project = [&] {
     if (Project::exists(req.project_dir)) {
       Project p = Project::open(req.project_dir);
@@ -167,6 +176,7 @@ int cmdEvalPoses(const std::string& model_in, const std::string& gt, const std::
 
 int cmdImportCameras(const Pipeline& pipeline, const RunRequest& req, const std::string& cameras, const std::string& format,
                      bool intrinsics_only) {
+  const ProjectLock lock = lockProject(req.project_dir);
   Project project = Project::exists(req.project_dir) ? Project::open(req.project_dir) : Project::create(req.project_dir, req.images_dir);
   if (fs::absolute(req.images_dir).lexically_normal() != project.imageDir()) project.setImageDir(req.images_dir);
   if (!req.preset.empty()) {

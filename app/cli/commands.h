@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pipeline/pipeline.h"
+#include "project/project_lock.h"
 
 namespace parallax::cli {
 
@@ -22,6 +23,8 @@ struct RunRequest {
   std::string until;        // run: stop after this stage (empty: all)
 };
 
+// Takes the project's one-writer lock (creating the folder when needed); throws ProjectInUse.
+ProjectLock lockProject(const std::string& dir);
 int cmdNew(const Pipeline& pipeline, const RunRequest& req);
 // Runs the listed stages in order (all when empty), creating the project if needed.
 int cmdRunStages(const Pipeline& pipeline, const RunRequest& req, const std::vector<std::string>& stages);
@@ -35,6 +38,8 @@ int cmdMeshCloud(const Pipeline& pipeline, const std::string& cloud, const std::
                  const nlohmann::json& overrides);
 // Adds manual fills (hole ids of mesh/holes.json) or undoes the last one, then runs the holes stage.
 int cmdFillHole(const Pipeline& pipeline, const RunRequest& req, const std::vector<int>& ids, bool undo);
+// Verifies a project (read-only) and says what a rerun would redo; exit 1 when something is damaged.
+int cmdCheck(const Pipeline& pipeline, const std::string& dir);
 int cmdSample(const std::string& dir, int views, int width, int height);
 int cmdRender(const std::string& source, const std::string& out, const std::string& view, int width, int height,
               double point_size, bool cameras, bool verbose = false, const std::string& mode = "auto", int turntable = 0);

@@ -111,6 +111,10 @@ int main(int argc, char** argv) {
   c_fill->add_option("--id", hole_ids, "hole id(s) to fill")->expected(1, 1000);
   c_fill->add_flag("--undo", hole_undo, "undo the last manual fill");
 
+  std::string check_dir;
+  auto* c_check = app.add_subcommand("check", "verify a project (files, hashes, database) and say what a rerun would redo");
+  c_check->add_option("project", check_dir, "project folder")->required();
+
   auto* c_render = app.add_subcommand("render", "render a model to PNG offscreen (no X server needed)");
   c_render->add_option("source", src, "project folder, COLMAP text model folder, or .ply")->required();
   c_render->add_option("--out", render_out, "PNG file to write")->required();
@@ -181,6 +185,7 @@ int main(int argc, char** argv) {
     if (c_evc->parsed()) return cmdEvalCloud(src, ref_cloud, taus, align, gt, gt_format, json_out);
     if (c_export->parsed()) return cmdExport(src, format, out);
     if (c_eval->parsed()) return cmdEvalPoses(src, gt, gt_format, json_out);
+    if (c_check->parsed()) return cmdCheck(pipeline, check_dir);
     if (c_sample->parsed()) return cmdSample(sample_dir, views, width, height);
     if (c_render->parsed()) {
       int w = 0, h = 0;

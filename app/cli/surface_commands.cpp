@@ -29,6 +29,7 @@ int cmdMeshCloud(const Pipeline& pipeline, const std::string& cloud, const std::
 
 int cmdFillHole(const Pipeline& pipeline, const RunRequest& req, const std::vector<int>& ids, bool undo) {
   if (!Project::exists(req.project_dir)) throw Error(req.project_dir, "no project here");
+  const ProjectLock lock = lockProject(req.project_dir);
   Project project = Project::open(req.project_dir);
   std::vector<HoleEdit> edits = readHoleEdits(project);
   if (undo) {

@@ -4,6 +4,7 @@
 
 #include <Eigen/LU>
 
+#include <algorithm>
 #include <cstring>
 
 #include "base/error.h"
@@ -29,7 +30,19 @@ CREATE TABLE IF NOT EXISTS matches (pair_id INTEGER PRIMARY KEY NOT NULL, rows I
   cols INTEGER NOT NULL, data BLOB);
 CREATE TABLE IF NOT EXISTS two_view_geometries (pair_id INTEGER PRIMARY KEY NOT NULL, rows INTEGER NOT NULL,
   cols INTEGER NOT NULL, data BLOB, config INTEGER NOT NULL, F BLOB, E BLOB, H BLOB, qvec BLOB, tvec BLOB);
+CREATE TABLE IF NOT EXISTS parallax_stamps (stage TEXT PRIMARY KEY NOT NULL, stamp TEXT NOT NULL);
 )SQL";
+
+// The columns Parallax reads and writes, per table: a database from another COLMAP version that
+// lacks one is refused by name instead of failing on the first query.
+const std::pair<const char*, std::vector<const char*>> kColumns[] = {
+    {"cameras", {"camera_id", "model", "width", "height", "params", "prior_focal_length"}},
+    {"images", {"image_id", "name", "camera_id"}},
+    {"keypoints", {"image_id", "rows", "cols", "data"}},
+    {"descriptors", {"image_id", "rows", "cols", "data"}},
+    {"matches", {"pair_id", "rows", "cols", "data"}},
+    {"two_view_geometries", {"pair_id", "rows", "cols", "data", "config", "F", "E", "H"}},
+};
 
 // RAII prepared statement.
 class Stmt {
@@ -109,7 +122,97 @@ Database::Database(const std::filesystem::path& path) : path_(path.string()) {
     throw Error(path_, "cannot open database (" + msg + ")");
   }
   sqlite3_busy_timeout(db_, 5000);
-  exec(kSchema);
+  try {
+    exec("PRAGMA journal_mode=WAL;");
+    exec(kSchema);
+    checkColumns();
+  } catch (...) {
+    sqlite3_close(db_);
+    db_ = nullptr;
+    throw;
+  }
+}
+
+void Database::checkColumns() const {
+  for (const auto& [table, cols] : kColumns) {
+    std::vector<std::string> have;
+    Stmt st(db_, std::string("PRAGMA table_info(") + table + ");", path_);
+    while (st.step()) have.push_back(st.colText(1));
+    for (const char* c : cols)
+      if (std::find(have.begin(), have.end(), c) == have.end())
+        throw Error(path_, std::string("made by another COLMAP version: table '") + table + "' has no column '" + c +
+                               "' (Parallax reads and writes COLMAP 3.8's layout); move it away and run import again");
+  }
+}
+
+void Database::setStageStamp(const std::string& stage, const std::string& stamp) {
+  Stmt st(db_, "INSERT OR REPLACE INTO parallax_stamps (stage, stamp) VALUES (?, ?);", path_);
+  st.bindText(1, stage);
+  st.bindText(2, stamp);
+  st.step();
+}
+
+void Database::clearStageStamps(const std::vector<std::string>& stages) {
+  for (const auto& s : stages) {
+    Stmt st(db_, "DELETE FROM parallax_stamps WHERE stage = ?;", path_);
+    st.bindText(1, s);
+    st.step();
+  }
+}
+
+namespace {
+// A read-only connection that never creates the file.
+struct ReadOnly {
+  sqlite3* db = nullptr;
+  explicit ReadOnly(const std::filesystem::path& path) {
+    if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+      sqlite3_close(db);
+      db = nullptr;
+    } else {
+      sqlite3_busy_timeout(db, 5000);
+    }
+  }
+  ~ReadOnly() { sqlite3_close(db); }
+};
+}  // namespace
+
+std::string Database::readStageStamp(const std::filesystem::path& path, const std::string& stage) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return "";
+  ReadOnly ro(path);
+  if (!ro.db) return "";
+  sqlite3_stmt* st = nullptr;
+  std::string out;
+  if (sqlite3_prepare_v2(ro.db, "SELECT stamp FROM parallax_stamps WHERE stage = ?;", -1, &st, nullptr) == SQLITE_OK) {
+    sqlite3_bind_text(st, 1, stage.c_str(), -1, SQLITE_TRANSIENT);
+    if (sqlite3_step(st) == SQLITE_ROW && sqlite3_column_text(st, 0))
+      out = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
+  }
+  sqlite3_finalize(st);
+  return out;
+}
+
+std::string Database::integrityProblem(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return "missing";
+  ReadOnly ro(path);
+  if (!ro.db) return "cannot be opened";
+  sqlite3_stmt* st = nullptr;
+  if (sqlite3_prepare_v2(ro.db, "PRAGMA integrity_check;", -1, &st, nullptr) != SQLITE_OK) {
+    std::string msg = sqlite3_errmsg(ro.db);
+    return msg;
+  }
+  std::string out;
+  while (sqlite3_step(st) == SQLITE_ROW) {
+    const auto* t = sqlite3_column_text(st, 0);
+    const std::string line = t ? reinterpret_cast<const char*>(t) : "";
+    if (line != "ok") out += (out.empty() ? "" : "; ") + line;
+  }
+  if (out.empty() && sqlite3_errcode(ro.db) != SQLITE_OK && sqlite3_errcode(ro.db) != SQLITE_DONE &&
+      sqlite3_errcode(ro.db) != SQLITE_ROW)
+    out = sqlite3_errmsg(ro.db);
+  sqlite3_finalize(st);
+  return out;
 }
 
 Database::~Database() {

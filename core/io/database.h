@@ -44,6 +44,7 @@ struct DbImage {
 uint64_t pairId(int id1, int id2);
 std::pair<int, int> pairIdToImages(uint64_t pair_id);
 
+// COLMAP 3.8's layout in SQLite, WAL journal (a killed writer loses only its open transaction).
 class Database {
  public:
   explicit Database(const std::filesystem::path& path);  // opens or creates; creates the schema
@@ -79,8 +80,18 @@ class Database {
 
   int countRows(const std::string& table) const;
 
+  // Stage stamps, written in the stage's own transaction: project.json records the same token, so
+  // a database rewritten after project.json (a run killed in between) is told apart.
+  void setStageStamp(const std::string& stage, const std::string& stamp);
+  void clearStageStamps(const std::vector<std::string>& stages);
+  // Read-only; empty when the file, the table or the row is missing.
+  static std::string readStageStamp(const std::filesystem::path& path, const std::string& stage);
+  // Empty when SQLite's integrity check passes, else what it found (read-only).
+  static std::string integrityProblem(const std::filesystem::path& path);
+
  private:
   void exec(const std::string& sql) const;
+  void checkColumns() const;
   sqlite3* db_ = nullptr;
   std::string path_;
 };

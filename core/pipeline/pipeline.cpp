@@ -3,9 +3,21 @@
 #include "base/error.h"
 #include "base/hash.h"
 #include "base/log.h"
+#include "base/file_digest.h"
 #include "base/timer.h"
+#include "io/database.h"
+
+#include <algorithm>
+#include <random>
 
 namespace parallax {
+
+namespace {
+std::string newStamp() {
+  static thread_local std::mt19937_64 rng{std::random_device{}()};
+  return hexHash(rng());
+}
+}  // namespace
 
 Pipeline::Pipeline() {
   stages_.push_back(makeImportStage());
@@ -61,14 +73,54 @@ bool Pipeline::outputsPresent(const Project& project, const std::string& stage) 
   return true;
 }
 
-bool Pipeline::upToDate(const Project& project, const std::string& stage) const {
-  auto it = project.stages.find(stage);
-  if (it == project.stages.end()) return false;
-  if (it->second.status == "provided") return true;
-  if (it->second.status != "done") return false;
-  if (!outputsPresent(project, stage)) return false;
-  return it->second.fingerprint == fingerprint(project, stage, resolveParams(project, stage));
+std::vector<std::filesystem::path> Pipeline::recordedFiles(const Project& project, const std::string& stage) const {
+  const Stage* s = find(stage);
+  std::vector<std::filesystem::path> files = s->outputs(project);
+  for (const auto& dir : s->outputFolders(project)) {
+    std::error_code ec;
+    for (auto it = std::filesystem::recursive_directory_iterator(dir, ec); !ec && it != std::filesystem::recursive_directory_iterator();
+         it.increment(ec))
+      if (it->is_regular_file(ec)) files.push_back(it->path());
+  }
+  std::sort(files.begin(), files.end());
+  files.erase(std::unique(files.begin(), files.end()), files.end());
+  return files;
 }
+
+namespace {
+std::string relativeKey(const Project& project, const std::filesystem::path& f) {
+  return f.lexically_relative(project.dir()).generic_string();
+}
+}  // namespace
+
+std::string Pipeline::whyRerun(const Project& project, const std::string& stage, Verify verify) const {
+  const Stage* s = find(stage);
+  if (!s) throw Error("stage '" + stage + "'", "unknown");
+  auto it = project.stages.find(stage);
+  if (it == project.stages.end() || it->second.status == "never") return "never run";
+  const StageRecord& rec = it->second;
+  if (rec.status == "provided") return "";
+  if (rec.status == "stale") return "an earlier stage ran again since";
+  if (rec.status != "done") return "its last run did not finish (status '" + rec.status + "')";
+  for (const auto& f : s->outputs(project))
+    if (!std::filesystem::exists(f)) return f.string() + " has gone";
+  for (auto o = rec.outputs.begin(); o != rec.outputs.end(); ++o) {
+    const std::string why = fileChangedReason(project.dir() / o.key(), FileDigest::fromJson(o.value()), verify == Verify::Full);
+    if (!why.empty()) return why;
+  }
+  if (s->writesDatabase() && !rec.stamp.empty() && Database::readStageStamp(project.databasePath(), stage) != rec.stamp)
+    return project.databasePath().string() + " was rewritten after this stage finished (an interrupted run?)";
+  nlohmann::json params;
+  try {
+    params = resolveParams(project, stage);
+  } catch (const Error& e) {
+    return std::string("its parameters are invalid (") + e.what() + ")";
+  }
+  if (rec.fingerprint != fingerprint(project, stage, params)) return "its parameters or inputs changed";
+  return "";
+}
+
+bool Pipeline::upToDate(const Project& project, const std::string& stage) const { return whyRerun(project, stage).empty(); }
 
 Pipeline::RunResult Pipeline::runStage(Project& project, const std::string& stage, const nlohmann::json& overrides,
                                        const Progress& progress, bool force) const {
@@ -93,16 +145,16 @@ Pipeline::RunResult Pipeline::runStage(Project& project, const std::string& stag
   if (overrides.is_object())
     for (auto o = overrides.begin(); o != overrides.end(); ++o) rec.params[o.key()] = o.value();
   const nlohmann::json params = resolveParams(next, stage);
-  const std::string fp = fingerprint(next, stage, params);
   RunResult result;
-  const bool outputs_present = outputsPresent(next, stage);
-  if (!outputs_present && rec.status == "done") logInfo(stage, ": its results have gone; running it again");
-  if (!force && rec.status == "done" && rec.fingerprint == fp && outputs_present) {
+  const std::string why = whyRerun(next, stage);
+  if (!force && why.empty()) {
     result.skipped = true;
     result.summary = rec.summary;
     logInfo(stage, ": up to date, skipped");
     return result;
   }
+  if (rec.status == "done" && !force) logInfo(stage, ": running again: ", why);
+  next.stage(stage).stamp = newStamp();
   Timer timer;
   result.summary = s->run(next, params, progress);
   result.seconds = timer.seconds();
@@ -112,6 +164,8 @@ Pipeline::RunResult Pipeline::runStage(Project& project, const std::string& stag
   done.seconds = result.seconds;
   done.used_params = params;
   done.summary = result.summary;
+  done.outputs = nlohmann::json::object();
+  for (const auto& f : recordedFiles(next, stage)) done.outputs[relativeKey(next, f)] = digestFile(f).toJson();
   // Stages below this one read what this one rewrote: they must run again.
   bool below = false;
   for (const auto& other : stages_) {

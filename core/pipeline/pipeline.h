@@ -25,6 +25,13 @@ class Pipeline {
   // False when a file the stage's last success left behind has gone.
   bool outputsPresent(const Project& project, const std::string& stage) const;
 
+  // Why the stage would run again (in words), empty when it is up to date. Verify::Full reads every
+  // recorded output's content (parallax-cli check); Quick only when its size or time changed.
+  enum class Verify { Quick, Full };
+  std::string whyRerun(const Project& project, const std::string& stage, Verify verify = Verify::Quick) const;
+  // The files a stage's success is recorded by (outputs and every file in its output folders).
+  std::vector<std::filesystem::path> recordedFiles(const Project& project, const std::string& stage) const;
+
   struct RunResult {
     bool skipped = false;
     double seconds = 0;

@@ -22,6 +22,11 @@ class Stage {
   virtual std::string externalFingerprint(const Project&) const { return ""; }
   // Files the stage's success leaves behind; when one has gone, the stage is not up to date.
   virtual std::vector<std::filesystem::path> outputs(const Project&) const { return {}; }
+  // Folders the stage writes whole (swapped in): every file in them is recorded and verified.
+  virtual std::vector<std::filesystem::path> outputFolders(const Project&) const { return {}; }
+  // Stages that write database.db put project.stage(name()).stamp into it in their transaction
+  // (Database::setStageStamp) and clear the stamps of stages whose rows they delete.
+  virtual bool writesDatabase() const { return false; }
   // Runs the stage. Must leave the project's artifacts as they were when it throws (Cancelled or Error).
   // Returns a summary that is stored in project.json.
   virtual nlohmann::json run(Project& project, const nlohmann::json& params, const Progress& progress) const = 0;

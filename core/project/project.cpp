@@ -2,6 +2,9 @@
 
 #include "base/atomic_file.h"
 #include "base/error.h"
+#include "base/log.h"
+
+#include <algorithm>
 
 namespace parallax {
 
@@ -45,11 +48,19 @@ nlohmann::json Project::toJson() const {
   j["stages"] = nlohmann::json::object();
   for (const auto& [name, s] : stages)
     j["stages"][name] = {{"status", s.status}, {"fingerprint", s.fingerprint}, {"seconds", s.seconds},
-                         {"params", s.params}, {"used_params", s.used_params}, {"summary", s.summary}};
+                         {"params", s.params}, {"used_params", s.used_params}, {"summary", s.summary},
+                         {"outputs", s.outputs}, {"stamp", s.stamp}};
+  for (auto it = unknown_keys_.begin(); it != unknown_keys_.end(); ++it) j[it.key()] = it.value();
   return j;
 }
 
 void Project::save() const { writeTextAtomic(jsonPath(), toJson().dump(2) + "\n"); }
+
+std::vector<std::string> Project::unknownKeys() const {
+  std::vector<std::string> k;
+  for (auto it = unknown_keys_.begin(); it != unknown_keys_.end(); ++it) k.push_back(it.key());
+  return k;
+}
 
 Project Project::open(const fs::path& dir) {
   const fs::path path = dir / "project.json";
@@ -60,13 +71,14 @@ Project Project::open(const fs::path& dir) {
   } catch (const nlohmann::json::exception& e) {
     throw Error(path.string(), std::string("damaged project file (") + e.what() + ")");
   }
-  if (j.value("format", "") != "parallax-project") throw Error(path.string(), "not a Parallax project file");
-  const int version = j.value("format_version", 0);
-  if (version > kProjectFormatVersion)
-    throw Error(path.string(), "written by a newer Parallax (format " + std::to_string(version) + ")");
   Project p;
   p.dir_ = fs::absolute(dir).lexically_normal();
   try {
+    if (!j.is_object() || j.value("format", "") != "parallax-project") throw Error(path.string(), "not a Parallax project file");
+    const int version = j.value("format_version", 0);
+    if (version > kProjectFormatVersion)
+      throw Error(path.string(), "written by a newer Parallax (project format " + std::to_string(version) +
+                                     "; this one reads up to " + std::to_string(kProjectFormatVersion) + "): update Parallax to open it");
     p.image_dir_ = j.at("image_dir").get<std::string>();
     p.preset = j.value("preset", "balanced");
     for (const auto& ji : j.value("images", nlohmann::json::array())) {
@@ -90,7 +102,17 @@ Project Project::open(const fs::path& dir) {
       s.params = it.value().value("params", nlohmann::json::object());
       s.used_params = it.value().value("used_params", nlohmann::json::object());
       s.summary = it.value().value("summary", nlohmann::json::object());
+      s.outputs = it.value().value("outputs", nlohmann::json::object());
+      s.stamp = it.value().value("stamp", std::string());
       p.stages[it.key()] = s;
+    }
+    static const char* known[] = {"format", "format_version", "image_dir", "preset", "images", "stages"};
+    for (auto it = j.begin(); it != j.end(); ++it)
+      if (std::find(std::begin(known), std::end(known), it.key()) == std::end(known)) p.unknown_keys_[it.key()] = it.value();
+    if (!p.unknown_keys_.empty()) {
+      std::string names;
+      for (const auto& k : p.unknownKeys()) names += (names.empty() ? "'" : ", '") + k + "'";
+      logWarn(path.string(), ": unknown key(s) ", names, " (kept as they are, not used)");
     }
   } catch (const nlohmann::json::exception& e) {
     throw Error(path.string(), std::string("damaged project file (") + e.what() + ")");

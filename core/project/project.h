@@ -31,12 +31,19 @@ struct StageRecord {
   nlohmann::json params = nlohmann::json::object();       // user overrides (what GUI/CLI set)
   nlohmann::json used_params = nlohmann::json::object();  // the full set used by the last run
   nlohmann::json summary = nlohmann::json::object();
+  // What the last success left behind: project-relative path -> FileDigest (size, time, hash).
+  nlohmann::json outputs = nlohmann::json::object();
+  // A token the stage also wrote into the database, in the same transaction as its data: a
+  // mismatch means the database was rewritten after this record (an interrupted later run).
+  std::string stamp;
 };
 
 class Project {
  public:
   static Project create(const std::filesystem::path& dir, const std::filesystem::path& image_dir);
   static Project open(const std::filesystem::path& dir);  // throws Error naming the file
+  // Keys of project.json this version does not know (a hand edit, a newer tool); kept on save.
+  std::vector<std::string> unknownKeys() const;
   static bool exists(const std::filesystem::path& dir);
 
   const std::filesystem::path& dir() const { return dir_; }
@@ -64,6 +71,7 @@ class Project {
  private:
   std::filesystem::path dir_;
   std::string image_dir_;
+  nlohmann::json unknown_keys_ = nlohmann::json::object();  // kept as found, written back
 };
 
 }  // namespace parallax

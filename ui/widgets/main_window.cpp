@@ -329,7 +329,10 @@ void MainWindow::appendLog(const QString& line) { log_->appendPlainText(line); }
 
 bool MainWindow::openProject(const QString& dir) {
   try {
+    if (!Project::exists(dir.toStdString())) Project::open(dir.toStdString());  // throws "not a Parallax project"
+    ProjectLock lock = ProjectLock::acquire(dir.toStdString());
     project_ = std::make_unique<Project>(Project::open(dir.toStdString()));
+    lock_ = std::move(lock);
   } catch (const std::exception& e) {
     QMessageBox::warning(this, "Parallax", QString::fromStdString(e.what()));
     last_message_ = QString::fromStdString(e.what());
@@ -345,6 +348,8 @@ bool MainWindow::openProject(const QString& dir) {
 
 bool MainWindow::createProject(const QString& images_dir, const QString& project_dir, const QString& preset) {
   try {
+    ensureWritableDir(project_dir.toStdString());
+    ProjectLock lock = ProjectLock::acquire(project_dir.toStdString());
     if (Project::exists(project_dir.toStdString())) {
       project_ = std::make_unique<Project>(Project::open(project_dir.toStdString()));
       project_->setImageDir(images_dir.toStdString());
@@ -353,6 +358,7 @@ bool MainWindow::createProject(const QString& images_dir, const QString& project
     }
     project_->preset = presetName(presetFromName(preset.toStdString()));
     project_->save();
+    lock_ = std::move(lock);
   } catch (const std::exception& e) {
     QMessageBox::warning(this, "Parallax", QString::fromStdString(e.what()));
     last_message_ = QString::fromStdString(e.what());

@@ -1,6 +1,7 @@
 #pragma once
 // The main window: project tree, 3D viewport and image browser, the selected stage's parameter
 // panel, a log dock, and a status bar with progress and Cancel. Stages run off the UI thread.
+#include "project/project_lock.h"
 #include <QElapsedTimer>
 #include <QMainWindow>
 #include <functional>
@@ -88,6 +89,7 @@ class MainWindow : public QMainWindow {
 
   Pipeline pipeline_;
   std::unique_ptr<Project> project_;
+  ProjectLock lock_;  // held while the project is open: one writer per project
   ProjectTree* tree_;
   ParameterPanel* params_;
   Viewport* viewport_;

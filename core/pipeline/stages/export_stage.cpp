@@ -36,6 +36,7 @@ class ExportStage : public Stage {
   std::vector<std::filesystem::path> outputs(const Project& project) const override {
     return {project.exportDir() / "summary.json"};
   }
+  std::vector<std::filesystem::path> outputFolders(const Project& project) const override { return {project.exportDir()}; }
 
   nlohmann::json run(Project& project, const nlohmann::json& params, const Progress& progress) const override {
     const auto in = project.textureDir() / "model.ply";

@@ -16,6 +16,7 @@ namespace {
 
 class FeaturesStage : public Stage {
  public:
+  bool writesDatabase() const override { return true; }
   const StageSchema& schema() const override {
     static const StageSchema s{
         "features",
@@ -50,7 +51,9 @@ class FeaturesStage : public Stage {
     size_t total = 0, done = 0;
     std::vector<std::string> empty;
     try {
-      db.clearFeatures();
+      db.clearFeatures();  // the matches go with them
+      db.clearStageStamps({"match"});
+      db.setStageStamp("features", project.stage("features").stamp);
       ThreadPool::global().parallelFor(todo.size(), [&](size_t k) {
         progress.check();
         const ProjectImage& im = *todo[k];

@@ -21,6 +21,7 @@ namespace {
 
 class ImportStage : public Stage {
  public:
+  bool writesDatabase() const override { return true; }
   const StageSchema& schema() const override {
     static const StageSchema s{
         "import",
@@ -143,11 +144,17 @@ class ImportStage : public Stage {
       }
       for (auto& im : images)
         if (im.usable()) im.image_id = db.addImage(im.name, im.camera_id);
+      db.setStageStamp("import", project.stage("import").stamp);
       db.commit();
     } catch (...) {
       std::error_code rm;
       fs::remove(tmp, rm);
       throw;
+    }
+    // A journal left beside the old database by a killed writer must not be replayed into the new one.
+    for (const char* suffix : {"-wal", "-shm"}) {
+      std::error_code rm;
+      fs::remove(db_path.string() + suffix, rm);
     }
     commitAtomic(tmp, db_path);
     project.images = images;

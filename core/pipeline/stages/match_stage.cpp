@@ -16,6 +16,7 @@ namespace {
 
 class MatchStage : public Stage {
  public:
+  bool writesDatabase() const override { return true; }
   const StageSchema& schema() const override {
     static const StageSchema s{
         "match",
@@ -78,6 +79,7 @@ class MatchStage : public Stage {
     db.begin();
     try {
       db.clearMatches();
+      db.setStageStamp("match", project.stage("match").stamp);
       for (size_t k = 0; k < pairs.size(); ++k) {
         const auto [i, j] = pairs[k];
         if (raw[k].empty()) continue;

@@ -66,6 +66,7 @@ class SfmStage : public Stage {
   std::vector<std::filesystem::path> outputs(const Project& project) const override {
     return {project.sparseDir() / "images.txt"};
   }
+  std::vector<std::filesystem::path> outputFolders(const Project& project) const override { return {project.sparseDir()}; }
 
   std::string externalFingerprint(const Project& project) const override {
     // The known intrinsics, when the project has them, are an input.

@@ -34,6 +34,7 @@ class TextureStage : public Stage {
   std::vector<std::filesystem::path> outputs(const Project& project) const override {
     return {project.textureDir() / "model.ply"};
   }
+  std::vector<std::filesystem::path> outputFolders(const Project& project) const override { return {project.textureDir()}; }
 
   nlohmann::json run(Project& project, const nlohmann::json& params, const Progress& progress) const override {
     const auto in = project.meshDir() / "mesh_filled.ply";

@@ -1,0 +1,309 @@
+// Crash safety on the built-in sample: each sparse stage killed (SIGKILL) at seeded random moments,
+// then rerun: nothing that claims to be up to date differs from an uninterrupted run, the rerun ends
+// with the very same artifacts and no temporary files. One writer per project, a stale lock taken
+// over, and `parallax-cli check` telling damage and what a rerun would redo.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <random>
+#include <thread>
+
+#include "base/atomic_file.h"
+#include "base/file_digest.h"
+#include "base/hash.h"
+#include "eval/synthetic_scene.h"
+#include "project/project_lock.h"
+#include "support/test_support.h"
+
+using namespace parallax;
+using namespace parallax::test;
+
+namespace {
+
+// Rows of one table in key order, hashed: the database's content, whatever its page layout.
+std::string tableDigest(const fs::path& db_path, const std::string& table) {
+  sqlite3* db = nullptr;
+  if (sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    sqlite3_close(db);
+    return "<cannot open>";
+  }
+  sqlite3_stmt* st = nullptr;
+  std::string all;
+  if (sqlite3_prepare_v2(db, ("SELECT * FROM " + table + " ORDER BY 1;").c_str(), -1, &st, nullptr) == SQLITE_OK) {
+    while (sqlite3_step(st) == SQLITE_ROW)
+      for (int c = 0; c < sqlite3_column_count(st); ++c) {
+        const void* p = sqlite3_column_blob(st, c);
+        all.append(static_cast<const char*>(p ? p : ""), static_cast<size_t>(sqlite3_column_bytes(st, c)));
+        all += '\x1f';
+      }
+  } else {
+    all = "<no table>";
+  }
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+  return hexHash(fnv1a(all));
+}
+
+// What each sparse stage made, in a form that compares equal across identical runs.
+std::map<std::string, std::string> artifactsOf(const fs::path& proj, const std::string& stage) {
+  std::map<std::string, std::string> a;
+  const fs::path db = proj / "database.db";
+  if (stage == "import") {
+    for (const char* t : {"cameras", "images"}) a[t] = tableDigest(db, t);
+  } else if (stage == "features") {
+    for (const char* t : {"keypoints", "descriptors"}) a[t] = tableDigest(db, t);
+  } else if (stage == "match") {
+    for (const char* t : {"matches", "two_view_geometries"}) a[t] = tableDigest(db, t);
+  } else if (stage == "sfm") {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(proj / "sparse", ec))
+      if (e.path().filename() != "summary.json")  // it holds the run's times
+        a[e.path().filename().string()] = hashFileContent(e.path());
+    if (a.empty()) a["sparse"] = "<missing>";
+  }
+  return a;
+}
+
+// A stage's summary without the times it measured.
+std::string summaryWithoutTimes(nlohmann::json j) {
+  if (j.is_object()) {
+    for (auto it = j.begin(); it != j.end();) {
+      if (it.key().find("seconds") != std::string::npos) it = j.erase(it);
+      else {
+        it.value() = nlohmann::json::parse(summaryWithoutTimes(it.value()));
+        ++it;
+      }
+    }
+  }
+  return j.dump();
+}
+
+const char* kSparse[] = {"import", "features", "match", "sfm"};
+
+size_t leftovers(const fs::path& dir) {
+  size_t n = 0;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    n += name.find(".tmp-") != std::string::npos || name.find(".staged") != std::string::npos ||
+         (name.size() > 4 && name.compare(name.size() - 4, 4, ".old") == 0);
+  }
+  return n;
+}
+
+// Starts `cmd` in its own process; returns its pid.
+pid_t spawn(const std::string& cmd) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", ("exec " + cmd + " >/dev/null 2>&1").c_str(), (char*)nullptr);
+    _exit(127);
+  }
+  return pid;
+}
+
+class CrashSafety : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir("crash");
+    SampleOptions opt;
+    opt.views = 12;  // a smaller ring: every kill and rerun costs seconds, not tens
+    writeSyntheticSample(dir_->path() / "scene", opt, Progress());
+    reference_ = dir_->path() / "reference";
+    std::string out;
+    ASSERT_EQ(runCommand(cliPath() + " run --project " + reference_.string() + " --images " +
+                             (dir_->path() / "scene" / "images").string() + " --until sfm -q",
+                         &out),
+              0)
+        << out;
+    for (const char* s : kSparse) reference_artifacts_[s] = artifactsOf(reference_, s);
+  }
+  static void TearDownTestSuite() { delete dir_; }
+
+  // `trials` kills of `stage` forced to rerun on a copy of the reference project.
+  void killHarness(const std::string& stage, int trials, unsigned seed) {
+    const fs::path proj = dir_->path() / ("killed-" + stage);
+    fs::remove_all(proj);
+    fs::copy(reference_, proj, fs::copy_options::recursive);
+    const std::string force = cliPath() + " " + stage + " " + proj.string() + " --force -q --threads 2";
+    // How long an uninterrupted forced run takes, start-up and project save included.
+    const auto t0 = std::chrono::steady_clock::now();
+    std::string out;
+    ASSERT_EQ(runCommand(force, &out), 0) << out;
+    const double full_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> when(0.0, 1.1 * full_ms);
+    int killed = 0, finished_first = 0, reruns_that_redid = 0, identical = 0;
+    const Project reference = Project::open(reference_);
+    Pipeline pipeline;
+    for (int trial = 0; trial < trials; ++trial) {
+      const int delay_ms = static_cast<int>(when(rng));
+      const pid_t pid = spawn(force);
+      ASSERT_GT(pid, 0);
+      std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+      int status = 0;
+      if (waitpid(pid, &status, WNOHANG) == pid) {
+        ++finished_first;
+      } else {
+        kill(pid, SIGKILL);
+        waitpid(pid, &status, 0);
+        ++killed;
+      }
+      const std::string when_s = stage + " killed after " + std::to_string(delay_ms) + " ms (trial " + std::to_string(trial) + ")";
+      // Whatever the moment, project.json is whole, and a stage that it says is up to date holds
+      // exactly what an uninterrupted run made.
+      Project p;
+      ASSERT_NO_THROW(p = Project::open(proj)) << when_s;
+      bool all_current = true;
+      for (const char* s : kSparse) {
+        const bool current = pipeline.whyRerun(p, s).empty();
+        all_current = all_current && current;
+        if (current) EXPECT_EQ(artifactsOf(proj, s), reference_artifacts_[s]) << when_s << ": " << s << " claims up to date";
+      }
+      // The rerun redoes what the kill interrupted and ends as the uninterrupted run did.
+      ASSERT_EQ(runCommand(cliPath() + " run --project " + proj.string() + " --until sfm -q --threads 2", &out), 0)
+          << when_s << "\n" << out;
+      reruns_that_redid += all_current ? 0 : 1;
+      const Project after = Project::open(proj);
+      bool same = true;
+      for (const char* s : kSparse) {
+        EXPECT_EQ(pipeline.whyRerun(after, s, Pipeline::Verify::Full), "") << when_s << ": " << s;
+        const bool same_artifacts = artifactsOf(proj, s) == reference_artifacts_[s];
+        const bool same_summary = summaryWithoutTimes(after.stages.at(s).summary) == summaryWithoutTimes(reference.stages.at(s).summary);
+        EXPECT_TRUE(same_artifacts) << when_s << ": " << s << " after the rerun";
+        EXPECT_TRUE(same_summary) << when_s << ": " << s << "\n" << after.stages.at(s).summary.dump() << "\n"
+                                  << reference.stages.at(s).summary.dump();
+        same = same && same_artifacts && same_summary;
+      }
+      identical += same ? 1 : 0;
+      EXPECT_EQ(leftovers(proj), 0u) << when_s;
+      EXPECT_EQ(ProjectLock::holder(proj), 0) << when_s << ": the lock was not released";
+    }
+    EXPECT_GE(killed, trials / 2) << stage << ": most runs ended before the kill; the harness did not test much";
+    std::cout << "[ MEASURED ] " << stage << ": " << trials << " trials (seed " << seed << ", kill within " << static_cast<int>(1.1 * full_ms)
+              << " ms of a " << static_cast<int>(full_ms) << " ms run): killed part way " << killed << ", finished first "
+              << finished_first << ", reruns that had to redo work " << reruns_that_redid << "; reruns identical to the uninterrupted run: "
+              << identical << " of " << trials << "\n";
+  }
+
+  static TempDir* dir_;
+  static fs::path reference_;
+  static std::map<std::string, std::map<std::string, std::string>> reference_artifacts_;
+};
+TempDir* CrashSafety::dir_ = nullptr;
+fs::path CrashSafety::reference_;
+std::map<std::string, std::map<std::string, std::string>> CrashSafety::reference_artifacts_;
+
+int trialsPerStage() {
+  const char* e = std::getenv("PARALLAX_KILL_TRIALS");
+  return e ? std::max(1, std::atoi(e)) : 20;
+}
+
+}  // namespace
+
+TEST_F(CrashSafety, ImportKilledAtRandomMoments) { killHarness("import", trialsPerStage(), 101); }
+TEST_F(CrashSafety, FeaturesKilledAtRandomMoments) { killHarness("features", trialsPerStage(), 202); }
+TEST_F(CrashSafety, MatchKilledAtRandomMoments) { killHarness("match", trialsPerStage(), 303); }
+TEST_F(CrashSafety, SfmKilledAtRandomMoments) { killHarness("sfm", trialsPerStage(), 404); }
+
+TEST_F(CrashSafety, OneWriterPerProject) {
+  const fs::path proj = dir_->path() / "locked";
+  fs::remove_all(proj);
+  fs::copy(reference_, proj, fs::copy_options::recursive);
+  std::string out;
+  {
+    // This test process holds the project as a GUI would: a second writer is refused by pid.
+    const ProjectLock lock = ProjectLock::acquire(proj);
+    EXPECT_EQ(ProjectLock::holder(proj), static_cast<int>(getpid()));
+    for (const std::string cmd : {" sfm " + proj.string() + " --force", " run --project " + proj.string(),
+                                  " fill-hole " + proj.string() + " --undo"}) {
+      EXPECT_EQ(runCommand(cliPath() + cmd, &out), 1) << cmd << "\n" << out;
+      EXPECT_NE(out.find("project is in use by process " + std::to_string(getpid())), std::string::npos) << out;
+    }
+    // Reading is not writing: check still reports, and says who holds it.
+    EXPECT_EQ(runCommand(cliPath() + " check " + proj.string(), &out), 0) << out;
+    EXPECT_NE(out.find("in use by process " + std::to_string(getpid())), std::string::npos) << out;
+  }
+  EXPECT_EQ(ProjectLock::holder(proj), 0);
+  EXPECT_EQ(runCommand(cliPath() + " sfm " + proj.string() + " -q", &out), 0) << out;
+
+  // Two writers started at once: exactly one runs, the other is told who holds the project.
+  const pid_t a = spawn(cliPath() + " sfm " + proj.string() + " --force -q");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const int second = runCommand(cliPath() + " features " + proj.string() + " --force -q", &out);
+  int status = 0;
+  waitpid(a, &status, 0);
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  EXPECT_EQ(second, 1) << out;
+  EXPECT_NE(out.find("project is in use by process " + std::to_string(a)), std::string::npos) << out;
+}
+
+TEST_F(CrashSafety, StaleLockIsTakenOverAndLeftoversCleanedUp) {
+  const fs::path proj = dir_->path() / "stale";
+  fs::remove_all(proj);
+  fs::copy(reference_, proj, fs::copy_options::recursive);
+  // A writer killed in the middle of everything: its lock file names it, a temp file, a staged
+  // folder, and a folder swap half done (sparse moved aside, the new one not yet in place).
+  const pid_t dead = spawn("sleep 30");
+  kill(dead, SIGKILL);
+  int status = 0;
+  waitpid(dead, &status, 0);
+  writeTextAtomic(proj / ".parallax.lock", std::to_string(dead) + "\n");
+  writeTextAtomic(proj / ".database.db.tmp-1-abc", "half a database");
+  fs::create_directories(proj / ".texture.staged");
+  writeTextAtomic(proj / ".texture.staged" / "page.png", "half a page");
+  fs::rename(proj / "sparse", proj / ".sparse.old");
+  fs::create_directories(proj / ".sparse.tmp-77");
+
+  std::string out;
+  EXPECT_EQ(runCommand(cliPath() + " check " + proj.string(), &out), 1) << out;  // sparse/ has gone: damage
+  EXPECT_NE(out.find("would put back"), std::string::npos) << out;
+  EXPECT_NE(out.find("sfm          would run again"), std::string::npos) << out;
+  EXPECT_TRUE(fs::exists(proj / ".database.db.tmp-1-abc")) << "check must not change the project";
+
+  EXPECT_EQ(runCommand(cliPath() + " run --project " + proj.string() + " --until sfm", &out), 0) << out;
+  EXPECT_NE(out.find("took over the lock left by process " + std::to_string(dead)), std::string::npos) << out;
+  EXPECT_NE(out.find("put back " + (proj / "sparse").string()), std::string::npos) << out;
+  EXPECT_NE(out.find("sfm       up to date (skipped)"), std::string::npos) << "the sparse model put back is the one project.json records\n" << out;
+  EXPECT_EQ(leftovers(proj), 0u);
+  EXPECT_EQ(artifactsOf(proj, "sfm"), reference_artifacts_["sfm"]);
+}
+
+TEST_F(CrashSafety, CheckFindsDamageAndSaysWhatARerunRedoes) {
+  const fs::path proj = dir_->path() / "checked";
+  fs::remove_all(proj);
+  fs::copy(reference_, proj, fs::copy_options::recursive);
+  std::string out;
+  EXPECT_EQ(runCommand(cliPath() + " check " + proj.string(), &out), 0) << out;
+  EXPECT_NE(out.find("sfm          up to date"), std::string::npos) << out;
+  EXPECT_NE(out.find("dense        not run yet"), std::string::npos) << out;
+  EXPECT_NE(out.find("No damage found"), std::string::npos) << out;
+
+  // One byte of the sparse model changed in place, size and time kept: only the hash tells.
+  const fs::path points = proj / "sparse" / "points3D.txt";
+  const auto mtime = fs::last_write_time(points);
+  {
+    std::fstream f(points, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(-3, std::ios::end);
+    f.put('7');
+  }
+  fs::last_write_time(points, mtime);
+  EXPECT_EQ(runCommand(cliPath() + " check " + proj.string(), &out), 1) << out;
+  EXPECT_NE(out.find("sfm          would run again: " + points.string() + " changed since the stage wrote it (content differs)"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("would redo: sfm, dense"), std::string::npos) << out;
+
+  // A database cut short (a full disk, a copy that stopped): the integrity check names it.
+  fs::resize_file(proj / "database.db", fs::file_size(proj / "database.db") * 6 / 10);
+  EXPECT_EQ(runCommand(cliPath() + " check " + proj.string(), &out), 1) << out;
+  EXPECT_NE(out.find("database     damaged"), std::string::npos) << out;
+  // A rerun repairs: the database rebuilt by import (forced here, as check advises), the model redone.
+  EXPECT_EQ(runCommand(cliPath() + " run --project " + proj.string() + " --until sfm --force -q", &out), 0) << out;
+  EXPECT_EQ(runCommand(cliPath() + " check " + proj.string(), &out), 0) << out;
+  EXPECT_EQ(artifactsOf(proj, "sfm"), reference_artifacts_["sfm"]);
+}
