@@ -7,11 +7,12 @@ PKGS=(
   build-essential cmake ninja-build ccache pkg-config file
   libopencv-dev libeigen3-dev libceres-dev libsqlite3-dev libexiv2-dev
   nlohmann-json3-dev libcli11-dev libgtest-dev libtbb-dev libnanoflann-dev
-  libxxhash-dev libcgal-dev libopenmesh-dev libassimp-dev libopen3d-dev
+  libxxhash-dev libjpeg-dev zlib1g-dev libcgal-dev libopenmesh-dev libassimp-dev libopen3d-dev
   meshlab blender python3-numpy assimp-utils
   qtbase5-dev libvtk9-dev libvtk9-qt-dev libosmesa6-dev
   xvfb xauth libgl1-mesa-dri fonts-dejavu-core
   colmap
+  clang libclang-rt-14-dev
 )
 
 missing=()

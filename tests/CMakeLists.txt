@@ -66,3 +66,11 @@ parallax_test(crash_safety_test integration/test_crash_safety.cpp)
 target_link_libraries(crash_safety_test PRIVATE PkgConfig::SQLITE3)
 add_dependencies(crash_safety_test parallax-cli)
 set_tests_properties(crash_safety_test PROPERTIES TIMEOUT 1200)
+
+# Hostile inputs and scarce resources (a full disk and a read-only folder need root for a tmpfs).
+find_package(JPEG REQUIRED)
+find_package(ZLIB REQUIRED)
+parallax_test(hostile_input_test integration/test_hostile_input.cpp)
+target_link_libraries(hostile_input_test PRIVATE PkgConfig::SQLITE3 JPEG::JPEG ZLIB::ZLIB)
+add_dependencies(hostile_input_test parallax-cli)
+set_tests_properties(hostile_input_test PROPERTIES TIMEOUT 1200)

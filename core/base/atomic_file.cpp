@@ -4,11 +4,29 @@
 #include <random>
 #include <sstream>
 #include <system_error>
+#include <sys/statvfs.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include "base/error.h"
 
 namespace parallax {
+
+std::string writeFailure(const fs::path& path, int err) {
+  struct statvfs vfs {};
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  if (::statvfs(dir.c_str(), &vfs) == 0) {
+    const double free_bytes = static_cast<double>(vfs.f_bavail) * vfs.f_frsize;
+    if (err == ENOSPC || free_bytes < 1 << 20 || (vfs.f_favail == 0 && vfs.f_files > 0))
+      return "no space left on the disk holding " + dir.string() + " (" + std::to_string(static_cast<long long>(free_bytes / 1024)) +
+             " KB free): free some space and run again";
+    if (vfs.f_flag & ST_RDONLY) return "the disk holding " + dir.string() + " is read-only";
+  }
+  if (err == EACCES || err == EPERM) return "permission denied (is the folder read-only?)";
+  return err ? std::string("write failed (") + std::strerror(err) + ")" : "write failed";
+}
 
 fs::path tempPathFor(const fs::path& path) {
   static thread_local std::mt19937_64 rng{std::random_device{}()};
@@ -30,8 +48,9 @@ void writeFileAtomic(const fs::path& path, const std::function<void(std::ostream
   if (!path.parent_path().empty()) ensureWritableDir(path.parent_path());
   const fs::path tmp = tempPathFor(path);
   {
+    errno = 0;
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw Error(path.string(), "cannot open for writing (is the folder read-only?)");
+    if (!out) throw Error(path.string(), "cannot open for writing: " + writeFailure(path, errno));
     try {
       write(out);
     } catch (...) {
@@ -40,12 +59,15 @@ void writeFileAtomic(const fs::path& path, const std::function<void(std::ostream
       fs::remove(tmp, ec);
       throw;
     }
+    errno = 0;
     out.flush();
+    const int flush_err = errno;
+    out.close();  // the last buffered bytes reach the disk here, or fail here
     if (!out) {
-      out.close();
+      const int err = flush_err ? flush_err : errno;
       std::error_code ec;
       fs::remove(tmp, ec);
-      throw Error(path.string(), "write failed (disk full?)");
+      throw Error(path.string(), writeFailure(path, err));
     }
   }
   commitAtomic(tmp, path);

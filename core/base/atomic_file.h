@@ -16,6 +16,8 @@ void writeTextAtomic(const fs::path& path, const std::string& text);
 // For writers that need a path (OpenCV imwrite, SQLite): they write tmp, we rename.
 void commitAtomic(const fs::path& tmp, const fs::path& path);
 fs::path tempPathFor(const fs::path& path);
+// Why writing path failed, in words: "no space left on the disk holding DIR (N KB free)", read-only...
+std::string writeFailure(const fs::path& path, int err);
 // Throws a clear error when dir cannot be created or written.
 void ensureWritableDir(const fs::path& dir);
 // Replaces the folder `target` by the fully written folder `staged` (beside it): the old one is

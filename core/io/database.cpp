@@ -7,7 +7,10 @@
 #include <algorithm>
 #include <cstring>
 
+#include "base/atomic_file.h"
 #include "base/error.h"
+
+#include <cerrno>
 
 namespace parallax {
 
@@ -61,6 +64,7 @@ class Stmt {
     int rc = sqlite3_step(s_);
     if (rc == SQLITE_ROW) return true;
     if (rc == SQLITE_DONE) return false;
+    if (rc == SQLITE_FULL) throw Error(ctx_, writeFailure(ctx_, ENOSPC));
     throw Error(ctx_, std::string("SQL step failed: ") + sqlite3_errmsg(sqlite3_db_handle(s_)));
   }
   int64_t colInt(int i) { return sqlite3_column_int64(s_, i); }
@@ -216,7 +220,12 @@ std::string Database::integrityProblem(const std::filesystem::path& path) {
 }
 
 Database::~Database() {
-  if (db_) sqlite3_close(db_);
+  // At rest the file is a plain rollback-journal database: one file to copy, readable on read-only
+  // media and by any COLMAP. (Switching checkpoints the WAL into it and removes -wal and -shm.)
+  if (db_) {
+    sqlite3_exec(db_, "PRAGMA journal_mode=DELETE;", nullptr, nullptr, nullptr);
+    sqlite3_close(db_);
+  }
 }
 
 void Database::exec(const std::string& sql) const {
@@ -224,6 +233,7 @@ void Database::exec(const std::string& sql) const {
   if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
     std::string msg = err ? err : "unknown error";
     sqlite3_free(err);
+    if (sqlite3_errcode(db_) == SQLITE_FULL) throw Error(path_, writeFailure(path_, ENOSPC));
     throw Error(path_, "SQL failed: " + msg);
   }
 }

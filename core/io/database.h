@@ -44,7 +44,8 @@ struct DbImage {
 uint64_t pairId(int id1, int id2);
 std::pair<int, int> pairIdToImages(uint64_t pair_id);
 
-// COLMAP 3.8's layout in SQLite, WAL journal (a killed writer loses only its open transaction).
+// COLMAP 3.8's layout in SQLite. WAL journal while open for writing (a killed writer loses only its
+// open transaction); back to a plain single file when closed.
 class Database {
  public:
   explicit Database(const std::filesystem::path& path);  // opens or creates; creates the schema

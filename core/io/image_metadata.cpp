@@ -39,6 +39,8 @@ std::vector<unsigned char> readBytesChecked(const fs::path& path) {
   const auto size = fs::file_size(path, ec);
   if (ec) throw Error(path.string(), "cannot read file size");
   if (size == 0) throw Error(path.string(), "file is empty (0 bytes)");
+  if (size > (uintmax_t(2) << 30))
+    throw Error(path.string(), "file is " + std::to_string(size >> 20) + " MB, larger than any photo Parallax reads (2 GB)");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path.string(), "cannot open for reading (permissions?)");
   std::vector<unsigned char> bytes(size);
@@ -77,7 +79,23 @@ std::string stringValue(const Exiv2::ExifData& exif, const char* key) {
   return trim(it->toString());
 }
 
-void readExif(const std::vector<unsigned char>& bytes, ImageMetadata& md) {
+// Exiv2's own complaints go to our debug log, not to the user's terminal.
+void exivLog(int, const char* msg) { logDebug("exiv2: ", msg); }
+
+// The size the header declares, read before decoding so that a huge picture is refused by its
+// size instead of exhausting memory. {0, 0} when Exiv2 cannot tell (the decoder then decides).
+std::pair<long, long> headerSize(const std::vector<unsigned char>& bytes) {
+  try {
+    auto image = Exiv2::ImageFactory::open(bytes.data(), static_cast<long>(bytes.size()));
+    if (!image.get()) return {0, 0};
+    image->readMetadata();
+    return {static_cast<long>(image->pixelWidth()), static_cast<long>(image->pixelHeight())};
+  } catch (const std::exception&) {
+    return {0, 0};
+  }
+}
+
+void readExif(const std::vector<unsigned char>& bytes, ImageMetadata& md, const fs::path& path) {
   try {
     auto image = Exiv2::ImageFactory::open(bytes.data(), static_cast<long>(bytes.size()));
     if (!image.get()) return;
@@ -96,11 +114,21 @@ void readExif(const std::vector<unsigned char>& bytes, ImageMetadata& md) {
     md.exif_width = static_cast<int>(longValue(exif, "Exif.Photo.PixelXDimension"));
   } catch (const std::exception& e) {
     // Broken EXIF is not fatal: the picture may still be fine.
-    logDebug("EXIF unreadable: ", e.what());
+    logWarn(path.string(), ": the EXIF block is damaged (", e.what(), "); the photo is used without its camera facts");
   }
 }
 
 cv::Mat decode(const std::vector<unsigned char>& bytes, const fs::path& path) {
+  static const bool quiet = [] {
+    Exiv2::LogMsg::setHandler(exivLog);
+    return true;
+  }();
+  (void)quiet;
+  const auto [w, h] = headerSize(bytes);
+  if (static_cast<double>(w) * static_cast<double>(h) > kMaxImagePixels)
+    throw Error(path.string(), "image is " + std::to_string(w) + " x " + std::to_string(h) + " pixels (" +
+                                   std::to_string(static_cast<long long>(double(w) * h / 1e6)) + " megapixels); Parallax reads up to " +
+                                   std::to_string(static_cast<long long>(kMaxImagePixels / 1e6)) + " megapixels: scale it down first");
   cv::Mat buf(1, static_cast<int>(bytes.size()), CV_8U, const_cast<unsigned char*>(bytes.data()));
   cv::Mat img;
   try {
@@ -121,7 +149,7 @@ ImageMetadata readImageMetadata(const fs::path& path) {
   ImageMetadata md;
   md.width = img.cols;
   md.height = img.rows;
-  readExif(bytes, md);
+  readExif(bytes, md, path);
   return md;
 }
 

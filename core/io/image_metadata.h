@@ -26,6 +26,10 @@ struct FocalPrior {
   std::string source;  // "35mm-equivalent", "sensor table", "focal plane resolution", "default 1.2*max(w,h)"
 };
 
+// Larger photos are refused by the size their header states, before any decoding (a 200 MP phone
+// photo is 3 bytes x 200 M = 600 MB decoded; a 30000 x 30000 PNG would be 2.7 GB).
+constexpr double kMaxImagePixels = 250e6;
+
 bool isImageExtension(const std::filesystem::path& p);  // .jpg .jpeg .png .tif .tiff (any case)
 
 // Decodes the file fully (so truncated or corrupt files are caught) and reads EXIF.

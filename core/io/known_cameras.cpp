@@ -17,6 +17,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// An image side from a number in a file: a whole number of pixels in a plausible range (a cast of
+// 1e26 to int is undefined; found by fuzz_known_cameras).
+int imageSide(double v, const fs::path& file) {
+  if (!(v >= 0 && v <= 1e6)) throw Error(file.string(), "implausible image size " + std::to_string(v));
+  return static_cast<int>(v);
+}
+
 Camera pinhole(double fx, double fy, double cx, double cy, int w, int h) {
   Camera c;
   c.model = CameraModel::Pinhole;
@@ -60,7 +67,7 @@ std::vector<KnownCamera> readStrecha(const fs::path& dir) {
       if (!(in >> x)) throw Error(e.path().string(), "expected 26 numbers (K, distortion, R, C, width height)");
     KnownCamera k;
     k.name = e.path().stem().string();
-    k.camera = pinhole(v[0], v[4], v[2], v[5], static_cast<int>(v[24]), static_cast<int>(v[25]));
+    k.camera = pinhole(v[0], v[4], v[2], v[5], imageSide(v[24], e.path()), imageSide(v[25], e.path()));
     Eigen::Matrix3d Rcw;
     Rcw << v[12], v[13], v[14], v[15], v[16], v[17], v[18], v[19], v[20];
     k.R = Rcw.transpose();
@@ -80,7 +87,13 @@ std::map<std::string, double> readHalcon(const fs::path& p) {
   std::string line;
   while (std::getline(in, line)) {
     std::smatch m;
-    if (std::regex_search(line, m, re)) v[m[1]] = std::stod(m[2]);
+    if (std::regex_search(line, m, re)) {
+      try {
+        v[m[1]] = std::stod(m[2]);
+      } catch (const std::exception&) {  // "1e999", "--": found by fuzz_known_cameras
+        throw Error(p.string(), "parameter " + std::string(m[1]) + " is not a number (" + std::string(m[2]) + ")");
+      }
+    }
   }
   for (const char* key : {"Focus", "Sx", "Sy", "Cx", "Cy", "ImageWidth", "ImageHeight"})
     if (!v.count(key)) throw Error(p.string(), std::string("no ") + key + " parameter");
@@ -106,7 +119,7 @@ std::vector<KnownCamera> readRobovision(const fs::path& dir) {
     KnownCamera k;
     k.name = "image_camera" + id + ".png";
     k.camera = pinhole(h.at("Focus") / h.at("Sx"), h.at("Focus") / h.at("Sy"), h.at("Cx"), h.at("Cy"),
-                       static_cast<int>(h.at("ImageWidth")), static_cast<int>(h.at("ImageHeight")));
+                       imageSide(h.at("ImageWidth"), intr), imageSide(h.at("ImageHeight"), intr));
     Eigen::Matrix3d Rcw;
     Rcw << v[0], v[1], v[2], v[4], v[5], v[6], v[8], v[9], v[10];
     k.R = Rcw.transpose();

@@ -1,5 +1,8 @@
 #include "io/ply_cloud.h"
 
+#include <cmath>
+#include <limits>
+
 #include <algorithm>
 #include <cstring>
 #include <fstream>
@@ -165,16 +168,34 @@ PlyData readPly(const fs::path& path, bool with_faces) {
   // A header that promises more points than the file could hold is refused before allocating.
   if (count > (size_t(1) << 31)) throw Error(path.string(), "implausible vertex count " + std::to_string(count));
   if (face_count > (size_t(1) << 31)) throw Error(path.string(), "implausible face count " + std::to_string(face_count));
+  {
+    // Every vertex takes at least its properties' bytes (binary) or a digit and a space each
+    // (ascii); every face at least one byte: a header promising more is refused before allocating.
+    size_t vbytes = 0;
+    for (const auto& p : props) vbytes += format == "ascii" ? 2 : static_cast<size_t>(p.bytes);
+    std::error_code ec;
+    const double fsize = static_cast<double>(std::filesystem::file_size(path, ec));
+    const double need = double(count) * double(std::max<size_t>(vbytes, 1)) + double(face_count) * (face_props.empty() ? 0.0 : 1.0);
+    if (!ec && need > fsize)
+      throw Error(path.string(), "the header promises " + std::to_string(count) + " vertices and " + std::to_string(face_count) +
+                                     " faces, more than its " + std::to_string(static_cast<long long>(fsize)) + " bytes can hold (truncated?)");
+  }
   PointCloud& c = data.vertices;
   c.xyz.resize(count);
   if (has_n) c.normal.resize(count);
   if (has_c) c.rgb.resize(count);
   std::vector<double> v(props.size());
+  // Values beyond what the target type holds are clamped (converting them is undefined); NaN
+  // colours become 0. Found by fuzz_ply.
+  auto toFloat = [](double x) {
+    return std::isnan(x) ? std::numeric_limits<float>::quiet_NaN()
+                         : static_cast<float>(std::clamp(x, -double(std::numeric_limits<float>::max()), double(std::numeric_limits<float>::max())));
+  };
   auto store = [&](size_t i) {
-    c.xyz[i] = Eigen::Vector3f(float(v[ix[0]]), float(v[ix[1]]), float(v[ix[2]]));
-    if (has_n) c.normal[i] = Eigen::Vector3f(float(v[in_[0]]), float(v[in_[1]]), float(v[in_[2]]));
+    c.xyz[i] = Eigen::Vector3f(toFloat(v[ix[0]]), toFloat(v[ix[1]]), toFloat(v[ix[2]]));
+    if (has_n) c.normal[i] = Eigen::Vector3f(toFloat(v[in_[0]]), toFloat(v[in_[1]]), toFloat(v[in_[2]]));
     if (has_c)
-      for (int a = 0; a < 3; ++a) c.rgb[i][a] = static_cast<uint8_t>(std::clamp(v[ic[a]], 0.0, 255.0));
+      for (int a = 0; a < 3; ++a) c.rgb[i][a] = std::isnan(v[ic[a]]) ? 0 : static_cast<uint8_t>(std::clamp(v[ic[a]], 0.0, 255.0));
   };
   const bool ascii = format == "ascii";
   if (ascii) {
@@ -216,21 +237,21 @@ PlyData readPly(const fs::path& path, bool with_faces) {
     for (const auto& fp : face_props) {
       if (!fp.list) {
         const double x = readValue(fp.item, f);
-        if (fp.item.name == "texnumber") data.texnumber.push_back(static_cast<int>(x));
+        if (fp.item.name == "texnumber") data.texnumber.push_back(std::isnan(x) ? 0 : static_cast<int>(std::clamp(x, -1e9, 1e9)));
         continue;
       }
       const double n = readValue(fp.count, f);
-      if (n < 0 || n > 1024) throw Error(path.string(), "face " + std::to_string(f) + " has an implausible list size");
+      if (!(n >= 0 && n <= 1024)) throw Error(path.string(), "face " + std::to_string(f) + " has an implausible list size");
       items.resize(static_cast<size_t>(n));
       for (double& x : items) x = readValue(fp.item, f);
       if (fp.name == "vertex_indices" || fp.name == "vertex_index") {
         for (double x : items)
-          if (x < 0 || x >= double(count))
+          if (!(x >= 0 && x < double(count)))
             throw Error(path.string(), "face " + std::to_string(f) + " names vertex " + std::to_string(static_cast<long long>(x)) + " of " + std::to_string(count));
         for (size_t k = 2; k < items.size(); ++k)
           data.faces.emplace_back(int(items[0]), int(items[k - 1]), int(items[k]));
       } else if (fp.name == "texcoord" && items.size() == 6) {
-        for (double x : items) data.texcoords.push_back(float(x));
+        for (double x : items) data.texcoords.push_back(toFloat(x));
       }
     }
   }

@@ -8,7 +8,11 @@
 #include "io/database.h"
 
 #include <algorithm>
+#include <new>
 #include <random>
+#include <system_error>
+
+#include <opencv2/core.hpp>
 
 namespace parallax {
 
@@ -18,6 +22,15 @@ std::string newStamp() {
   return hexHash(rng());
 }
 }  // namespace
+
+std::string outOfMemoryAdvice(const std::string& preset) {
+  std::string s = "ran out of memory";
+  if (preset != "fast")
+    s += "; the " + preset + " preset needs more than this computer (or its limit) gives: try the fast preset "
+         "(parallax-cli run --preset fast, or Preset: Fast in the GUI), or close other programs";
+  else s += " even with the fast preset: use fewer or smaller photos, or close other programs";
+  return s + ". The project is as it was before this stage";
+}
 
 Pipeline::Pipeline() {
   stages_.push_back(makeImportStage());
@@ -156,7 +169,19 @@ Pipeline::RunResult Pipeline::runStage(Project& project, const std::string& stag
   if (rec.status == "done" && !force) logInfo(stage, ": running again: ", why);
   next.stage(stage).stamp = newStamp();
   Timer timer;
-  result.summary = s->run(next, params, progress);
+  try {
+    result.summary = s->run(next, params, progress);
+  } catch (const std::bad_alloc&) {
+    throw Error("stage '" + stage + "'", outOfMemoryAdvice(project.preset));
+  } catch (const cv::Exception& e) {
+    if (e.code == cv::Error::StsNoMem || std::string(e.what()).find("Failed to allocate") != std::string::npos)
+      throw Error("stage '" + stage + "'", outOfMemoryAdvice(project.preset));
+    throw Error("stage '" + stage + "'", std::string("failed inside OpenCV (") + e.err + ")");
+  } catch (const std::system_error& e) {
+    if (e.code() == std::errc::resource_unavailable_try_again || e.code() == std::errc::not_enough_memory)
+      throw Error("stage '" + stage + "'", outOfMemoryAdvice(project.preset));
+    throw;
+  }
   result.seconds = timer.seconds();
   StageRecord& done = next.stage(stage);
   done.status = "done";

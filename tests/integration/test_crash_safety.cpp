@@ -124,8 +124,9 @@ class CrashSafety : public ::testing::Test {
   }
   static void TearDownTestSuite() { delete dir_; }
 
-  // `trials` kills of `stage` forced to rerun on a copy of the reference project.
-  void killHarness(const std::string& stage, int trials, unsigned seed) {
+  // `kills` kills of `stage` forced to rerun on a copy of the reference project (runs that end
+  // before their kill moment are checked the same way but do not count).
+  void killHarness(const std::string& stage, int kills, unsigned seed) {
     const fs::path proj = dir_->path() / ("killed-" + stage);
     fs::remove_all(proj);
     fs::copy(reference_, proj, fs::copy_options::recursive);
@@ -136,11 +137,12 @@ class CrashSafety : public ::testing::Test {
     ASSERT_EQ(runCommand(force, &out), 0) << out;
     const double full_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     std::mt19937 rng(seed);
-    std::uniform_real_distribution<double> when(0.0, 1.1 * full_ms);
+    std::uniform_real_distribution<double> when(0.0, full_ms);
     int killed = 0, finished_first = 0, reruns_that_redid = 0, identical = 0;
     const Project reference = Project::open(reference_);
     Pipeline pipeline;
-    for (int trial = 0; trial < trials; ++trial) {
+    int trial = 0;
+    for (; killed < kills && trial < 3 * kills; ++trial) {
       const int delay_ms = static_cast<int>(when(rng));
       const pid_t pid = spawn(force);
       ASSERT_GT(pid, 0);
@@ -183,11 +185,11 @@ class CrashSafety : public ::testing::Test {
       EXPECT_EQ(leftovers(proj), 0u) << when_s;
       EXPECT_EQ(ProjectLock::holder(proj), 0) << when_s << ": the lock was not released";
     }
-    EXPECT_GE(killed, trials / 2) << stage << ": most runs ended before the kill; the harness did not test much";
-    std::cout << "[ MEASURED ] " << stage << ": " << trials << " trials (seed " << seed << ", kill within " << static_cast<int>(1.1 * full_ms)
-              << " ms of a " << static_cast<int>(full_ms) << " ms run): killed part way " << killed << ", finished first "
+    EXPECT_GE(killed, kills) << stage << ": most runs ended before their kill moment; the harness did not test much";
+    std::cout << "[ MEASURED ] " << stage << ": " << trial << " trials (seed " << seed << ", kill moment uniform in the "
+              << static_cast<int>(full_ms) << " ms of an uninterrupted run): killed part way " << killed << ", finished first "
               << finished_first << ", reruns that had to redo work " << reruns_that_redid << "; reruns identical to the uninterrupted run: "
-              << identical << " of " << trials << "\n";
+              << identical << " of " << trial << "\n";
   }
 
   static TempDir* dir_;

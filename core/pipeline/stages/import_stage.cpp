@@ -1,5 +1,6 @@
 // import: reads the image folder, checks every picture, takes focal priors from EXIF and groups
 // images into cameras; writes a fresh database.db (to a temporary file, renamed when complete).
+#include <cerrno>
 #include <algorithm>
 #include <map>
 #include <mutex>
@@ -54,13 +55,24 @@ class ImportStage : public Stage {
   nlohmann::json run(Project& project, const nlohmann::json& params, const Progress& progress) const override {
     const fs::path dir = project.imageDir();
     std::error_code ec;
-    if (!fs::is_directory(dir, ec)) throw Error(dir.string(), "image folder does not exist");
-    std::vector<fs::path> files;
-    for (const auto& e : fs::directory_iterator(dir, ec)) {
-      if (e.is_regular_file(ec) && isImageExtension(e.path())) files.push_back(e.path());
-      else if (e.is_regular_file(ec)) logDebug("import: not an image, ignored: ", e.path().string());
+    if (!fs::is_directory(dir, ec)) {
+      if (ec && ec.value() == ELOOP) throw Error(dir.string(), "image folder is a symbolic link that loops back on itself");
+      throw Error(dir.string(), "image folder does not exist");
     }
-    if (ec) throw Error(dir.string(), "cannot list folder (" + ec.message() + ")");
+    std::vector<fs::path> files;
+    std::error_code list_ec;
+    for (auto it = fs::directory_iterator(dir, list_ec); !list_ec && it != fs::directory_iterator(); it.increment(list_ec)) {
+      std::error_code entry_ec;
+      const bool regular = it->is_regular_file(entry_ec);
+      if (entry_ec) {
+        // A link that loops or points nowhere: said by name, and the rest of the folder goes on.
+        logWarn(it->path().string(), ": skipped (", entry_ec.value() == ELOOP ? "a symbolic link that loops" : entry_ec.message(), ")");
+        continue;
+      }
+      if (regular && isImageExtension(it->path())) files.push_back(it->path());
+      else if (regular) logDebug("import: not an image, ignored: ", it->path().string());
+    }
+    if (list_ec) throw Error(dir.string(), "cannot list folder (" + list_ec.message() + ")");
     std::sort(files.begin(), files.end());
     if (files.empty()) throw Error(dir.string(), "contains no JPEG, PNG or TIFF images");
 
