@@ -471,8 +471,11 @@ class GuiTest : public QObject {
     QCOMPARE(w.parameters()->setValueText("max_features", "3000"), QString());
     const auto j = nlohmann::json::parse(readTextFile(project_ / "project.json"));
     QCOMPARE(j["stages"]["features"]["params"]["max_features"].get<int>(), 3000);
-    // ... and the CLI runs with it.
+    // ... and the CLI runs with it, once the window has let go of the project (one writer at a time).
     std::string out;
+    QCOMPARE(runCommand(cliPath() + " features " + project_.string(), &out), 1);
+    QVERIFY2(out.find("project is in use by process " + std::to_string(QCoreApplication::applicationPid())) != std::string::npos, out.c_str());
+    QVERIFY(w.closeProject());
     QCOMPARE(runCommand(cliPath() + " features " + project_.string(), &out), 0);
     const auto j2 = nlohmann::json::parse(readTextFile(project_ / "project.json"));
     QCOMPARE(j2["stages"]["features"]["used_params"]["max_features"].get<int>(), 3000);

@@ -215,6 +215,8 @@ void MainWindow::buildMenus() {
   openAct->setShortcut(QKeySequence::Open);
   recent_menu_ = file->addMenu(tr("Recent projects"));
   updateRecentMenu();
+  QAction* closeAct = file->addAction(tr("&Close project"), this, [this] { closeProject(); });
+  closeAct->setToolTip(tr("Close the project, so that parallax-cli or another window may work on it"));
   file->addAction(tr("Save &screenshot..."), this, [this] {
     const QString f = QFileDialog::getSaveFileName(this, tr("Screenshot"), "view.png", "PNG (*.png)");
     if (!f.isEmpty() && !viewport_->saveScreenshot(f)) QMessageBox::warning(this, "Parallax", tr("Could not write %1").arg(f));
@@ -392,6 +394,16 @@ void MainWindow::runStages(const QStringList& stages_in, bool force) {
 void MainWindow::cancel() {
   runner_->cancel();
   status_->setText(tr("Cancelling..."));
+}
+
+bool MainWindow::closeProject() {
+  if (busy()) return false;  // a stage is writing: cancel it first
+  project_.reset();
+  undo_->clear();
+  viewport_->clear();
+  lock_.release();
+  refresh();
+  return true;
 }
 
 void MainWindow::refresh() {

@@ -37,6 +37,8 @@ class MainWindow : public QMainWindow {
 
   // The same operations the menus and buttons perform (tests drive these directly).
   bool openProject(const QString& dir);
+  // Closes the project and releases its lock; false while a stage runs.
+  bool closeProject();
   bool createProject(const QString& images_dir, const QString& project_dir, const QString& preset);
   void runStages(const QStringList& stages, bool force = false);
   void runAll() { runStages({}); }
