@@ -8,6 +8,7 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 SECONDS_EACH=${1:-300}
 OUT=${FUZZ_BUILD_DIR:-build-fuzz}
+export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD} CCACHE_NOHASHDIR=${CCACHE_NOHASHDIR:-1}
 CLI=${BUILD_DIR:-build}/app/parallax-cli
 DATA=${PARALLAX_DATASETS:-$(cd .. && pwd)/shared/datasets}
 HARNESSES="fuzz_project_json fuzz_colmap_text fuzz_ply fuzz_known_cameras fuzz_database fuzz_image"

@@ -137,13 +137,15 @@ class CrashSafety : public ::testing::Test {
     ASSERT_EQ(runCommand(force, &out), 0) << out;
     const double full_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     std::mt19937 rng(seed);
-    std::uniform_real_distribution<double> when(0.0, full_ms);
+    // Half the kills anywhere in the run, half in its last quarter, where the results are written,
+    // renamed into place and recorded (the moments a kill does the most harm).
+    std::uniform_real_distribution<double> anywhere(0.0, full_ms), late(0.75 * full_ms, full_ms);
     int killed = 0, finished_first = 0, reruns_that_redid = 0, identical = 0;
     const Project reference = Project::open(reference_);
     Pipeline pipeline;
     int trial = 0;
     for (; killed < kills && trial < 3 * kills; ++trial) {
-      const int delay_ms = static_cast<int>(when(rng));
+      const int delay_ms = static_cast<int>(trial % 2 ? late(rng) : anywhere(rng));
       const pid_t pid = spawn(force);
       ASSERT_GT(pid, 0);
       std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
@@ -186,8 +188,8 @@ class CrashSafety : public ::testing::Test {
       EXPECT_EQ(ProjectLock::holder(proj), 0) << when_s << ": the lock was not released";
     }
     EXPECT_GE(killed, kills) << stage << ": most runs ended before their kill moment; the harness did not test much";
-    std::cout << "[ MEASURED ] " << stage << ": " << trial << " trials (seed " << seed << ", kill moment uniform in the "
-              << static_cast<int>(full_ms) << " ms of an uninterrupted run): killed part way " << killed << ", finished first "
+    std::cout << "[ MEASURED ] " << stage << ": " << trial << " trials (seed " << seed << ", kill moments uniform in the "
+              << static_cast<int>(full_ms) << " ms of an uninterrupted run, every other one in its last quarter): killed part way " << killed << ", finished first "
               << finished_first << ", reruns that had to redo work " << reruns_that_redid << "; reruns identical to the uninterrupted run: "
               << identical << " of " << trial << "\n";
   }
