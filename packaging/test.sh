@@ -9,4 +9,4 @@ packaging/build.sh
 cd "${BUILD_DIR:-build}"
 ctest --output-on-failure --timeout 1800 "$@"
 cd - >/dev/null
-tests/fuzz/run.sh "${PARALLAX_FUZZ_SECONDS:-40}"
+FUZZ_SEED=${FUZZ_SEED:-1} tests/fuzz/run.sh "${PARALLAX_FUZZ_SECONDS:-40}"

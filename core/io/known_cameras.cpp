@@ -180,8 +180,8 @@ std::map<std::string, Camera> readKnownIntrinsics(const fs::path& path) {
     for (auto it = j.begin(); it != j.end(); ++it) {
       Camera c;
       c.model = cameraModelFromName(it.value().at("model").get<std::string>());
-      c.width = it.value().at("width").get<int>();
-      c.height = it.value().at("height").get<int>();
+      c.width = imageSide(it.value().at("width").get<double>(), path);
+      c.height = imageSide(it.value().at("height").get<double>(), path);
       c.params = it.value().at("params").get<std::vector<double>>();
       if (static_cast<int>(c.params.size()) != cameraModelParamCount(c.model)) throw Error(path.string(), it.key() + ": wrong number of camera parameters");
       out[it.key()] = c;

@@ -56,6 +56,20 @@ nlohmann::json Project::toJson() const {
 
 void Project::save() const { writeTextAtomic(jsonPath(), toJson().dump(2) + "\n"); }
 
+namespace {
+// A whole number from project.json: nlohmann's int conversion of 4.8e121 is undefined behaviour
+// (found by fuzz_project_json), so the range is checked here.
+int intField(const nlohmann::json& j, const char* key, int fallback, const fs::path& path) {
+  if (!j.is_object() || !j.contains(key)) return fallback;
+  const nlohmann::json& v = j.at(key);
+  if (v.is_number_integer() || v.is_number_unsigned() || v.is_number_float()) {
+    const double d = v.get<double>();
+    if (d >= -2147483648.0 && d <= 2147483647.0) return static_cast<int>(d);
+  }
+  throw Error(path.string(), std::string("damaged project file ('") + key + "' is not a whole number in range: " + v.dump() + ")");
+}
+}  // namespace
+
 std::vector<std::string> Project::unknownKeys() const {
   std::vector<std::string> k;
   for (auto it = unknown_keys_.begin(); it != unknown_keys_.end(); ++it) k.push_back(it.key());
@@ -75,7 +89,7 @@ Project Project::open(const fs::path& dir) {
   p.dir_ = fs::absolute(dir).lexically_normal();
   try {
     if (!j.is_object() || j.value("format", "") != "parallax-project") throw Error(path.string(), "not a Parallax project file");
-    const int version = j.value("format_version", 0);
+    const int version = intField(j, "format_version", 0, path);
     if (version > kProjectFormatVersion)
       throw Error(path.string(), "written by a newer Parallax (project format " + std::to_string(version) +
                                      "; this one reads up to " + std::to_string(kProjectFormatVersion) + "): update Parallax to open it");
@@ -84,10 +98,10 @@ Project Project::open(const fs::path& dir) {
     for (const auto& ji : j.value("images", nlohmann::json::array())) {
       ProjectImage im;
       im.name = ji.at("name").get<std::string>();
-      im.image_id = ji.value("image_id", -1);
-      im.camera_id = ji.value("camera_id", -1);
-      im.width = ji.value("width", 0);
-      im.height = ji.value("height", 0);
+      im.image_id = intField(ji, "image_id", -1, path);
+      im.camera_id = intField(ji, "camera_id", -1, path);
+      im.width = intField(ji, "width", 0, path);
+      im.height = intField(ji, "height", 0, path);
       im.focal_px = ji.value("focal_px", 0.0);
       im.focal_source = ji.value("focal_source", "");
       im.camera_model_name = ji.value("camera", "");

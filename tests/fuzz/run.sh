@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer harnesses (clang, ASan + UBSan) and the TSan thread test into build-fuzz/,
 # replays every input that once crashed (tests/fuzz/regressions/HARNESS/), fuzzes each loader for
-# SECONDS (default 300; CI passes about 40), and runs the TSan test. Exit 1 on any finding; a new
+# SECONDS (default 300; CI passes about 40), and runs the TSan test. FUZZ_SEED fixes libFuzzer's
+# seed (packaging/test.sh uses 1, so that CI explores the same inputs every time; 0 = random). Exit 1 on any finding; a new
 # crashing input is left in build-fuzz/findings/HARNESS/ (copy it into regressions/ with the fix).
 # Seeds come from the built-in sample (needs build/app/parallax-cli) and the data sets' small files.
 set -euo pipefail
@@ -68,7 +69,7 @@ fuzz_one() {
   local h=$1
   mkdir -p "$OUT/corpus/$h" "$OUT/findings/$h"
   "$OUT/$h" "$OUT/corpus/$h" "$SEEDS/$h" -max_total_time="$SECONDS_EACH" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
-    -print_final_stats=1 -artifact_prefix="$OUT/findings/$h/" >"$OUT/$h.log" 2>&1
+    -seed="${FUZZ_SEED:-0}" -print_final_stats=1 -artifact_prefix="$OUT/findings/$h/" >"$OUT/$h.log" 2>&1
 }
 set -- $HARNESSES
 while [ $# -gt 0 ]; do
