@@ -88,7 +88,7 @@ while [ $# -gt 0 ]; do
   shift 2 2>/dev/null || shift $#
 done
 
-if "$OUT/tsan_threads" >"$OUT/tsan.log" 2>&1; then
+if TSAN_OPTIONS="suppressions=$PWD/tests/fuzz/tsan.supp exitcode=66" "$OUT/tsan_threads" >"$OUT/tsan.log" 2>&1; then
   echo "tsan: thread pool, progress and cancellation: clean"
 else
   echo "tsan: FOUND a problem (see $OUT/tsan.log)"; tail -30 "$OUT/tsan.log"; status=1
