@@ -51,9 +51,8 @@ int cmdCheck(const Pipeline& pipeline, const std::string& dir) {
   for (const auto& name : pipeline.stageNames()) {
     const auto it = project.stages.find(name);
     const std::string status = it == project.stages.end() ? "never" : it->second.status;
-    std::string why = pipeline.whyRerun(project, name, Pipeline::Verify::Full);
-    const bool damaged = status == "done" && (why.find("has gone") != std::string::npos || why.find("changed since") != std::string::npos ||
-                                              why.find("rewritten") != std::string::npos || why.find("cannot be read") != std::string::npos);
+    bool damaged = false;
+    std::string why = pipeline.whyRerun(project, name, Pipeline::Verify::Full, &damaged);
     if (damaged) ++problems;
     if (why.empty() && !first_redo.empty() && status == "done") why = "after " + first_redo + " runs again";
     if (why.empty()) {

@@ -21,7 +21,6 @@ std::string newStamp() {
   static thread_local std::mt19937_64 rng{std::random_device{}()};
   return hexHash(rng());
 }
-}  // namespace
 
 std::string outOfMemoryAdvice(const std::string& preset) {
   std::string s = "ran out of memory";
@@ -31,6 +30,7 @@ std::string outOfMemoryAdvice(const std::string& preset) {
   else s += " even with the fast preset: use fewer or smaller photos, or close other programs";
   return s + ". The project is as it was before this stage";
 }
+}  // namespace
 
 Pipeline::Pipeline() {
   stages_.push_back(makeImportStage());
@@ -106,7 +106,12 @@ std::string relativeKey(const Project& project, const std::filesystem::path& f) 
 }
 }  // namespace
 
-std::string Pipeline::whyRerun(const Project& project, const std::string& stage, Verify verify) const {
+std::string Pipeline::whyRerun(const Project& project, const std::string& stage, Verify verify, bool* damaged) const {
+  if (damaged) *damaged = false;
+  auto damage = [&](std::string why) {
+    if (damaged) *damaged = true;
+    return why;
+  };
   const Stage* s = find(stage);
   if (!s) throw Error("stage '" + stage + "'", "unknown");
   auto it = project.stages.find(stage);
@@ -116,13 +121,13 @@ std::string Pipeline::whyRerun(const Project& project, const std::string& stage,
   if (rec.status == "stale") return "an earlier stage ran again since";
   if (rec.status != "done") return "its last run did not finish (status '" + rec.status + "')";
   for (const auto& f : s->outputs(project))
-    if (!std::filesystem::exists(f)) return f.string() + " has gone";
+    if (!std::filesystem::exists(f)) return damage(f.string() + " has gone");
   for (auto o = rec.outputs.begin(); o != rec.outputs.end(); ++o) {
     const std::string why = fileChangedReason(project.dir() / o.key(), FileDigest::fromJson(o.value()), verify == Verify::Full);
-    if (!why.empty()) return why;
+    if (!why.empty()) return damage(why);
   }
   if (s->writesDatabase() && !rec.stamp.empty() && Database::readStageStamp(project.databasePath(), stage) != rec.stamp)
-    return project.databasePath().string() + " was rewritten after this stage finished (an interrupted run?)";
+    return damage(project.databasePath().string() + " was rewritten after this stage finished (an interrupted run?)");
   nlohmann::json params;
   try {
     params = resolveParams(project, stage);

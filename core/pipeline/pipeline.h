@@ -28,7 +28,10 @@ class Pipeline {
   // Why the stage would run again (in words), empty when it is up to date. Verify::Full reads every
   // recorded output's content (parallax-cli check); Quick only when its size or time changed.
   enum class Verify { Quick, Full };
-  std::string whyRerun(const Project& project, const std::string& stage, Verify verify = Verify::Quick) const;
+  // *damaged (when given): the stage's finished results are no longer what it recorded (a file
+  // gone or changed, the database rewritten), as opposed to a stage not run or out of date.
+  std::string whyRerun(const Project& project, const std::string& stage, Verify verify = Verify::Quick,
+                       bool* damaged = nullptr) const;
   // The files a stage's success is recorded by (outputs and every file in its output folders).
   std::vector<std::filesystem::path> recordedFiles(const Project& project, const std::string& stage) const;
 

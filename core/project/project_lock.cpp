@@ -101,7 +101,7 @@ std::vector<std::string> recoverInterruptedWrites(const fs::path& project_dir, b
     const std::string name = it->path().filename().string();
     if (name.size() < 2 || name[0] != '.' || name == kLockName) continue;
     const bool is_dir = it->is_directory(ec);
-    if (name.find(".tmp-") != std::string::npos || name.rfind(".tmp-", 0) == 0) temps.push_back(it->path());
+    if (name.find(".tmp-") != std::string::npos) temps.push_back(it->path());
     else if (is_dir && name.size() > 8 && name.compare(name.size() - 7, 7, ".staged") == 0) staged.push_back(it->path());
     else if (is_dir && name.size() > 5 && name.compare(name.size() - 4, 4, ".old") == 0) moved_aside.push_back(it->path());
     else continue;
