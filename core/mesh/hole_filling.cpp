@@ -129,33 +129,51 @@ std::vector<FillResult> fillHoles(TriangleMesh& m, const std::vector<Hole>& hole
       if (h == SurfaceMesh::null_halfedge() || !sm.is_border(h)) {
         r.reason = "its boundary is no longer open (filled already?)";
       } else {
-        std::vector<FaceIndex> patch;
-        std::vector<VertexIndex> added;
-        bool ok = false;
-        if (o.refine && o.fair) {
-          ok = std::get<0>(PMP::triangulate_refine_and_fair_hole(sm, h, std::back_inserter(patch), std::back_inserter(added)));
-        } else if (o.refine) {
-          PMP::triangulate_and_refine_hole(sm, h, std::back_inserter(patch), std::back_inserter(added));
-          ok = !patch.empty();
-        } else {
-          PMP::triangulate_hole(sm, h, std::back_inserter(patch));
-          ok = !patch.empty();
+        // The smooth patch first; where it would cut the surface (a fairing that bulges into a
+        // nearby fold), flatter ones: refined but not faired, then the boundary's triangulation alone.
+        enum class Kind { RefineFair, Refine, Plain };
+        std::vector<Kind> kinds;
+        if (o.refine && o.fair) kinds.push_back(Kind::RefineFair);
+        if (o.refine) kinds.push_back(Kind::Refine);
+        kinds.push_back(Kind::Plain);
+        for (size_t k = 0; k < kinds.size() && !r.filled; ++k) {
+          const HalfedgeIndex border = k == 0 ? h : borderHalfedge(sm, *it);
+          if (border == SurfaceMesh::null_halfedge() || !sm.is_border(border)) break;
+          std::vector<FaceIndex> patch;
+          std::vector<VertexIndex> added;
+          bool ok = false;
+          if (kinds[k] == Kind::RefineFair) {
+            ok = std::get<0>(PMP::triangulate_refine_and_fair_hole(sm, border, std::back_inserter(patch), std::back_inserter(added)));
+          } else if (kinds[k] == Kind::Refine) {
+            PMP::triangulate_and_refine_hole(sm, border, std::back_inserter(patch), std::back_inserter(added));
+            ok = !patch.empty();
+          } else {
+            PMP::triangulate_hole(sm, border, std::back_inserter(patch));
+            ok = !patch.empty();
+          }
+          std::string why;
+          if (!ok && !patch.empty()) {
+            why = "fairing failed (the patch could not be made smooth)";
+          } else if (patch.empty()) {
+            why = "no triangulation of its boundary was found";
+          } else if (patchCutsSurface(sm, patch)) {
+            why = "the patch would cut through the surface (self-intersection)";
+          } else {
+            r.filled = true;
+            r.new_faces = patch.size();
+            r.new_vertices = added.size();
+            r.method = kinds[k] == Kind::RefineFair ? "smooth" : kinds[k] == Kind::Refine ? "refined, not smoothed" : "flat";
+          }
+          if (!r.filled) {
+            if (r.reason.empty()) r.reason = why;  // the first reason is the one a user can act on
+            for (FaceIndex f : patch)
+              if (!sm.is_removed(f)) CGAL::Euler::remove_face(sm.halfedge(f), sm);
+            if (patch.empty()) break;  // every kind starts from the same triangulation
+          }
         }
-        if (!ok && !patch.empty()) {
-          r.reason = "fairing failed (the patch could not be made smooth)";
-        } else if (patch.empty()) {
-          r.reason = "no triangulation of its boundary was found";
-        } else if (patchCutsSurface(sm, patch)) {
-          r.reason = "the patch would cut through the surface (self-intersection)";
-        } else {
-          r.filled = true;
-          r.new_faces = patch.size();
-          r.new_vertices = added.size();
-        }
-        if (!r.filled) {
-          for (FaceIndex f : patch)
-            if (!sm.is_removed(f)) CGAL::Euler::remove_face(sm.halfedge(f), sm);
-        }
+        if (r.filled && !r.reason.empty())
+          logInfo("hole ", r.hole, ": the smooth patch was refused (", r.reason, "); filled by a ", r.method, " one");
+        if (r.filled) r.reason.clear();
       }
     }
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

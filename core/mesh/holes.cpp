@@ -28,6 +28,7 @@ nlohmann::json FillResult::toJson() const {
   nlohmann::json j{{"hole", hole}, {"filled", filled}, {"new_faces", new_faces}, {"new_vertices", new_vertices},
                    {"seconds", seconds}};
   if (!reason.empty()) j["reason"] = reason;
+  if (!method.empty()) j["method"] = method;
   return j;
 }
 

@@ -39,13 +39,15 @@ struct FillResult {
   int hole = -1;
   bool filled = false;
   std::string reason;           // why not, when not
+  std::string method;           // how, when filled: "smooth", or a flatter patch where the smooth one cut the surface
   size_t new_faces = 0, new_vertices = 0;
   double seconds = 0;
   nlohmann::json toJson() const;
 };
 
-// Fills the listed holes (ids from findHoles on this same mesh) in order; each fill that fails, or
-// whose patch would cut the surface, is undone and reported with its reason. New vertices take the
+// Fills the listed holes (ids from findHoles on this same mesh) in order. A patch that would cut the
+// surface is undone and a flatter one tried (refined without fairing, then the rim's triangulation
+// alone); a hole no patch fills is reported with the first reason. New vertices take the
 // mean colour of the hole's loop. The mesh stays manifold.
 std::vector<FillResult> fillHoles(TriangleMesh& mesh, const std::vector<Hole>& holes, const std::vector<int>& ids,
                                   const FillOptions& options, const Progress& progress);

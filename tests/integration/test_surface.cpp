@@ -331,6 +331,57 @@ TEST(SurfaceHoles, FillingHolesCutInAClosedSurfaceMakesItWatertightAgain) {
   EXPECT_LT(worst, 0.01);  // faired, the patch bulges with the sphere (a flat cap would be 0.03 off at its middle)
 }
 
+// A smooth patch that would cut another surface (a small plate hovering just above the hole, between
+// the flat cap and the sphere) is replaced by a flatter one instead of being refused.
+TEST(SurfaceHoles, APatchThatWouldCutTheSurfaceGivesWayToAFlatterOne) {
+  TriangleMesh sphere = untrimmedPoisson(unitSphere(20000, true), 7);
+  std::vector<bool> keep(sphere.faces.size(), true);
+  for (size_t f = 0; f < sphere.faces.size(); ++f)
+    for (int k = 0; k < 3; ++k)
+      if ((sphere.vertices[sphere.faces[f][k]].normalized() - Eigen::Vector3f(0, 0, 1)).norm() < 0.25f) keep[f] = false;
+  sphere.keepFaces(keep);
+  CleanupReport cr;
+  cleanMesh(sphere, CleanupOptions(), Progress(), cr);
+  float rim_top = 0;
+  for (const auto& h : findHoles(sphere))
+    for (int v : h.loop) rim_top = std::max(rim_top, sphere.vertices[v].z());
+  ASSERT_GT(rim_top, 0.95f);
+  ASSERT_LT(rim_top, 0.985f);
+  auto fillTop = [](TriangleMesh mesh, float* highest) {
+    const auto holes = findHoles(mesh);
+    int id = -1;  // the sphere's hole (the plate's own rim is a hole too, of four edges)
+    for (const auto& h : holes)
+      if (h.centre.z() > 0.9 && h.edges() > 4) id = h.id;
+    EXPECT_GE(id, 0);
+    const size_t before = mesh.vertices.size();
+    const FillResult r = fillHoles(mesh, holes, {id}, FillOptions(), Progress()).at(0);
+    *highest = 0;
+    for (size_t v = before; v < mesh.vertices.size(); ++v) *highest = std::max(*highest, mesh.vertices[v].z());
+    return r;
+  };
+  float highest = 0;
+  const FillResult alone = fillTop(sphere, &highest);
+  EXPECT_TRUE(alone.filled) << alone.reason;
+  EXPECT_EQ(alone.method, "smooth");
+  EXPECT_GT(highest, 0.99f);  // the faired cap follows the sphere up to its top
+  // The plate: two triangles at z = 0.99, 0.4 wide, across the smooth cap (which passes z = 0.99 at
+  // radius 0.14) and above the flat one.
+  TriangleMesh with_plate = sphere;
+  const int base = int(with_plate.vertices.size());
+  for (const auto& [x, y] : std::vector<std::pair<float, float>>{{-0.2f, -0.2f}, {0.2f, -0.2f}, {0.2f, 0.2f}, {-0.2f, 0.2f}})
+    with_plate.vertices.emplace_back(x, y, 0.99f);
+  with_plate.faces.emplace_back(base, base + 1, base + 2);
+  with_plate.faces.emplace_back(base, base + 2, base + 3);
+  if (with_plate.hasColors()) with_plate.colors.resize(with_plate.vertices.size(), {128, 128, 128});
+  with_plate.computeVertexNormals();
+  const FillResult flatter = fillTop(with_plate, &highest);
+  std::cout << "[ MEASURED ] hole under a plate: filled " << flatter.filled << " by the " << flatter.method
+            << " patch, highest new vertex z " << highest << " (rim " << rim_top << ", plate 0.99)\n";
+  EXPECT_TRUE(flatter.filled) << flatter.reason;
+  EXPECT_NE(flatter.method, "smooth");
+  EXPECT_LT(highest, 0.99f);
+}
+
 TEST(SurfaceBadInput, EmptyCloudNoNormalsNonManifoldMesh) {
   PointCloud empty;
   PoissonReport pr;
