@@ -6,6 +6,7 @@
 
 #include "base/error.h"
 #include "base/log.h"
+#include "base/openmp_wait.h"
 #include "base/thread_pool.h"
 #include "commands.h"
 #include "progress_printer.h"
@@ -15,6 +16,7 @@ using namespace parallax;
 using namespace parallax::cli;
 
 int main(int argc, char** argv) {
+  restartWithPassiveOpenMpWait();
   installInterruptHandler();
   Pipeline pipeline;
   CLI::App app{"Parallax: photos to 3D models (batch tool)"};

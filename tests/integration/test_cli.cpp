@@ -1,7 +1,12 @@
 // The CLI's everyday form, its generated flags, exit codes, and COLMAP reading our database.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <fstream>
+#include <thread>
 
 #include "base/atomic_file.h"
 #include "eval/synthetic_scene.h"
@@ -26,6 +31,32 @@ TEST(Cli, VersionHelpAndUsageErrors) {
                            " --features.max_features lots", &out), 2);
   EXPECT_NE(out.find("--features.max_features"), std::string::npos) << out;
   EXPECT_NE(out.find("not a whole number"), std::string::npos) << out;
+}
+
+// OpenMP's idle threads must sleep, not spin (base/openmp_wait.h): started without the variable, the
+// CLI runs on with OMP_WAIT_POLICY=PASSIVE in its environment, under the same pid and arguments.
+TEST(Cli, RestartsItselfWithSleepingOpenMpThreads) {
+  TempDir dir("cliomp");
+  const std::string cmd = "exec env -u OMP_WAIT_POLICY " + cliPath() + " sample " + (dir / "s").string() + " --views 12 >/dev/null 2>&1";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), (char*)nullptr);
+    _exit(127);
+  }
+  std::string environ, cmdline;
+  for (int i = 0; i < 500 && environ.find("OMP_WAIT_POLICY=PASSIVE") == std::string::npos; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    std::ifstream e("/proc/" + std::to_string(pid) + "/environ"), c("/proc/" + std::to_string(pid) + "/cmdline");
+    environ.assign(std::istreambuf_iterator<char>(e), {});
+    cmdline.assign(std::istreambuf_iterator<char>(c), {});
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  EXPECT_NE(environ.find("OMP_WAIT_POLICY=PASSIVE"), std::string::npos);
+  EXPECT_NE(cmdline.find("--views"), std::string::npos) << "the restart kept the arguments";
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  EXPECT_TRUE(fs::exists(dir / "s" / "images" / "view_011.png"));
 }
 
 TEST(Cli, RunEverydayFormWithPresetAndOverrides) {

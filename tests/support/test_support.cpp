@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "base/error.h"
+#include "base/openmp_wait.h"
 #include "io/model_io.h"
 #include "io/ply_mesh.h"
 #include "mvs/dense_view.h"
@@ -92,6 +93,9 @@ int runCommand(const std::string& cmd, std::string* output) {
   if (output) *output = out;
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
+
+// Test binaries mesh in-process: the same OpenMP wait policy as the applications (base/openmp_wait.h).
+[[maybe_unused]] const bool kPassiveOpenMp = (restartWithPassiveOpenMpWait(), true);
 
 std::string cliPath() { return PARALLAX_CLI; }
 
