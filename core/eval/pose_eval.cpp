@@ -101,9 +101,6 @@ GroundTruth readColmapGt(const fs::path& dir) {
   return gt;
 }
 
-double rotationAngleDeg(const Eigen::Matrix3d& R) {
-  return std::acos(std::clamp((R.trace() - 1) / 2, -1.0, 1.0)) * 180.0 / M_PI;
-}
 }  // namespace
 
 GroundTruth readGroundTruth(const fs::path& path, const std::string& format) {
@@ -188,6 +185,13 @@ nlohmann::json PoseEvaluation::toJson() const {
     j["images"].push_back(jr);
   }
   return j;
+}
+
+// By atan2 of sine and cosine, not acos of the trace: acos loses half the digits near zero, where the
+// errors of a good model are (1e-6 deg of rounding noise on an exact rotation).
+double rotationAngleDeg(const Eigen::Matrix3d& R) {
+  const double sine = 0.5 * Eigen::Vector3d(R(2, 1) - R(1, 2), R(0, 2) - R(2, 0), R(1, 0) - R(0, 1)).norm();
+  return std::atan2(sine, (R.trace() - 1) / 2) * 180.0 / M_PI;
 }
 
 }  // namespace parallax

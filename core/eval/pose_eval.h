@@ -42,4 +42,7 @@ struct PoseEvaluation {
 
 PoseEvaluation evaluatePoses(const Reconstruction& rec, const GroundTruth& gt);
 
+// The angle of a rotation matrix, in degrees (stable near zero).
+double rotationAngleDeg(const Eigen::Matrix3d& R);
+
 }  // namespace parallax

@@ -1,6 +1,8 @@
 #pragma once
 // Small synthetic two- and multi-view setups with known truth, for the geometry kernels.
 #include <Eigen/Geometry>
+
+#include "eval/pose_eval.h"
 #include <random>
 #include <vector>
 
@@ -36,8 +38,7 @@ inline Eigen::Vector2d projectNormalized(const SynthView& v, const Eigen::Vector
 }
 
 inline double rotationErrorDeg(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
-  const Eigen::Matrix3d D = A * B.transpose();
-  return std::acos(std::clamp((D.trace() - 1) / 2, -1.0, 1.0)) * 180 / M_PI;
+  return rotationAngleDeg(A * B.transpose());
 }
 
 }  // namespace parallax::test
