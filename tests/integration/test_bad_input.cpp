@@ -35,7 +35,8 @@ TEST(BadInput, BrokenFilesAreSkippedByNameAndTheRunGoesOn) {
   }
   std::ofstream(imgs / "readme.txt") << "ignored: not an image extension";
   std::string out;
-  const int rc = runCommand(cliPath() + " run --images " + imgs.string() + " --project " + (dir / "p").string(), &out);
+  // To the sparse model: what the broken files could break (the dense stages read the same list).
+  const int rc = runCommand(cliPath() + " run --images " + imgs.string() + " --project " + (dir / "p").string() + " --until sfm", &out);
   EXPECT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("zero.jpg: file is empty"), std::string::npos) << out;
   EXPECT_NE(out.find("notes.png: not a readable image"), std::string::npos) << out;

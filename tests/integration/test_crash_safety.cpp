@@ -1,6 +1,7 @@
-// Crash safety on the built-in sample: each sparse stage killed (SIGKILL) at seeded random moments,
-// then rerun: nothing that claims to be up to date differs from an uninterrupted run, the rerun ends
-// with the very same artifacts and no temporary files. One writer per project, a stale lock taken
+// Crash safety on the built-in sample: each stage, import to export, killed (SIGKILL) at seeded
+// random moments, then rerun: nothing that claims to be up to date differs from an uninterrupted
+// run, the rerun ends with the very same artifacts (the mesh: the same measures, its solver is not
+// bit-reproducible) and no temporary files. One writer per project, a stale lock taken
 // over, and `parallax-cli check` telling damage and what a rerun would redo.
 #include <gtest/gtest.h>
 
@@ -18,6 +19,8 @@
 #include "base/file_digest.h"
 #include "base/hash.h"
 #include "eval/synthetic_scene.h"
+#include "io/ply_mesh.h"
+#include "mesh/triangle_mesh.h"
 #include "project/project_lock.h"
 #include "support/test_support.h"
 
@@ -50,7 +53,21 @@ std::string tableDigest(const fs::path& db_path, const std::string& table) {
   return hexHash(fnv1a(all));
 }
 
-// What each sparse stage made, in a form that compares equal across identical runs.
+// Every file of a stage's folder (recursively), hashed; summary.json is left out (it holds the
+// run's times) and so are hidden caches.
+std::map<std::string, std::string> folderDigest(const fs::path& dir) {
+  std::map<std::string, std::string> a;
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (!it->is_regular_file() || name == "summary.json" || name[0] == '.') continue;
+    a[fs::relative(it->path(), dir).string()] = hashFileContent(it->path());
+  }
+  if (a.empty()) a[dir.filename().string()] = "<missing>";
+  return a;
+}
+
+// What each stage made, in a form that compares equal across identical runs.
 std::map<std::string, std::string> artifactsOf(const fs::path& proj, const std::string& stage) {
   std::map<std::string, std::string> a;
   const fs::path db = proj / "database.db";
@@ -61,20 +78,59 @@ std::map<std::string, std::string> artifactsOf(const fs::path& proj, const std::
   } else if (stage == "match") {
     for (const char* t : {"matches", "two_view_geometries"}) a[t] = tableDigest(db, t);
   } else if (stage == "sfm") {
-    std::error_code ec;
-    for (const auto& e : fs::directory_iterator(proj / "sparse", ec))
-      if (e.path().filename() != "summary.json")  // it holds the run's times
-        a[e.path().filename().string()] = hashFileContent(e.path());
-    if (a.empty()) a["sparse"] = "<missing>";
+    a = folderDigest(proj / "sparse");
+  } else if (stage == "dense") {
+    // The cloud and the cameras it was made with; the depth maps beside them are a cache the stage
+    // resumes from, not a result.
+    a = folderDigest(proj / "dense" / "sparse");
+    a["fused.ply"] = fs::exists(proj / "dense" / "fused.ply") ? hashFileContent(proj / "dense" / "fused.ply") : "<missing>";
+  } else if (stage == "mesh") {
+    // Open3D's threaded Poisson solver sums in a varying order: the surface differs run to run in
+    // its last digits. Its measures stand for it (compared within a tolerance, see sameResult).
+    try {
+      const TriangleMesh m = readMeshPly(proj / "mesh" / "mesh.ply");
+      const MeshTopology t = analyseTopology(m);
+      a["vertices"] = std::to_string(m.vertices.size());
+      a["faces"] = std::to_string(m.faces.size());
+      a["holes"] = std::to_string(t.boundary_loops);
+    } catch (const std::exception& e) {
+      a["mesh.ply"] = std::string("<unreadable: ") + e.what() + ">";
+    }
+  } else if (stage == "holes") {
+    for (const char* f : {"holes.json", "mesh_filled.ply"})
+      a[f] = fs::exists(proj / "mesh" / f) ? hashFileContent(proj / "mesh" / f) : "<missing>";
+  } else if (stage == "texture") {
+    a = folderDigest(proj / "texture");
+  } else if (stage == "export") {
+    a = folderDigest(proj / "export");
   }
   return a;
 }
 
-// A stage's summary without the times it measured.
+// Equal artifacts, exactly; the mesh's counts within half a percent (and its holes within two).
+bool sameResult(const std::string& stage, const std::map<std::string, std::string>& got,
+                const std::map<std::string, std::string>& want) {
+  if (stage != "mesh" || got.size() != want.size() || !got.count("faces")) return got == want;
+  for (const auto& [k, v] : want) {
+    const double g = std::stod(got.at(k)), w = std::stod(v);
+    if (std::abs(g - w) > (k == "holes" ? 2.0 : 0.005 * w)) return false;
+  }
+  return true;
+}
+
+std::string describe(const std::map<std::string, std::string>& a) {
+  std::string s;
+  for (const auto& [k, v] : a) s += k + "=" + v + " ";
+  return s;
+}
+
+// A stage's summary without what only describes the run: its times, its memory, what it reused.
 std::string summaryWithoutTimes(nlohmann::json j) {
   if (j.is_object()) {
     for (auto it = j.begin(); it != j.end();) {
-      if (it.key().find("seconds") != std::string::npos) it = j.erase(it);
+      const std::string& k = it.key();
+      if (k.find("seconds") != std::string::npos || k.find("peak_memory") != std::string::npos || k.find("reused") != std::string::npos)
+        it = j.erase(it);
       else {
         it.value() = nlohmann::json::parse(summaryWithoutTimes(it.value()));
         ++it;
@@ -84,7 +140,8 @@ std::string summaryWithoutTimes(nlohmann::json j) {
   return j.dump();
 }
 
-const char* kSparse[] = {"import", "features", "match", "sfm"};
+const std::vector<std::string> kSparse = {"import", "features", "match", "sfm"};
+const std::vector<std::string> kSurface = {"import", "features", "match", "sfm", "dense", "mesh", "holes", "texture", "export"};
 
 size_t leftovers(const fs::path& dir) {
   size_t n = 0;
@@ -106,6 +163,13 @@ pid_t spawn(const std::string& cmd) {
   return pid;
 }
 
+// A finished project to copy: its stages, and what each made.
+struct Reference {
+  fs::path dir;
+  std::vector<std::string> stages;
+  std::map<std::string, std::map<std::string, std::string>> artifacts;
+};
+
 class CrashSafety : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -113,25 +177,65 @@ class CrashSafety : public ::testing::Test {
     SampleOptions opt;
     opt.views = 12;  // a smaller ring: every kill and rerun costs seconds, not tens
     writeSyntheticSample(dir_->path() / "scene", opt, Progress());
-    reference_ = dir_->path() / "reference";
+    sparse_.dir = dir_->path() / "reference";
+    sparse_.stages = kSparse;
     std::string out;
-    ASSERT_EQ(runCommand(cliPath() + " run --project " + reference_.string() + " --images " +
+    ASSERT_EQ(runCommand(cliPath() + " run --project " + sparse_.dir.string() + " --images " +
                              (dir_->path() / "scene" / "images").string() + " --until sfm -q",
                          &out),
               0)
         << out;
-    for (const char* s : kSparse) reference_artifacts_[s] = artifactsOf(reference_, s);
+    for (const auto& s : kSparse) sparse_.artifacts[s] = artifactsOf(sparse_.dir, s);
   }
   static void TearDownTestSuite() { delete dir_; }
 
+  // The sparse reference carried on to an exported model, made the first time a surface stage
+  // asks. Small on purpose (dense at 240 px, 2 rounds; a depth-7 mesh): a trial reruns a stage in full.
+  static const Reference& surface() {
+    if (surface_.dir.empty()) {
+      const fs::path dir = dir_->path() / "reference-surface";
+      fs::copy(sparse_.dir, dir, fs::copy_options::recursive);
+      std::string out;
+      EXPECT_EQ(runCommand(cliPath() + " run --project " + dir.string() +
+                               " --until export -q --threads 2 --dense.max_image_size 240 --dense.iterations 2 --mesh.depth 7",
+                           &out),
+                0)
+          << out;
+      surface_.stages = kSurface;
+      for (const auto& s : kSurface) surface_.artifacts[s] = artifactsOf(dir, s);
+      surface_.dir = dir;
+    }
+    return surface_;
+  }
+
   // `kills` kills of `stage` forced to rerun on a copy of the reference project (runs that end
   // before their kill moment are checked the same way but do not count).
-  void killHarness(const std::string& stage, int kills, unsigned seed) {
+  void killHarness(const Reference& ref, const std::string& stage, int kills, unsigned seed) {
+    ASSERT_FALSE(ref.dir.empty());
     const fs::path proj = dir_->path() / ("killed-" + stage);
     fs::remove_all(proj);
-    fs::copy(reference_, proj, fs::copy_options::recursive);
+    fs::copy(ref.dir, proj, fs::copy_options::recursive);
+    // The stages up to this one: the rerun's work, and what is compared.
+    const std::vector<std::string> chain(ref.stages.begin(), std::find(ref.stages.begin(), ref.stages.end(), stage) + 1);
     const std::string force = cliPath() + " " + stage + " " + proj.string() + " --force -q --threads 2";
+    // Even trials start as if the stage had never run (a kill leaves it all to do),
+    // odd ones force a rerun over its finished result. Dense's depth maps, a cache it resumes from,
+    // are cleared first, so that kills land in their computation.
+    auto prepare = [&](bool fresh) {
+      if (stage == "dense") {
+        fs::remove_all(proj / "dense" / "stereo" / "depth_maps");
+        fs::remove_all(proj / "dense" / "stereo" / "normal_maps");
+      }
+      if (fresh) {  // never run, with the parameters a user set for it
+        Project p = Project::open(proj);
+        StageRecord never;
+        never.params = p.stages[stage].params;
+        p.stages[stage] = never;
+        p.save();
+      }
+    };
     // How long an uninterrupted forced run takes, start-up and project save included.
+    prepare(true);
     const auto t0 = std::chrono::steady_clock::now();
     std::string out;
     ASSERT_EQ(runCommand(force, &out), 0) << out;
@@ -141,11 +245,12 @@ class CrashSafety : public ::testing::Test {
     // renamed into place and recorded (the moments a kill does the most harm).
     std::uniform_real_distribution<double> anywhere(0.0, full_ms), late(0.75 * full_ms, full_ms);
     int killed = 0, finished_first = 0, reruns_that_redid = 0, identical = 0;
-    const Project reference = Project::open(reference_);
+    const Project reference = Project::open(ref.dir);
     Pipeline pipeline;
     int trial = 0;
     for (; killed < kills && trial < 3 * kills; ++trial) {
       const int delay_ms = static_cast<int>(trial % 2 ? late(rng) : anywhere(rng));
+      prepare(trial % 2 == 0);
       const pid_t pid = spawn(force);
       ASSERT_GT(pid, 0);
       std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
@@ -157,27 +262,32 @@ class CrashSafety : public ::testing::Test {
         waitpid(pid, &status, 0);
         ++killed;
       }
-      const std::string when_s = stage + " killed after " + std::to_string(delay_ms) + " ms (trial " + std::to_string(trial) + ")";
+      const std::string when_s = stage + (trial % 2 ? " (forced over its result)" : " (first run)") + " killed after " +
+                                 std::to_string(delay_ms) + " ms (trial " + std::to_string(trial) + ")";
       // Whatever the moment, project.json is whole, and a stage that it says is up to date holds
       // exactly what an uninterrupted run made.
       Project p;
       ASSERT_NO_THROW(p = Project::open(proj)) << when_s;
       bool all_current = true;
-      for (const char* s : kSparse) {
+      for (const auto& s : chain) {
         const bool current = pipeline.whyRerun(p, s).empty();
         all_current = all_current && current;
-        if (current) EXPECT_EQ(artifactsOf(proj, s), reference_artifacts_[s]) << when_s << ": " << s << " claims up to date";
+        if (current)
+          EXPECT_TRUE(sameResult(s, artifactsOf(proj, s), ref.artifacts.at(s)))
+              << when_s << ": " << s << " claims up to date\n" << describe(artifactsOf(proj, s)) << "\n" << describe(ref.artifacts.at(s));
       }
       // The rerun redoes what the kill interrupted and ends as the uninterrupted run did.
-      ASSERT_EQ(runCommand(cliPath() + " run --project " + proj.string() + " --until sfm -q --threads 2", &out), 0)
+      ASSERT_EQ(runCommand(cliPath() + " run --project " + proj.string() + " --until " + stage + " -q --threads 2", &out), 0)
           << when_s << "\n" << out;
       reruns_that_redid += all_current ? 0 : 1;
       const Project after = Project::open(proj);
       bool same = true;
-      for (const char* s : kSparse) {
+      for (const auto& s : chain) {
         EXPECT_EQ(pipeline.whyRerun(after, s, Pipeline::Verify::Full), "") << when_s << ": " << s;
-        const bool same_artifacts = artifactsOf(proj, s) == reference_artifacts_[s];
-        const bool same_summary = summaryWithoutTimes(after.stages.at(s).summary) == summaryWithoutTimes(reference.stages.at(s).summary);
+        const bool same_artifacts = sameResult(s, artifactsOf(proj, s), ref.artifacts.at(s));
+        // The mesh's summary holds its counts, compared above within their tolerance.
+        const bool same_summary = s == "mesh" || summaryWithoutTimes(after.stages.at(s).summary) ==
+                                                     summaryWithoutTimes(reference.stages.at(s).summary);
         EXPECT_TRUE(same_artifacts) << when_s << ": " << s << " after the rerun";
         EXPECT_TRUE(same_summary) << when_s << ": " << s << "\n" << after.stages.at(s).summary.dump() << "\n"
                                   << reference.stages.at(s).summary.dump();
@@ -195,12 +305,10 @@ class CrashSafety : public ::testing::Test {
   }
 
   static TempDir* dir_;
-  static fs::path reference_;
-  static std::map<std::string, std::map<std::string, std::string>> reference_artifacts_;
+  static Reference sparse_, surface_;
 };
 TempDir* CrashSafety::dir_ = nullptr;
-fs::path CrashSafety::reference_;
-std::map<std::string, std::map<std::string, std::string>> CrashSafety::reference_artifacts_;
+Reference CrashSafety::sparse_, CrashSafety::surface_;
 
 int trialsPerStage() {
   const char* e = std::getenv("PARALLAX_KILL_TRIALS");
@@ -209,15 +317,20 @@ int trialsPerStage() {
 
 }  // namespace
 
-TEST_F(CrashSafety, ImportKilledAtRandomMoments) { killHarness("import", trialsPerStage(), 101); }
-TEST_F(CrashSafety, FeaturesKilledAtRandomMoments) { killHarness("features", trialsPerStage(), 202); }
-TEST_F(CrashSafety, MatchKilledAtRandomMoments) { killHarness("match", trialsPerStage(), 303); }
-TEST_F(CrashSafety, SfmKilledAtRandomMoments) { killHarness("sfm", trialsPerStage(), 404); }
+TEST_F(CrashSafety, ImportKilledAtRandomMoments) { killHarness(sparse_, "import", trialsPerStage(), 101); }
+TEST_F(CrashSafety, FeaturesKilledAtRandomMoments) { killHarness(sparse_, "features", trialsPerStage(), 202); }
+TEST_F(CrashSafety, MatchKilledAtRandomMoments) { killHarness(sparse_, "match", trialsPerStage(), 303); }
+TEST_F(CrashSafety, SfmKilledAtRandomMoments) { killHarness(sparse_, "sfm", trialsPerStage(), 404); }
+TEST_F(CrashSafety, DenseKilledAtRandomMoments) { killHarness(surface(), "dense", trialsPerStage(), 505); }
+TEST_F(CrashSafety, MeshKilledAtRandomMoments) { killHarness(surface(), "mesh", trialsPerStage(), 606); }
+TEST_F(CrashSafety, HolesKilledAtRandomMoments) { killHarness(surface(), "holes", trialsPerStage(), 707); }
+TEST_F(CrashSafety, TextureKilledAtRandomMoments) { killHarness(surface(), "texture", trialsPerStage(), 808); }
+TEST_F(CrashSafety, ExportKilledAtRandomMoments) { killHarness(surface(), "export", trialsPerStage(), 909); }
 
 TEST_F(CrashSafety, OneWriterPerProject) {
   const fs::path proj = dir_->path() / "locked";
   fs::remove_all(proj);
-  fs::copy(reference_, proj, fs::copy_options::recursive);
+  fs::copy(sparse_.dir, proj, fs::copy_options::recursive);
   std::string out;
   {
     // This test process holds the project as a GUI would: a second writer is refused by pid.
@@ -249,7 +362,7 @@ TEST_F(CrashSafety, OneWriterPerProject) {
 TEST_F(CrashSafety, StaleLockIsTakenOverAndLeftoversCleanedUp) {
   const fs::path proj = dir_->path() / "stale";
   fs::remove_all(proj);
-  fs::copy(reference_, proj, fs::copy_options::recursive);
+  fs::copy(sparse_.dir, proj, fs::copy_options::recursive);
   // A writer killed in the middle of everything: its lock file names it, a temp file, a staged
   // folder, and a folder swap half done (sparse moved aside, the new one not yet in place).
   const pid_t dead = spawn("sleep 30");
@@ -274,13 +387,13 @@ TEST_F(CrashSafety, StaleLockIsTakenOverAndLeftoversCleanedUp) {
   EXPECT_NE(out.find("put back " + (proj / "sparse").string()), std::string::npos) << out;
   EXPECT_NE(out.find("sfm       up to date (skipped)"), std::string::npos) << "the sparse model put back is the one project.json records\n" << out;
   EXPECT_EQ(leftovers(proj), 0u);
-  EXPECT_EQ(artifactsOf(proj, "sfm"), reference_artifacts_["sfm"]);
+  EXPECT_EQ(artifactsOf(proj, "sfm"), sparse_.artifacts["sfm"]);
 }
 
 TEST_F(CrashSafety, CheckFindsDamageAndSaysWhatARerunRedoes) {
   const fs::path proj = dir_->path() / "checked";
   fs::remove_all(proj);
-  fs::copy(reference_, proj, fs::copy_options::recursive);
+  fs::copy(sparse_.dir, proj, fs::copy_options::recursive);
   std::string out;
   EXPECT_EQ(runCommand(cliPath() + " check " + proj.string(), &out), 0) << out;
   EXPECT_NE(out.find("sfm          up to date"), std::string::npos) << out;
@@ -309,5 +422,5 @@ TEST_F(CrashSafety, CheckFindsDamageAndSaysWhatARerunRedoes) {
   // A rerun repairs: the database rebuilt by import (forced here, as check advises), the model redone.
   EXPECT_EQ(runCommand(cliPath() + " run --project " + proj.string() + " --until sfm --force -q", &out), 0) << out;
   EXPECT_EQ(runCommand(cliPath() + " check " + proj.string(), &out), 0) << out;
-  EXPECT_EQ(artifactsOf(proj, "sfm"), reference_artifacts_["sfm"]);
+  EXPECT_EQ(artifactsOf(proj, "sfm"), sparse_.artifacts["sfm"]);
 }

@@ -158,9 +158,19 @@ class HostileInput : public ::testing::Test {
 TempDir* HostileInput::dir_ = nullptr;
 fs::path HostileInput::images_, HostileInput::reference_;
 
+// AddressSanitizer maps terabytes of shadow memory up front: no address-space limit can apply.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kAddressSanitizer = true;
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+#define SKIP_UNDER_ASAN() \
+  if (kAddressSanitizer) GTEST_SKIP() << "under AddressSanitizer, whose shadow memory no ulimit -v can hold"
+
 }  // namespace
 
 TEST_F(HostileInput, HugePngIsRefusedByItsSizeWithoutDecoding) {
+  SKIP_UNDER_ASAN();
   const fs::path imgs = dir_->path() / "huge";
   fs::create_directories(imgs);
   for (const auto& f : sampleImages()) fs::copy_file(f, imgs / f.filename());
@@ -460,6 +470,7 @@ TEST_F(HostileInput, ReadOnlyProjectFolderIsSaidAndNothingChanges) {
 }
 
 TEST_F(HostileInput, MemoryLimitTheBalancedPresetCannotMeetSuggestsFast) {
+  SKIP_UNDER_ASAN();
   // Large photos; the smallest address-space limit (50 MB steps) under which the fast preset's
   // features fit, then the balanced preset under that same limit.
   const fs::path scene = dir_->path() / "large";

@@ -1,16 +1,10 @@
 // The surface stages on the built-in sample, whose true surface is known: the Poisson mesh against
 // it, holes cut on purpose found and filled within a bound of it, the manual fill by id with undo,
-// and bad input.
+// and bad input. Kills at random moments of these stages: crash_safety_test.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
-#include <csignal>
-#include <chrono>
-#include <thread>
-
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include "base/atomic_file.h"
 #include "base/error.h"
@@ -476,61 +470,4 @@ TEST(SurfaceBadInput, SelfIntersectingMeshIsReportedNotTrusted) {
   EXPECT_GT(listing["self_intersections"].get<size_t>(), 0u);
   // A clean surface reports none.
   EXPECT_EQ(countSelfIntersections(untrimmedPoisson(unitSphere(4000, true), 5), 10), 0u);
-}
-
-namespace {
-std::string bytesOr(const fs::path& f) { return fs::exists(f) ? readTextFile(f) : std::string("<missing>"); }
-size_t tempFiles(const fs::path& dir) {
-  size_t n = 0;
-  for (const auto& e : fs::recursive_directory_iterator(dir)) n += e.path().filename().string().find(".tmp") != std::string::npos;
-  return n;
-}
-}  // namespace
-
-TEST_F(SampleSurface, KilledSurfaceStagesLeaveTheProjectAsItWas) {
-  // Each surface stage forced to rerun and killed (SIGKILL) part way: the project file and the
-  // stage's finished outputs are as they were, and a rerun completes.
-  Pipeline pipeline;
-  for (const char* s : {"holes", "texture", "export"}) pipeline.runStage(*project_, s, {}, Progress());
-  TempDir dir("killed");
-  const fs::path copy = dir / "project";
-  fs::copy(project_->dir(), copy, fs::copy_options::recursive);
-  const std::pair<const char*, std::vector<std::string>> stages[] = {
-      {"mesh", {"mesh/mesh.ply"}}, {"texture", {"texture/model.ply"}}, {"export", {"export/summary.json", "export/model.glb"}}};
-  for (const auto& [stage, files] : stages) {
-    std::string out;
-    // The rerun mesh makes holes out of date: bring the project up to this stage first.
-    if (std::string(stage) == "texture")
-      ASSERT_EQ(runCommand(cliPath() + " holes " + copy.string() + " -q", &out), 0) << out;
-    int killed = 0;
-    for (int delay_ms : {150, 300, 600, 1000}) {
-      const std::string json_before = readTextFile(copy / "project.json");
-      std::vector<std::string> before;
-      for (const auto& f : files) before.push_back(bytesOr(copy / f));
-      const std::string cmd = cliPath() + " " + stage + " " + copy.string() + " --force -q";
-      const pid_t pid = fork();
-      ASSERT_GE(pid, 0);
-      if (pid == 0) {
-        execl("/bin/sh", "sh", "-c", ("exec " + cmd + " >/dev/null 2>&1").c_str(), (char*)nullptr);
-        _exit(127);
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
-      int status = 0;
-      if (waitpid(pid, &status, WNOHANG) == pid) continue;  // it finished first: not a kill part way
-      kill(pid, SIGKILL);
-      waitpid(pid, &status, 0);
-      ++killed;
-      EXPECT_EQ(readTextFile(copy / "project.json"), json_before) << stage << " killed after " << delay_ms << " ms";
-      for (size_t i = 0; i < files.size(); ++i)
-        EXPECT_TRUE(bytesOr(copy / files[i]) == before[i]) << stage << " killed after " << delay_ms << " ms changed " << files[i];
-    }
-    EXPECT_GE(killed, 1) << stage << " always finished before the kill";
-    ASSERT_EQ(runCommand(cliPath() + " " + stage + " " + copy.string() + " --force -q", &out), 0) << out;
-    for (const auto& f : files) EXPECT_TRUE(fs::exists(copy / f)) << f;
-    std::cout << "[ MEASURED ] " << stage << ": killed part way " << killed << " time(s); temp files left behind: "
-              << tempFiles(copy) << "\n";
-  }
-  const TriangleMesh m = readMeshPly(copy / "texture" / "model.ply");
-  EXPECT_GT(m.faces.size(), 10000u);
-  EXPECT_NO_THROW(nlohmann::json::parse(readTextFile(copy / "export" / "summary.json")));
 }

@@ -1,37 +1,69 @@
 #!/usr/bin/env bash
-# AddressSanitizer + UndefinedBehaviorSanitizer build of the pipeline (gcc, no GUI) into build-asan/,
-# and the tests CI can afford under it: the unit tests, bad input, hostile input (all but the
-# address-space-limit cases, which ASan's shadow memory cannot honour) and the crash-safety tests
-# (lock, stale lock, check, and 2 kills per sparse stage). Every finding fails the run.
-# `tests/sanitize/run.sh all` runs every test of those suites.
+# Sanitizer builds of the pipeline (gcc, no GUI) and the tests they run. Every finding fails the run.
+#   tests/sanitize/run.sh        AddressSanitizer + UndefinedBehaviorSanitizer into build-asan/, and
+#                                the subset CI affords: the unit tests, bad input, the hostile
+#                                project files, databases, links, full disk and read-only folder,
+#                                one writer per project and a stale lock.
+#   tests/sanitize/run.sh all    the same build, every test of it (ctest: the whole suite but the
+#                                GUI's; the data-set tests take hours under ASan on 2 cores).
+#   tests/sanitize/run.sh tsan   ThreadSanitizer into build-tsan/: the thread pool and the stage
+#                                runner with cancellation (the unit tests, the sample's sparse tests
+#                                with a cancel in each stage, one dense run on the thread pool).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-OUT=${ASAN_BUILD_DIR:-build-asan}
+MODE=${1:-ci}
 export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD} CCACHE_NOHASHDIR=${CCACHE_NOHASHDIR:-1}
-SAN="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
-if [ ! -f "$OUT/build.ninja" ]; then
-  cmake -S . -B "$OUT" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPARALLAX_BUILD_GUI=OFF \
-    -DCMAKE_CXX_FLAGS="$SAN" -DCMAKE_C_FLAGS="$SAN" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
+if [ "$MODE" = tsan ]; then
+  OUT=${TSAN_BUILD_DIR:-build-tsan}
+  SAN="-fsanitize=thread -fno-omit-frame-pointer"
+else
+  OUT=${ASAN_BUILD_DIR:-build-asan}
+  SAN="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
 fi
-cmake --build "$OUT" -j "$(nproc)" --target parallax-cli unit_tests bad_input_test hostile_input_test crash_safety_test
+if [ ! -f "$OUT/build.ninja" ]; then
+  # -O1 -g1 (line tables only): the sanitizers' usual level, and far cheaper to compile than -O2 -g.
+  cmake -S . -B "$OUT" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" -DCMAKE_C_FLAGS_DEBUG="-O1 -g1" \
+    -DPARALLAX_BUILD_GUI=OFF -DCMAKE_CXX_FLAGS="$SAN" -DCMAKE_C_FLAGS="$SAN" -DCMAKE_EXE_LINKER_FLAGS="${SAN%% -fno-sanitize-recover*}" >/dev/null
+fi
+t0=$SECONDS
+case $MODE in
+  ci) cmake --build "$OUT" -j "$(nproc)" --target parallax-cli unit_tests bad_input_test hostile_input_test crash_safety_test ;;
+  tsan) cmake --build "$OUT" -j "$(nproc)" --target parallax-cli unit_tests sample_sfm_test dense_test ;;
+  all) cmake --build "$OUT" -j "$(nproc)" ;;
+  *) echo "usage: $0 [all|tsan]" >&2; exit 2 ;;
+esac
+echo "sanitize: $OUT built in $((SECONDS - t0)) s"
 # Leaks: libraries keep caches for the life of the process (OpenCV, Exiv2, TBB); reported but not
 # fatal would hide ours among theirs, so leak checking is off and ASan's other checks are on.
 export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+# The libraries are not built with TSan: what races inside them cannot be told from what does not.
+export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$PWD/tests/fuzz/tsan.supp"
 status=0
 run() {
   local name=$1; shift
-  local t0=$SECONDS
-  if "$@" >"$OUT/$name.log" 2>&1; then echo "asan: $name clean ($((SECONDS - t0)) s)"
-  else echo "asan: $name FAILED ($((SECONDS - t0)) s; log $OUT/$name.log)"; grep -E "ERROR: AddressSanitizer|runtime error|Failure|FAILED" "$OUT/$name.log" | head -20; status=1; fi
+  local t=$SECONDS
+  if "$@" >"$OUT/$name.log" 2>&1; then echo "sanitize: $name clean ($((SECONDS - t)) s)"
+  else
+    echo "sanitize: $name FAILED ($((SECONDS - t)) s; log $OUT/$name.log)"
+    grep -E "ERROR: AddressSanitizer|WARNING: ThreadSanitizer|runtime error|Failure|FAILED" "$OUT/$name.log" | head -20
+    status=1
+  fi
 }
-run unit_tests "$OUT/tests/unit_tests"
-run bad_input_test "$OUT/tests/bad_input_test"
-if [ "${1:-}" = all ]; then
-  run hostile_input_test "$OUT/tests/hostile_input_test"
-  run crash_safety_test "$OUT/tests/crash_safety_test"
-else
-  run hostile_input_test "$OUT/tests/hostile_input_test" --gtest_filter=-*MemoryLimit*:*HugePng*
-  PARALLAX_KILL_TRIALS=2 run crash_safety_test "$OUT/tests/crash_safety_test"
-fi
+case $MODE in
+  ci)
+    # What fits CI's time (about 3 minutes on 2 cores): what runs a whole reconstruction under ASan
+    # takes 5 to 20 times as long, and those tests run in `all`.
+    run unit_tests "$OUT/tests/unit_tests"
+    run bad_input_test "$OUT/tests/bad_input_test" --gtest_filter=-*BrokenFiles*
+    run hostile_input_test "$OUT/tests/hostile_input_test" \
+      --gtest_filter=*ProjectFile*:*DatabaseFrom*:*SymbolicLinks*:*FullDisk*:*ReadOnly*
+    run crash_safety_test "$OUT/tests/crash_safety_test" --gtest_filter=*OneWriter*:*StaleLock* ;;
+  tsan)
+    run unit_tests "$OUT/tests/unit_tests"
+    run sample_sfm_test "$OUT/tests/sample_sfm_test"
+    run dense_test "$OUT/tests/dense_test" --gtest_filter=SampleDense.KnownCamerasCloudMatchesTheTrueSurface ;;
+  all)
+    run ctest ctest --test-dir "$OUT" --output-on-failure --timeout 20000 ;;
+esac
 exit $status
