@@ -8,10 +8,16 @@ target_compile_definitions(parallax_testlib PUBLIC
   PARALLAX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PARALLAX_CLI="$<TARGET_FILE:parallax-cli>")
 
+# parallax_test(NAME sources... [FILTER gtest-filter]): FILTER picks what ctest runs of it.
 function(parallax_test name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(PT "" "FILTER" "" ${ARGN})
+  add_executable(${name} ${PT_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE parallax_testlib GTest::gtest_main)
-  add_test(NAME ${name} COMMAND ${name})
+  if(PT_FILTER)
+    add_test(NAME ${name} COMMAND ${name} --gtest_filter=${PT_FILTER})
+  else()
+    add_test(NAME ${name} COMMAND ${name})
+  endif()
 endfunction()
 
 parallax_test(unit_tests
@@ -58,10 +64,11 @@ set_tests_properties(dense_test PROPERTIES TIMEOUT 1200)
 parallax_test(surface_test integration/test_surface.cpp)
 add_dependencies(surface_test parallax-cli)
 set_tests_properties(surface_test PROPERTIES TIMEOUT 1200)
-parallax_test(dataset_dense_test integration/test_datasets_dense.cpp)
+# DatasetDenseLong.* (a second Strecha set through dense) is a bench: tests/bench/dense_long.sh.
+parallax_test(dataset_dense_test integration/test_datasets_dense.cpp FILTER -DatasetDenseLong.*)
 set_tests_properties(dataset_dense_test PROPERTIES TIMEOUT 2400)
 
-# Crash safety: seeded SIGKILLs in every sparse stage, one writer per project, `check`.
+# Crash safety: seeded SIGKILLs in every stage, one writer per project, `check`.
 parallax_test(crash_safety_test integration/test_crash_safety.cpp)
 target_link_libraries(crash_safety_test PRIVATE PkgConfig::SQLITE3)
 add_dependencies(crash_safety_test parallax-cli)

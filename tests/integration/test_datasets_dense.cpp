@@ -86,7 +86,8 @@ void strechaDense(const std::string& name, size_t min_points, bool surface = fal
 }  // namespace
 
 TEST(DatasetDense, StrechaFountainFromOwnSparseModelToTexturedModel) { strechaDense("strecha_fountain-P11", 1000000, true); }
-TEST(DatasetDense, StrechaHerzJesusFromOwnSparseModel) { strechaDense("strecha_Herz-Jesus-P8", 1000000); }
+// Another 3 minutes of the same path on another Strecha set: run by tests/bench/dense_long.sh, not CI.
+TEST(DatasetDenseLong, StrechaHerzJesusFromOwnSparseModel) { strechaDense("strecha_Herz-Jesus-P8", 1000000); }
 
 // Issue 7's acceptance on real data: the robovision ring from its given cameras through dense, mesh,
 // holes, texture and export; the mesh against the reference cloud, the textured model against the

@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Sanitizer builds of the pipeline (gcc, no GUI) and the tests they run. Every finding fails the run.
 #   tests/sanitize/run.sh        AddressSanitizer + UndefinedBehaviorSanitizer into build-asan/, and
-#                                the subset CI affords: the unit tests, bad input, the hostile
-#                                project files, databases, links, full disk and read-only folder,
-#                                one writer per project and a stale lock.
+#                                the subset CI affords: the unit tests, bad input, and the sample's
+#                                sparse run with the hostile project files, databases, links, full
+#                                disk and read-only folder.
 #   tests/sanitize/run.sh all    the same build, every test of it (ctest: the whole suite but the
 #                                GUI's; the data-set tests take hours under ASan on 2 cores).
 #   tests/sanitize/run.sh tsan   ThreadSanitizer into build-tsan/: the thread pool and the stage
@@ -27,7 +27,7 @@ if [ ! -f "$OUT/build.ninja" ]; then
 fi
 t0=$SECONDS
 case $MODE in
-  ci) cmake --build "$OUT" -j "$(nproc)" --target parallax-cli unit_tests bad_input_test hostile_input_test crash_safety_test ;;
+  ci) cmake --build "$OUT" -j "$(nproc)" --target parallax-cli unit_tests bad_input_test hostile_input_test ;;
   tsan) cmake --build "$OUT" -j "$(nproc)" --target parallax-cli unit_tests sample_sfm_test dense_test ;;
   all) cmake --build "$OUT" -j "$(nproc)" ;;
   *) echo "usage: $0 [all|tsan]" >&2; exit 2 ;;
@@ -52,13 +52,12 @@ run() {
 }
 case $MODE in
   ci)
-    # What fits CI's time (about 3 minutes on 2 cores): what runs a whole reconstruction under ASan
+    # What fits CI's time (about 2 minutes on 2 cores): what runs a whole reconstruction under ASan
     # takes 5 to 20 times as long, and those tests run in `all`.
     run unit_tests "$OUT/tests/unit_tests"
     run bad_input_test "$OUT/tests/bad_input_test" --gtest_filter=-*BrokenFiles*
     run hostile_input_test "$OUT/tests/hostile_input_test" \
-      --gtest_filter=*ProjectFile*:*DatabaseFrom*:*SymbolicLinks*:*FullDisk*:*ReadOnly*
-    run crash_safety_test "$OUT/tests/crash_safety_test" --gtest_filter=*OneWriter*:*StaleLock* ;;
+      --gtest_filter=*ProjectFile*:*DatabaseFrom*:*SymbolicLinks*:*FullDisk*:*ReadOnly* ;;
   tsan)
     run unit_tests "$OUT/tests/unit_tests"
     run sample_sfm_test "$OUT/tests/sample_sfm_test"
