@@ -218,9 +218,9 @@ class CrashSafety : public ::testing::Test {
     // The stages up to this one: the rerun's work, and what is compared.
     const std::vector<std::string> chain(ref.stages.begin(), std::find(ref.stages.begin(), ref.stages.end(), stage) + 1);
     const std::string force = cliPath() + " " + stage + " " + proj.string() + " --force -q --threads 2";
-    // Even trials start as if the stage had never run (a kill leaves it all to do),
-    // odd ones force a rerun over its finished result. Dense's depth maps, a cache it resumes from,
-    // are cleared first, so that kills land in their computation.
+    // Half the trials start as if the stage had never run (a kill leaves it all to do), half force
+    // a rerun over its finished result. Dense's depth maps, a cache it resumes from, are cleared
+    // first, so that kills land in their computation.
     auto prepare = [&](bool fresh) {
       if (stage == "dense") {
         fs::remove_all(proj / "dense" / "stereo" / "depth_maps");
@@ -249,8 +249,11 @@ class CrashSafety : public ::testing::Test {
     Pipeline pipeline;
     int trial = 0;
     for (; killed < kills && trial < 3 * kills; ++trial) {
+      // Both kinds of start meet both kinds of kill moment: trials 0, 1, 2, 3 are first run early,
+      // first run late, rerun early, rerun late, and so on.
+      const bool fresh = trial % 4 < 2;
       const int delay_ms = static_cast<int>(trial % 2 ? late(rng) : anywhere(rng));
-      prepare(trial % 2 == 0);
+      prepare(fresh);
       const pid_t pid = spawn(force);
       ASSERT_GT(pid, 0);
       std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
@@ -262,7 +265,7 @@ class CrashSafety : public ::testing::Test {
         waitpid(pid, &status, 0);
         ++killed;
       }
-      const std::string when_s = stage + (trial % 2 ? " (forced over its result)" : " (first run)") + " killed after " +
+      const std::string when_s = stage + (fresh ? " (first run)" : " (forced over its result)") + " killed after " +
                                  std::to_string(delay_ms) + " ms (trial " + std::to_string(trial) + ")";
       // Whatever the moment, project.json is whole, and a stage that it says is up to date holds
       // exactly what an uninterrupted run made.
