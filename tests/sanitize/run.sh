@@ -7,8 +7,9 @@
 #   tests/sanitize/run.sh all    the same build, every test of it (ctest: the whole suite but the
 #                                GUI's; the data-set tests take hours under ASan on 2 cores).
 #   tests/sanitize/run.sh tsan   ThreadSanitizer into build-tsan/: the thread pool and the stage
-#                                runner with cancellation (the unit tests, the sample's sparse tests
-#                                with a cancel in each stage, one dense run on the thread pool).
+#                                runner with cancellation (the unit tests, the sample's sparse run
+#                                with a cancel in each stage, one dense run on the thread pool):
+#                                about 50 minutes on 2 cores.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 MODE=${1:-ci}
@@ -60,7 +61,9 @@ case $MODE in
       --gtest_filter=*ProjectFile*:*DatabaseFrom*:*SymbolicLinks*:*FullDisk*:*ReadOnly* ;;
   tsan)
     run unit_tests "$OUT/tests/unit_tests"
-    run sample_sfm_test "$OUT/tests/sample_sfm_test"
+    # The cancel test runs the whole sparse pipeline on the pool, then cancels features, match and
+    # sfm mid-stage (10 min under TSan); the dense run is another 35 min.
+    run sample_sfm_test "$OUT/tests/sample_sfm_test" --gtest_filter=*Cancelled*
     run dense_test "$OUT/tests/dense_test" --gtest_filter=SampleDense.KnownCamerasCloudMatchesTheTrueSurface ;;
   all)
     run ctest ctest --test-dir "$OUT" --output-on-failure --timeout 20000 ;;
