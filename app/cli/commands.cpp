@@ -41,9 +41,10 @@ void printSparseSummary(const Project& project) {
 }
 void printDenseSummary(const Project& project) {
   const auto& s = project.stages.at("dense").summary;
-  std::printf("Dense cloud: %zu points from %d of %d views (%d depth maps reused), peak memory %.0f MB\n",
+  const bool pmvs = s.value("method", std::string()) == "pmvs";
+  std::printf("Dense cloud (%s): %zu points from %d of %d views (%d %s reused), peak memory %.0f MB\n", pmvs ? "PMVS" : "PatchMatch",
               s.value("points", size_t(0)), s.value("depth_maps", 0), s.value("views", 0), s.value("depth_maps_reused", 0),
-              s.value("peak_memory_mb", 0.0));
+              pmvs ? "view clusters" : "depth maps", s.value("peak_memory_mb", 0.0));
   if (s.contains("skipped_views"))
     for (const auto& v : s["skipped_views"])
       std::printf("  skipped %s: %s\n", v.value("view", std::string()).c_str(), v.value("problem", std::string()).c_str());

@@ -2,6 +2,7 @@
 
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <map>
 #include <mutex>
 #include <opencv2/imgcodecs.hpp>
@@ -14,6 +15,7 @@
 #include "base/timer.h"
 #include "io/model_io.h"
 #include "io/ply_cloud.h"
+#include "mvs/dense_pmvs.h"
 #include "mvs/undistort.h"
 #include "pipeline/task_record.h"
 
@@ -29,6 +31,7 @@ double peakMemoryMb() {
 
 nlohmann::json DenseReport::toJson() const {
   nlohmann::json j;
+  j["method"] = method;
   j["points"] = points;
   j["views"] = views;
   j["depth_maps"] = depth_maps;
@@ -37,6 +40,7 @@ nlohmann::json DenseReport::toJson() const {
   j["peak_memory_mb"] = peak_memory_mb;
   j["skipped_views"] = nlohmann::json::array();
   for (const auto& [v, why] : problems) j["skipped_views"].push_back({{"view", v}, {"problem", why}});
+  if (!pmvs.is_null()) j["pmvs"] = pmvs;
   return j;
 }
 
@@ -67,12 +71,6 @@ std::string patchMatchKey(const PatchMatchOptions& o) {
          "|" + std::to_string(o.geometric_neighbours);
 }
 
-cv::Mat readColour(const fs::path& p) {
-  cv::Mat m = cv::imread(p.string(), cv::IMREAD_COLOR | cv::IMREAD_IGNORE_ORIENTATION);
-  if (m.empty()) throw Error(p.string(), "cannot read the undistorted image");
-  return m;
-}
-
 struct Workspace {
   fs::path root;
   fs::path images() const { return root / "images"; }
@@ -80,6 +78,20 @@ struct Workspace {
   fs::path normal(const std::string& n, const char* kind) const { return root / "stereo" / "normal_maps" / (n + "." + kind + ".bin"); }
   fs::path task(const std::string& n, const char* kind) const { return root / ".tasks" / (n + "." + kind); }
 };
+
+// Filters, writes fused.ply and summary.json: the end of either method.
+void finishCloud(PointCloud& cloud, const fs::path& workspace, const DenseOptions& opt, DenseReport& report, const Progress& progress) {
+  Timer step;
+  if (opt.outlier_std > 0) removeStatisticalOutliers(cloud, opt.outlier_neighbours, opt.outlier_std);
+  if (opt.voxel_size > 0) voxelDownsample(cloud, opt.voxel_size);
+  report.seconds["filter"] = step.seconds();
+  if (cloud.size() == 0) throw Error(workspace.string(), "no points survived fusion (too little texture, or views that do not overlap)");
+  writeCloudPly(cloud, workspace / "fused.ply");
+  report.points = cloud.size();
+  report.peak_memory_mb = peakMemoryMb();
+  writeTextAtomic(workspace / "summary.json", report.toJson().dump(2) + "\n");
+  progress.report(1.0, std::to_string(cloud.size()) + " points");
+}
 
 }  // namespace
 
@@ -162,6 +174,35 @@ DenseReport reconstructDense(const Reconstruction& sparse, const fs::path& image
     writeTextAtomic(workspace / "stereo" / "fusion.cfg", fusion_cfg);
   }
 
+  if (opt.method == DenseMethod::Pmvs) {
+    step = Timer();
+    report.method = "pmvs";
+    PatchDenseInput in;
+    in.model = &model;
+    in.views = &views;
+    in.plans = &plans;
+    in.image_fp = image_fp;
+    in.workspace = workspace;
+    for (int i = 0; i < n; ++i) in.usable.push_back(problem[i].empty());
+    for (int i = 0; i < n; ++i)
+      if (!problem[i].empty()) {
+        report.problems.push_back({views[i].name, problem[i]});
+        logWarn("dense: view ", views[i].name, " skipped: ", problem[i]);
+      }
+    if (std::count(in.usable.begin(), in.usable.end(), 1) < 2)
+      throw Error(workspace.string(), "fewer than 2 views could be processed; see the messages above");
+    PmvsOptions po = opt.pmvs;
+    po.min_views = opt.fusion.min_views;
+    PatchDenseReport pr;
+    PointCloud cloud = patchDense(in, po, opt.max_cluster_views, progress.sub(0.05, 0.95), &pr);
+    report.depth_maps = pr.views_used;
+    report.reused = pr.reused;
+    report.pmvs = pr.toJson();
+    report.seconds["pmvs"] = step.seconds();
+    finishCloud(cloud, workspace, opt, report, progress);
+    return report;
+  }
+
   // Seeds: the sparse points each view sees.
   std::vector<std::vector<Eigen::Vector3d>> seeds(n);
   {
@@ -174,7 +215,7 @@ DenseReport reconstructDense(const Reconstruction& sparse, const fs::path& image
       }
   }
 
-  auto greyOf = [&](int i) { return matchingImage(readColour(ws.images() / views[i].name)); };
+  auto greyOf = [&](int i) { return matchingImage(readUndistortedPhoto(ws.images() / views[i].name)); };
   const std::string pm_key = patchMatchKey(opt.patch_match);
   std::vector<std::string> photo_fp(n);
   for (int i = 0; i < n; ++i) {
@@ -285,7 +326,7 @@ DenseReport reconstructDense(const Reconstruction& sparse, const fs::path& image
   for (int i : done) {
     depths[i] = readDepthMap(ws.depth(views[i].name, final_kind));
     normals[i] = readNormalMap(ws.normal(views[i].name, final_kind));
-    colours[i] = readColour(ws.images() / views[i].name);
+    colours[i] = readUndistortedPhoto(ws.images() / views[i].name);
   }
   std::vector<FusionInput> inputs;
   for (int i : done) {
@@ -297,16 +338,7 @@ DenseReport reconstructDense(const Reconstruction& sparse, const fs::path& image
       if (slot[s] >= 0) inputs[slot[i]].sources.push_back(slot[s]);
   PointCloud cloud = fuseDepthMaps(inputs, opt.fusion, progress.sub(0.85, 0.95));
   report.seconds["fusion"] = step.seconds();
-  step = Timer();
-  if (opt.outlier_std > 0) removeStatisticalOutliers(cloud, opt.outlier_neighbours, opt.outlier_std);
-  if (opt.voxel_size > 0) voxelDownsample(cloud, opt.voxel_size);
-  report.seconds["filter"] = step.seconds();
-  if (cloud.size() == 0) throw Error(workspace.string(), "no points survived fusion (too little texture, or views that do not overlap)");
-  writeCloudPly(cloud, workspace / "fused.ply");
-  report.points = cloud.size();
-  report.peak_memory_mb = peakMemoryMb();
-  writeTextAtomic(workspace / "summary.json", report.toJson().dump(2) + "\n");
-  progress.report(1.0, std::to_string(cloud.size()) + " points");
+  finishCloud(cloud, workspace, opt, report, progress);
   return report;
 }
 

@@ -4,6 +4,7 @@
 //   sparse/       their cameras and poses (COLMAP text; PINHOLE, one camera per image)
 //   stereo/depth_maps/<image>.{photometric,geometric}.bin, stereo/normal_maps/...  (COLMAP arrays)
 //   stereo/patch-match.cfg, stereo/fusion.cfg  (what COLMAP's own tools read)
+//   (method pmvs: no depth maps; patches.patch, PMVS's patch file, and clusters/ instead)
 //   fused.ply     the fused cloud (x y z nx ny nz red green blue, binary)
 //   summary.json  points, views, time per step, peak memory, views that failed and why
 // Every view's undistortion and depth map is a task that reads only workspace/project files and
@@ -18,12 +19,16 @@
 #include "base/progress.h"
 #include "mvs/fusion.h"
 #include "mvs/patch_match.h"
+#include "mvs/pmvs.h"
 #include "mvs/view_selection.h"
 #include "scene/reconstruction.h"
 
 namespace parallax {
 
+enum class DenseMethod { PatchMatch, Pmvs };
+
 struct DenseOptions {
+  DenseMethod method = DenseMethod::PatchMatch;
   int max_image_size = 1600;
   ViewSelectionOptions views;
   PatchMatchOptions patch_match;
@@ -32,17 +37,21 @@ struct DenseOptions {
   double outlier_std = 0;   // 0: no statistical outlier removal
   int outlier_neighbours = 8;
   double voxel_size = 0;    // 0: no voxel downsampling (scene units)
+  PmvsOptions pmvs;         // method Pmvs (its min_views is fusion.min_views)
+  int max_cluster_views = 0;  // method Pmvs: views per cluster (0: one cluster)
 };
 
 struct DenseReport {
   size_t points = 0;
   int views = 0;           // registered views
-  int depth_maps = 0;      // views with a depth map
+  std::string method = "patchmatch";
+  int depth_maps = 0;      // views with a depth map (PMVS: views that match a patch)
   int reused = 0;          // depth-map tasks reused from an earlier run
   std::vector<std::pair<std::string, std::string>> problems;  // view, why it was skipped
   nlohmann::json toJson() const;
   nlohmann::json seconds = nlohmann::json::object();
   double peak_memory_mb = 0;
+  nlohmann::json pmvs;     // method pmvs: seeds, patches per round, clusters
 };
 
 // Throws Error when nothing can be done (no registered cameras, every view failed); views that

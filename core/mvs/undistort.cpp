@@ -78,4 +78,10 @@ void undistortImage(const Camera& src, const Camera& dst, const fs::path& in, co
   commitAtomic(tmp, out);
 }
 
+cv::Mat readUndistortedPhoto(const std::filesystem::path& p) {
+  cv::Mat m = cv::imread(p.string(), cv::IMREAD_COLOR | cv::IMREAD_IGNORE_ORIENTATION);
+  if (m.empty()) throw Error(p.string(), "cannot read the undistorted image");
+  return m;
+}
+
 }  // namespace parallax

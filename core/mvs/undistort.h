@@ -3,6 +3,8 @@
 // moved to the undistorted pixels, the same 3D points) and the images themselves.
 #include <filesystem>
 
+#include <opencv2/core.hpp>
+
 #include "scene/reconstruction.h"
 
 namespace parallax {
@@ -14,5 +16,8 @@ Reconstruction undistortedModel(const Reconstruction& rec, int max_image_size);
 // Reads `in` (photo of camera `src`), writes it undistorted for camera `dst` to `out`, atomically.
 // Throws Error naming the file when it cannot be read or written.
 void undistortImage(const Camera& src, const Camera& dst, const std::filesystem::path& in, const std::filesystem::path& out);
+
+// An undistorted photo of the dense workspace (BGR); throws Error naming the file when unreadable.
+cv::Mat readUndistortedPhoto(const std::filesystem::path& path);
 
 }  // namespace parallax

@@ -4,11 +4,13 @@
 #include <algorithm>
 #include <filesystem>
 #include <iostream>
+#include <set>
 
 #include "base/timer.h"
 #include "eval/cloud_eval.h"
 #include "io/ply_cloud.h"
 #include "io/ply_mesh.h"
+#include "mvs/patch_file.h"
 #include "pipeline/hole_edits.h"
 #include "pipeline/known_cameras_project.h"
 #include "support/test_support.h"
@@ -20,7 +22,8 @@ using namespace parallax::test;
 // scored against reference/reference.ply, uncropped. The reference's points lie 0.24 mm apart
 // (median nearest neighbour), so tau = 0.5 mm (about 2 spacings: a correct point lies within it
 // even between two reference samples) and 1 mm (OpenMVS's anchor figure, F 0.781).
-TEST(DatasetDense, RobovisionRingFromKnownCameras) {
+namespace {
+void robovisionDense(const std::string& method) {
   PARALLAX_REQUIRE_DATASET(data, "robovision_ring12");
   TempDir dir("rv");
   Pipeline pipeline;
@@ -28,20 +31,69 @@ TEST(DatasetDense, RobovisionRingFromKnownCameras) {
   const auto k = importKnownCameras(pipeline, p, data / "images", "robovision", Progress());
   EXPECT_EQ(k.matched, 12);
   Timer t;
-  const auto r = pipeline.runStage(p, "dense", {{"max_image_size", 640}}, Progress());
+  const auto r = pipeline.runStage(p, "dense", {{"max_image_size", 640}, {"method", method}}, Progress());
   const double seconds = t.seconds();
   const PointCloud cloud = readCloudPly(p.denseDir() / "fused.ply");
   const PointCloud ref = readCloudPly(data / "reference" / "reference.ply");
   const CloudEvaluation ev = evaluateCloud(cloud, ref, {0.0005, 0.001});
-  std::cout << "[ MEASURED ] robovision_ring12 at 640 px: " << cloud.size() << " points in " << seconds
-            << " s (OpenMVS 124 s), reference spacing " << ev.reference_spacing << "; F at 0.5 mm " << ev.scores[0].fscore
-            << " (" << ev.scores[0].precision << " / " << ev.scores[0].completeness << "), F at 1 mm " << ev.scores[1].fscore
-            << " (" << ev.scores[1].precision << " / " << ev.scores[1].completeness << "), OpenMVS 0.750 / 0.781\n";
+  std::cout << "[ MEASURED ] robovision_ring12 at 640 px, " << method << ": " << cloud.size() << " points in " << seconds
+            << " s (OpenMVS 124 s), peak memory " << r.summary["peak_memory_mb"] << " MB, reference spacing " << ev.reference_spacing
+            << "; F at 0.5 mm " << ev.scores[0].fscore << " (" << ev.scores[0].precision << " / " << ev.scores[0].completeness
+            << "), F at 1 mm " << ev.scores[1].fscore << " (" << ev.scores[1].precision << " / " << ev.scores[1].completeness
+            << "), OpenMVS 0.750 / 0.781\n";
   EXPECT_EQ(r.summary["depth_maps"].get<int>(), 12);
-  EXPECT_GT(ev.scores[1].fscore, 0.80);  // OpenMVS: 0.781
-  EXPECT_GT(ev.scores[0].fscore, 0.75);  // OpenMVS: 0.750
-  EXPECT_GT(ev.scores[1].precision, 0.8);
-  EXPECT_GT(ev.scores[1].completeness, 0.8);
+  EXPECT_EQ(r.summary["method"], method);
+  EXPECT_GT(ev.scores[1].fscore, 0.80) << method;  // OpenMVS: 0.781
+  EXPECT_GT(ev.scores[0].fscore, 0.75) << method;  // OpenMVS: 0.750
+  EXPECT_GT(ev.scores[1].precision, 0.8) << method;
+  EXPECT_GT(ev.scores[1].completeness, 0.8) << method;
+}
+}  // namespace
+
+TEST(DatasetDense, RobovisionRingFromKnownCameras) { robovisionDense("patchmatch"); }
+TEST(DatasetDense, RobovisionRingFromKnownCamerasByPmvs) { robovisionDense("pmvs"); }
+
+// Issue 10's view clustering: the fountain's 11 given cameras split into clusters of at most 6
+// views, each densified on its own and merged, against one PMVS run over all 11 (at 640 px, to keep
+// CI short). tau is twice the single run's point spacing: two samplings of the same surface lie
+// up to about one spacing apart.
+TEST(DatasetDense, StrechaFountainPmvsClustersAgreeWithOneRun) {
+  PARALLAX_REQUIRE_DATASET(data, "strecha_fountain-P11");
+  TempDir dir("fountain-pmvs");
+  Pipeline pipeline;
+  const nlohmann::json params = {{"max_image_size", 640}, {"method", "pmvs"}};
+  Project whole = Project::create(dir / "whole", data / "images");
+  importKnownCameras(pipeline, whole, data / "gt_dense_cameras", "strecha", Progress());
+  Timer t;
+  pipeline.runStage(whole, "dense", params, Progress());
+  const double whole_s = t.seconds();
+  Project split = Project::create(dir / "split", data / "images");
+  importKnownCameras(pipeline, split, data / "gt_dense_cameras", "strecha", Progress());
+  nlohmann::json split_params = params;
+  split_params["max_cluster_views"] = 6;
+  t = Timer();
+  const auto r = pipeline.runStage(split, "dense", split_params, Progress());
+  const double split_s = t.seconds();
+  const PointCloud one = readCloudPly(whole.denseDir() / "fused.ply");
+  const PointCloud merged = readCloudPly(split.denseDir() / "fused.ply");
+  const double spacing = evaluateCloud(one, one, {1.0}).reference_spacing;
+  const CloudEvaluation ev = evaluateCloud(merged, one, {2 * spacing});
+  const int clusters = r.summary["pmvs"]["clusters"].get<int>();
+  std::cout << "[ MEASURED ] fountain-P11 PMVS at 640 px: one run " << one.size() << " points in " << whole_s << " s; " << clusters
+            << " clusters of at most 6 views " << merged.size() << " points (" << r.summary["pmvs"]["patches_before_merge"]
+            << " before merging) in " << split_s << " s; against the one run at tau " << 2 * spacing << ": precision "
+            << ev.scores[0].precision << ", completeness " << ev.scores[0].completeness << ", F " << ev.scores[0].fscore << "\n";
+  EXPECT_GE(clusters, 2);
+  for (size_t k = 0; k < static_cast<size_t>(clusters); ++k) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "cluster_%03zu.patch", k);
+    const auto patches = readPatchFile(split.denseDir() / "clusters" / name);
+    std::set<int> views;
+    for (const Patch& q : patches) views.insert(q.good.begin(), q.good.end());
+    EXPECT_LE(views.size(), 6u) << name;
+  }
+  EXPECT_GE(ev.scores[0].fscore, 0.9);
+  EXPECT_LT(merged.size(), 1.5 * one.size());  // duplicates of the clusters' overlap are merged
 }
 
 namespace {

@@ -19,6 +19,7 @@
 #include "io/model_io.h"
 #include "io/ply_cloud.h"
 #include "mvs/dense_reconstructor.h"
+#include "mvs/patch_file.h"
 #include "pipeline/known_cameras_project.h"
 #include "support/test_support.h"
 
@@ -47,6 +48,41 @@ bool anyTempFiles(const fs::path& dir) {
 
 class SampleDense : public ::testing::Test {
  protected:
+  // Accuracy against the true surface, completeness against the surface the true cameras see (a
+  // ray every 4 pixels), and normals: the same bounds for every dense method.
+  static void expectCloudOnTheTrueSurface(const PointCloud& cloud, const std::string& method) {
+    ASSERT_GT(cloud.size(), 100000u);
+    ASSERT_TRUE(cloud.hasNormals() && cloud.hasColors());
+    std::vector<double> acc(cloud.size());
+    for (size_t i = 0; i < cloud.size(); ++i) acc[i] = sampleSurfaceDistance(cloud.xyz[i].cast<double>());
+    PointCloud truth;
+    for (const auto& X : sampleSurfacePoints(readColmapText(scene() / "gt"), 4)) truth.xyz.push_back(X.cast<float>());
+    const std::vector<double> comp = nearestDistances(truth, cloud);
+    const CloudEvaluation ev = evaluateCloudDistances(acc, comp, {kTau1, kTau2});
+    std::cout << "[ MEASURED ] sample dense, " << method << ": " << cloud.size() << " points, accuracy median " << ev.accuracy_median
+              << " mean " << ev.accuracy_mean << " p90 " << ev.accuracy_p90 << "; precision/completeness/F at "
+              << kTau1 << ": " << ev.scores[0].precision << " / " << ev.scores[0].completeness << " / " << ev.scores[0].fscore
+              << ", at " << kTau2 << ": " << ev.scores[1].precision << " / " << ev.scores[1].completeness << " / "
+              << ev.scores[1].fscore << "\n";
+    EXPECT_LT(ev.accuracy_median, 0.004) << method;
+    EXPECT_GT(ev.scores[0].precision, 0.85) << method;
+    EXPECT_GT(ev.scores[1].precision, 0.9) << method;
+    EXPECT_GT(ev.scores[0].completeness, 0.62) << method;  // PatchMatch 0.69: the truth includes surface seen by fewer than 3 views
+    EXPECT_GT(ev.scores[1].completeness, 0.67) << method;  // PatchMatch 0.74
+    // Normals point the right way: on the ground disc (z near 0, inside the objects' footprint-free
+    // ring) they are close to +z.
+    int ground = 0, up = 0;
+    for (size_t i = 0; i < cloud.size(); ++i) {
+      const auto& X = cloud.xyz[i];
+      if (std::abs(X.z()) < 0.01f && X.head<2>().norm() > 1.4f && X.head<2>().norm() < 2.4f) {
+        ++ground;
+        up += cloud.normal[i].z() > 0.9f;
+      }
+    }
+    ASSERT_GT(ground, 1000) << method;
+    EXPECT_GT(double(up) / ground, 0.9) << method;
+  }
+
   static void SetUpTestSuite() {
     dir_ = new TempDir("dense");
     SampleOptions opt;
@@ -66,37 +102,7 @@ TEST_F(SampleDense, KnownCamerasCloudMatchesTheTrueSurface) {
   const auto r = pipeline.runStage(p, "dense", {}, Progress());
   EXPECT_EQ(r.summary["depth_maps"].get<int>(), 12);
   const PointCloud cloud = readCloudPly(p.denseDir() / "fused.ply");
-  ASSERT_GT(cloud.size(), 100000u);
-  ASSERT_TRUE(cloud.hasNormals() && cloud.hasColors());
-  std::vector<double> acc(cloud.size());
-  for (size_t i = 0; i < cloud.size(); ++i) acc[i] = sampleSurfaceDistance(cloud.xyz[i].cast<double>());
-  // Completeness against the surface the true cameras see (a ray every 4 pixels).
-  PointCloud truth;
-  for (const auto& X : sampleSurfacePoints(readColmapText(scene() / "gt"), 4)) truth.xyz.push_back(X.cast<float>());
-  const std::vector<double> comp = nearestDistances(truth, cloud);
-  const CloudEvaluation ev = evaluateCloudDistances(acc, comp, {kTau1, kTau2});
-  std::cout << "[ MEASURED ] sample dense: " << cloud.size() << " points, accuracy median " << ev.accuracy_median
-            << " mean " << ev.accuracy_mean << " p90 " << ev.accuracy_p90 << "; precision/completeness/F at "
-            << kTau1 << ": " << ev.scores[0].precision << " / " << ev.scores[0].completeness << " / " << ev.scores[0].fscore
-            << ", at " << kTau2 << ": " << ev.scores[1].precision << " / " << ev.scores[1].completeness << " / "
-            << ev.scores[1].fscore << "\n";
-  EXPECT_LT(ev.accuracy_median, 0.004);
-  EXPECT_GT(ev.scores[0].precision, 0.85);
-  EXPECT_GT(ev.scores[1].precision, 0.9);
-  EXPECT_GT(ev.scores[0].completeness, 0.62);  // measured 0.69: the truth includes surface seen by fewer than 3 views
-  EXPECT_GT(ev.scores[1].completeness, 0.67);  // measured 0.74
-  // Normals point the right way: on the ground disc (z near 0, inside the objects' footprint-free
-  // ring) they are close to +z.
-  int ground = 0, up = 0;
-  for (size_t i = 0; i < cloud.size(); ++i) {
-    const auto& X = cloud.xyz[i];
-    if (std::abs(X.z()) < 0.01f && X.head<2>().norm() > 1.4f && X.head<2>().norm() < 2.4f) {
-      ++ground;
-      up += cloud.normal[i].z() > 0.9f;
-    }
-  }
-  ASSERT_GT(ground, 1000);
-  EXPECT_GT(double(up) / ground, 0.9);
+  expectCloudOnTheTrueSurface(cloud, "PatchMatch");
   // COLMAP's workspace layout.
   for (const char* f : {"sparse/cameras.txt", "sparse/images.txt", "stereo/patch-match.cfg", "stereo/fusion.cfg", "summary.json",
                         "images/view_000.png", "stereo/depth_maps/view_000.png.photometric.bin",
@@ -110,6 +116,29 @@ TEST_F(SampleDense, KnownCamerasCloudMatchesTheTrueSurface) {
   EXPECT_EQ(again.summary["depth_maps_reused"].get<int>(), 12);
   EXPECT_EQ(readTextFile(p.denseDir() / "fused.ply"), before);
 
+}
+
+// The second method, PMVS, on the same project and at the same bounds; its patch file lists every
+// point's matching photos; a rerun reuses the cluster task and gives the same cloud.
+TEST_F(SampleDense, PmvsCloudMatchesTheTrueSurface) {
+  Project p = knownCamerasProject(scene(), dir_->path() / "pmvs");
+  Pipeline pipeline;
+  const auto r = pipeline.runStage(p, "dense", {{"method", "pmvs"}}, Progress());
+  EXPECT_EQ(r.summary["method"], "pmvs");
+  EXPECT_EQ(r.summary["depth_maps"].get<int>(), 12);
+  const PointCloud cloud = readCloudPly(p.denseDir() / "fused.ply");
+  expectCloudOnTheTrueSurface(cloud, "PMVS");
+  const std::vector<Patch> patches = readPatchFile(p.denseDir() / "patches.patch");
+  ASSERT_EQ(patches.size(), cloud.size());
+  for (const Patch& q : patches) {
+    ASSERT_GE(q.good.size(), 3u);
+    ASSERT_NEAR(q.normal.norm(), 1.0, 1e-6);
+  }
+  EXPECT_FALSE(anyTempFiles(p.denseDir()));
+  const std::string before = readTextFile(p.denseDir() / "fused.ply");
+  const auto again = pipeline.runStage(p, "dense", {{"method", "pmvs"}}, Progress(), /*force=*/true);
+  EXPECT_EQ(again.summary["depth_maps_reused"].get<int>(), 1);
+  EXPECT_TRUE(readTextFile(p.denseDir() / "fused.ply") == before) << "the reused cluster gave another cloud";
 }
 
 TEST_F(SampleDense, FromOwnSparseModelAndReadByColmapFusion) {
@@ -267,5 +296,29 @@ TEST_F(SampleDense, BadInputGetsClearMessages) {
     EXPECT_NE(skipped.find("view_000.png"), std::string::npos) << skipped;
     EXPECT_NE(skipped.find("depth range"), std::string::npos) << skipped;
     EXPECT_GT(r.summary["points"].get<int>(), 10000);
+    // PMVS on the same project: the same views named and left out.
+    const auto q = pipeline.runStage(p, "dense", {{"max_image_size", 320}, {"method", "pmvs"}}, Progress());
+    EXPECT_LE(q.summary["depth_maps"].get<int>(), 10);
+    EXPECT_EQ(q.summary["skipped_views"].dump(), skipped);
+    EXPECT_GT(q.summary["points"].get<int>(), 3000);
+    // A damaged cluster file whose task says done is reconstructed, not trusted.
+    const std::string cloud = readTextFile(p.denseDir() / "fused.ply");
+    const fs::path cluster = p.denseDir() / "clusters" / "cluster_000.patch";
+    writeTextAtomic(cluster, readTextFile(cluster).substr(0, 2000));
+    const auto again = pipeline.runStage(p, "dense", {{"max_image_size", 320}, {"method", "pmvs"}}, Progress(), /*force=*/true);
+    EXPECT_EQ(again.summary["depth_maps_reused"].get<int>(), 0);
+    EXPECT_TRUE(readTextFile(p.denseDir() / "fused.ply") == cloud);
+  }
+  // PMVS parameters that cannot work are refused with the reason, before anything is written.
+  {
+    const fs::path proj = dir_->path() / "badparams";
+    knownCamerasProject(scene(), proj);
+    EXPECT_EQ(runCommand(cliPath() + " dense " + proj.string() + " --dense.method pmvs --dense.pmvs_window 6", &out), 1);
+    EXPECT_NE(out.find("must be odd"), std::string::npos) << out;
+    EXPECT_EQ(runCommand(cliPath() + " dense " + proj.string() + " --dense.method pmvs --dense.max_cluster_views 2", &out), 1);
+    EXPECT_NE(out.find("at least dense.min_views"), std::string::npos) << out;
+    EXPECT_EQ(runCommand(cliPath() + " dense " + proj.string() + " --dense.method voxels", &out), 2);  // a usage error, as for any flag given a wrong value
+    EXPECT_NE(out.find("patchmatch"), std::string::npos) << out;
+    EXPECT_FALSE(fs::exists(proj / "dense" / "fused.ply"));
   }
 }

@@ -11,7 +11,11 @@
 #include "io/known_cameras.h"
 #include "io/ply_cloud.h"
 #include "mvs/depth_map.h"
+#include "base/thread_pool.h"
 #include "mvs/fusion.h"
+#include "mvs/patch_file.h"
+#include "mvs/pmvs.h"
+#include "mvs/view_clusters.h"
 #include "mvs/view_selection.h"
 #include "support/test_support.h"
 
@@ -190,4 +194,170 @@ TEST(ViewSelection, RingOfCamerasWithoutSparsePoints) {
   for (int s : plans[0].sources) EXPECT_TRUE(s == 1 || s == 2 || s == 3 || s == 9 || s == 10) << s;
   EXPECT_FALSE(plans[11].problem.empty());
   EXPECT_NE(plans[11].problem.find("depth range"), std::string::npos) << plans[11].problem;
+}
+
+namespace {
+
+// Views along a line (a street): each sparse point is seen by 4 consecutive views, and a few by
+// three views far apart.
+std::vector<std::vector<int>> streetPoints(int views) {
+  std::vector<std::vector<int>> points;
+  for (int i = 0; i + 3 < views; ++i)
+    for (int k = 0; k < 20; ++k) points.push_back({i, i + 1, i + 2, i + 3});
+  for (int i = 0; i + 15 < views; ++i) points.push_back({i, i + 10, i + 15});
+  return points;
+}
+
+}  // namespace
+
+TEST(ViewClusters, StreetSplitIntoBoundedClustersThatCoverEveryView) {
+  const int n = 20;
+  const auto points = streetPoints(n);
+  ViewClusterOptions o;
+  o.max_views = 6;
+  const ViewClusters vc = clusterViews(points, n, o);
+  std::cout << "[ MEASURED ] street of 20 views: " << vc.clusters.size() << " clusters\n";
+  ASSERT_GE(vc.clusters.size(), 4u);   // 20 views in clusters of at most 6
+  EXPECT_LE(vc.clusters.size(), 8u);   // measured 4: the seams lose less than 10 % of any view's points
+  std::vector<int> in_some(n, 0);
+  for (const auto& c : vc.clusters) {
+    EXPECT_LE(c.size(), 6u);
+    EXPECT_TRUE(std::is_sorted(c.begin(), c.end()));
+    for (int v : c) in_some[v] = 1;
+  }
+  for (int v = 0; v < n; ++v) EXPECT_TRUE(in_some[v]) << v;
+  // Covered: 3 of a point's views in one cluster; every view keeps 90 % of its points covered.
+  std::vector<int> seen(n, 0), got(n, 0);
+  int covered = 0;
+  for (const auto& p : points) {
+    bool ok = false;
+    for (const auto& c : vc.clusters) {
+      int k = 0;
+      for (int v : p) k += std::binary_search(c.begin(), c.end(), v);
+      ok = ok || k >= 3;
+    }
+    covered += ok;
+    for (int v : p) ++seen[v], got[v] += ok;
+  }
+  EXPECT_EQ(covered, vc.covered);
+  EXPECT_EQ(vc.points, static_cast<int>(points.size()));
+  for (int v = 0; v < n; ++v) EXPECT_GE(got[v], 0.9 * seen[v]) << "view " << v;
+  // Small sets stay whole; a cluster smaller than a point's views is refused.
+  EXPECT_EQ(clusterViews(streetPoints(5), 5, o).clusters.size(), 1u);
+  o.max_views = 2;
+  EXPECT_THROW(clusterViews(points, n, o), Error);
+}
+
+TEST(PatchFile, PmvsTextRoundTripAndMessages) {
+  TempDir dir("patches");
+  Patch a;
+  a.centre = Eigen::Vector3d(0.1, -2.25, 3.0000001);
+  a.normal = Eigen::Vector3d(0, 0.6, 0.8);
+  a.ref = 2;
+  a.good = {2, 0, 5};
+  a.visible = {2, 0, 5, 7};
+  a.score = 0.91f;
+  Patch b = a;
+  b.centre.x() = 1.0 / 3.0;
+  b.ref = 1;
+  b.good = {1, 2, 3};
+  b.visible = b.good;
+  writePatchFile(dir / "p.patch", {a, b});
+  const std::string text = readTextFile(dir / "p.patch");
+  EXPECT_EQ(text.rfind("PATCHES\n2\nPATCHS\n", 0), 0u) << text.substr(0, 40);
+  const auto back = readPatchFile(dir / "p.patch");
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_EQ(back[0].centre, a.centre);  // exact: a reused cluster gives the very same cloud
+  EXPECT_EQ(back[1].centre, b.centre);
+  EXPECT_EQ(back[0].normal, a.normal);
+  EXPECT_EQ(back[0].good, a.good);
+  EXPECT_EQ(back[0].visible, a.visible);
+  EXPECT_EQ(back[0].ref, 2);
+  EXPECT_FLOAT_EQ(back[0].score, 0.91f);
+  writeTextAtomic(dir / "bad.patch", text.substr(0, text.size() / 2 + 10) + "x\n");
+  try {
+    readPatchFile(dir / "bad.patch");
+    FAIL() << "a cut patch file was read";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.patch"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("patch 2"), std::string::npos) << e.what();
+  }
+  writeTextAtomic(dir / "other.patch", "ply\n");
+  EXPECT_THROW(readPatchFile(dir / "other.patch"), Error);
+}
+
+namespace {
+
+// Value noise: smooth random texture on the plane z = 0, about 40 blobs per unit.
+float planeTexture(double x, double y) {
+  auto h = [](int i, int j) {
+    uint32_t v = static_cast<uint32_t>(i * 73856093) ^ static_cast<uint32_t>(j * 19349663);
+    v = (v ^ (v >> 13)) * 0x5bd1e995u;
+    return ((v ^ (v >> 15)) & 0xffff) / 65535.0f;
+  };
+  const double s = 40;
+  const int i = static_cast<int>(std::floor(x * s)), j = static_cast<int>(std::floor(y * s));
+  const float fx = static_cast<float>(x * s - i), fy = static_cast<float>(y * s - j);
+  return (1 - fy) * ((1 - fx) * h(i, j) + fx * h(i + 1, j)) + fy * ((1 - fx) * h(i, j + 1) + fx * h(i + 1, j + 1));
+}
+
+DenseView lookingAtOrigin(const Eigen::Vector3d& C, int w, int h, double f) {
+  DenseView v;
+  v.width = w;
+  v.height = h;
+  v.K << f, 0, (w - 1) / 2.0, 0, f, (h - 1) / 2.0, 0, 0, 1;
+  const Eigen::Vector3d z = (-C).normalized();
+  const Eigen::Vector3d x = z.cross(Eigen::Vector3d(0, 1, 0)).normalized(), y = z.cross(x);
+  v.R.row(0) = x;
+  v.R.row(1) = y;
+  v.R.row(2) = z;
+  v.t = -v.R * C;
+  return v;
+}
+
+}  // namespace
+
+TEST(Pmvs, TexturedPlaneFromFourViewsWhateverTheThreads) {
+  std::vector<DenseView> views;
+  std::vector<cv::Mat> greys;
+  for (const Eigen::Vector3d C : {Eigen::Vector3d(-0.4, -0.3, 2), Eigen::Vector3d(0.4, -0.3, 2), Eigen::Vector3d(-0.4, 0.3, 2),
+                                  Eigen::Vector3d(0.4, 0.3, 2.2)}) {
+    views.push_back(lookingAtOrigin(C, 240, 180, 250));
+    views.back().name = "v" + std::to_string(views.size());
+    cv::Mat g(180, 240, CV_32F);
+    for (int y = 0; y < 180; ++y)
+      for (int x = 0; x < 240; ++x) {
+        const Eigen::Vector3d d = views.back().unproject(x, y, 1.0) - C;
+        const Eigen::Vector3d X = C + d * (-C.z() / d.z());
+        g.at<float>(y, x) = planeTexture(X.x(), X.y());
+      }
+    greys.push_back(g);
+  }
+  PmvsInput in;
+  in.views = &views;
+  in.greys = &greys;
+  in.depth_min.assign(4, 1.5);
+  in.depth_max.assign(4, 3.0);
+  PmvsOptions o;
+  const PmvsResult r = runPmvs(in, o, Progress());
+  ASSERT_GT(r.patches.size(), 3000u);  // 4 views of 120 x 90 cells, most of them on the plane
+  EXPECT_GT(r.stats.seeds, 50);
+  EXPECT_EQ(r.stats.filtered.size(), 3u);
+  int on_plane = 0, upright = 0;
+  for (const Patch& p : r.patches) {
+    on_plane += std::abs(p.centre.z()) < 0.004;  // about half a pixel at 2 m
+    upright += p.normal.z() > 0.97;
+    EXPECT_GE(p.good.size(), 3u);
+    EXPECT_EQ(p.good.front(), p.ref);
+  }
+  std::cout << "[ MEASURED ] PMVS on a plane: " << r.patches.size() << " patches, " << on_plane << " within 4 mm, " << upright
+            << " with normals within 14 degrees\n";
+  EXPECT_GT(on_plane, 0.97 * r.patches.size());
+  EXPECT_GT(upright, 0.9 * r.patches.size());
+  // The same patches on one thread as on the pool.
+  ThreadPool::setGlobalThreads(1);
+  const PmvsResult one = runPmvs(in, o, Progress());
+  ThreadPool::setGlobalThreads(0);
+  ASSERT_EQ(one.patches.size(), r.patches.size());
+  for (size_t i = 0; i < r.patches.size(); ++i) ASSERT_EQ(one.patches[i].centre, r.patches[i].centre) << i;
 }

@@ -115,8 +115,17 @@ void ImageBrowser::setMapMode(const QString& mode) {
 
 bool ImageBrowser::showMap(const ProjectImage& im) {
   map_coverage_ = 0;
-  const DenseMapFiles files = denseMapFiles(project_->denseDir(), im.name);
   const bool depth = map_mode_ == "depth";
+  // PMVS grows patches, not a depth map per photo: maps left by an earlier PatchMatch run would
+  // not belong to the cloud on show.
+  const auto rec = project_->stages.find("dense");
+  if (rec != project_->stages.end() && rec->second.status == "done" && rec->second.summary.value("method", std::string()) == "pmvs") {
+    view_->clear();
+    caption_->setText(tr("%1: the dense cloud was made by PMVS, which makes no %2 per photo (its patches are the dense cloud)")
+                          .arg(QString::fromStdString(im.name), depth ? tr("depth map") : tr("normal map")));
+    return false;
+  }
+  const DenseMapFiles files = denseMapFiles(project_->denseDir(), im.name);
   const std::filesystem::path& file = depth ? files.depth : files.normal;
   if (file.empty()) {
     view_->clear();

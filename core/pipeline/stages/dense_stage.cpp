@@ -1,6 +1,7 @@
 // dense: PatchMatch depth and normal maps for every registered view, geometric consistency, and
-// fusion into dense/fused.ply, in COLMAP's workspace layout (see mvs/dense_reconstructor.h).
-// Depth maps are per-view tasks kept across runs, so a cancelled or killed run resumes.
+// fusion into dense/fused.ply, in COLMAP's workspace layout (see mvs/dense_reconstructor.h); or,
+// with method pmvs, PMVS patches (mvs/pmvs.h), view cluster by view cluster (mvs/dense_pmvs.h).
+// Depth maps and clusters are tasks kept across runs, so a cancelled or killed run resumes.
 #include "base/error.h"
 #include "base/log.h"
 #include "io/model_io.h"
@@ -18,6 +19,9 @@ class DenseStage : public Stage {
         "dense",
         "Dense cloud",
         {
+            {"method", "Dense method", ParamLevel::Basic, ParamType::Choice, "patchmatch", 0, 0, "",
+             "patchmatch: a depth map per photo, fused (denser, the default); pmvs: patches grown from matched features (PMVS)",
+             {"patchmatch", "pmvs"}},
             {"max_image_size", "Largest photo size for dense points", ParamLevel::Basic, ParamType::Int, 1600, 200, 8000, "px", "photos are scaled so their long side is at most this for dense matching (larger: more points, slower)", {}, 1000, 2400},
             {"max_sources", "Photos compared with each photo", ParamLevel::Basic, ParamType::Int, 5, 1, 16, "views", "other photos each depth map is matched against"},
             {"iterations", "Refinement rounds", ParamLevel::Basic, ParamType::Int, 3, 1, 12, "", "PatchMatch propagation and refinement rounds", {}, 2, 4},
@@ -31,6 +35,20 @@ class DenseStage : public Stage {
             {"max_reproj_px", "Largest reprojection disagreement", ParamLevel::More, ParamType::Float, 2.0, 0.25, 10.0, "px", "a point agrees when it reprojects within this distance"},
             {"outlier_std", "Drop stray points", ParamLevel::More, ParamType::Float, 0.0, 0.0, 10.0, "std", "drop points far from their neighbours (by this many standard deviations; 0: off)"},
             {"voxel_size", "Thin the cloud to one point per cube", ParamLevel::More, ParamType::Float, 0.0, 0.0, 1e9, "scene units", "keep one point per cube of this size (0: off)"},
+            {"pmvs_cell_size", "Patch spacing (PMVS)", ParamLevel::More, ParamType::Int, 2, 1, 8, "px", "PMVS: one patch per cell of this many pixels in each photo (smaller: denser, slower)"},
+            {"pmvs_window", "Patch size (PMVS)", ParamLevel::More, ParamType::Int, 7, 3, 11, "px", "PMVS: side of the square compared between photos (odd)"},
+            {"pmvs_min_correlation", "Least patch match (PMVS)", ParamLevel::More, ParamType::Float, 0.7, 0.1, 0.99, "",
+             "PMVS: a photo counts as seeing a patch when their correlation is at least this"},
+            {"pmvs_rounds", "Grow and filter rounds (PMVS)", ParamLevel::More, ParamType::Int, 3, 1, 8, "", "PMVS: rounds of growing patches into empty cells, then filtering"},
+            {"pmvs_seed_order", "Seed candidates tried by (PMVS)", ParamLevel::More, ParamType::Choice, "depth", 0, 0, "",
+             "PMVS: depth: along the photo's viewing axis (PMVS); distance: straight-line distance from the camera (the garden paper)",
+             {"depth", "distance"}},
+            {"pmvs_sparse_seeds", "Seed from sparse points too (PMVS)", ParamLevel::More, ParamType::Bool, false, {}, {}, "",
+             "PMVS: also start patches at the sparse model's points, where few corners are found (weak texture)"},
+            {"pmvs_normal_correction", "Correct patch normals (PMVS)", ParamLevel::More, ParamType::Bool, false, {}, {}, "",
+             "PMVS: tilt each patch to the plane through its neighbours when it matches as well (the garden paper)"},
+            {"max_cluster_views", "Photos per cluster (PMVS)", ParamLevel::More, ParamType::Int, 0, 0, 1000, "views",
+             "PMVS: split large photo sets into clusters of at most this many photos, densified one by one (0: no split)"},
             {"seed", "Random seed", ParamLevel::More, ParamType::Int, 1, 0, 1000000, "", "random seed (same seed, same cloud)"},
         }};
     return s;
@@ -42,6 +60,18 @@ class DenseStage : public Stage {
 
   nlohmann::json run(Project& project, const nlohmann::json& params, const Progress& progress) const override {
     DenseOptions o;
+    o.method = params.at("method").get<std::string>() == "pmvs" ? DenseMethod::Pmvs : DenseMethod::PatchMatch;
+    o.pmvs.cell_size = params.at("pmvs_cell_size").get<int>();
+    o.pmvs.window = params.at("pmvs_window").get<int>();
+    if (o.pmvs.window % 2 == 0) throw Error("dense.pmvs_window", "must be odd (3, 5, 7, 9 or 11)");
+    o.pmvs.min_correlation = params.at("pmvs_min_correlation").get<float>();
+    o.pmvs.rounds = params.at("pmvs_rounds").get<int>();
+    o.pmvs.seed_order = params.at("pmvs_seed_order").get<std::string>() == "distance" ? SeedOrder::Distance : SeedOrder::Depth;
+    o.pmvs.sparse_seeds = params.at("pmvs_sparse_seeds").get<bool>();
+    o.pmvs.normal_correction = params.at("pmvs_normal_correction").get<bool>();
+    o.max_cluster_views = params.at("max_cluster_views").get<int>();
+    if (o.max_cluster_views > 0 && o.max_cluster_views < params.at("min_views").get<int>())
+      throw Error("dense.max_cluster_views", "must be 0 or at least dense.min_views (" + std::to_string(params.at("min_views").get<int>()) + ")");
     o.max_image_size = params.at("max_image_size").get<int>();
     o.views.max_sources = params.at("max_sources").get<int>();
     o.patch_match.iterations = params.at("iterations").get<int>();
@@ -61,8 +91,12 @@ class DenseStage : public Stage {
       throw Error(project.sparseDir().string(), "no sparse model (run sfm first, or import known cameras)");
     const Reconstruction sparse = readColmapText(project.sparseDir());
     const DenseReport r = reconstructDense(sparse, project.imageDir(), project.denseDir(), o, progress);
-    logInfo("dense: ", r.points, " points from ", r.depth_maps, " depth maps (", r.reused, " reused), peak memory ",
-            static_cast<int>(r.peak_memory_mb), " MB");
+    if (o.method == DenseMethod::Pmvs)
+      logInfo("dense: ", r.points, " PMVS patches from ", r.depth_maps, " views (", r.reused, " view clusters reused), peak memory ",
+              static_cast<int>(r.peak_memory_mb), " MB");
+    else
+      logInfo("dense: ", r.points, " points from ", r.depth_maps, " depth maps (", r.reused, " reused), peak memory ",
+              static_cast<int>(r.peak_memory_mb), " MB");
     return r.toJson();
   }
 };
