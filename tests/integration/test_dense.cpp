@@ -139,6 +139,18 @@ TEST_F(SampleDense, PmvsCloudMatchesTheTrueSurface) {
   const auto again = pipeline.runStage(p, "dense", {{"method", "pmvs"}}, Progress(), /*force=*/true);
   EXPECT_EQ(again.summary["depth_maps_reused"].get<int>(), 1);
   EXPECT_TRUE(readTextFile(p.denseDir() / "fused.ply") == before) << "the reused cluster gave another cloud";
+  // Progress comes per round; a cancel mid-run (other parameters, so nothing is reused) leaves the
+  // project as it was.
+  const std::string json_before = readTextFile(p.dir() / "project.json");
+  CancelToken token;
+  std::vector<std::string> messages;
+  Progress progress([&](double, const std::string& m) { messages.push_back(m); if (messages.size() == 40) token.cancel(); }, token);
+  EXPECT_THROW(pipeline.runStage(p, "dense", {{"method", "pmvs"}, {"pmvs_rounds", 2}}, progress), Cancelled);
+  EXPECT_GE(messages.size(), 40u);
+  EXPECT_TRUE(std::any_of(messages.begin(), messages.end(), [](const std::string& m) { return m.find("seeds from view") != std::string::npos; }));
+  EXPECT_EQ(readTextFile(p.dir() / "project.json"), json_before);
+  EXPECT_TRUE(readTextFile(p.denseDir() / "fused.ply") == before);
+  EXPECT_FALSE(anyTempFiles(p.denseDir()));
 }
 
 TEST_F(SampleDense, FromOwnSparseModelAndReadByColmapFusion) {

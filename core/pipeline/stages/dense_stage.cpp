@@ -45,7 +45,7 @@ class DenseStage : public Stage {
              {"depth", "distance"}},
             {"pmvs_sparse_seeds", "Seed from sparse points too (PMVS)", ParamLevel::More, ParamType::Bool, false, {}, {}, "",
              "PMVS: also start patches at the sparse model's points, where few corners are found (weak texture)"},
-            {"pmvs_normal_correction", "Correct patch normals (PMVS)", ParamLevel::More, ParamType::Bool, false, {}, {}, "",
+            {"pmvs_normal_correction", "Correct patch normals (PMVS)", ParamLevel::More, ParamType::Bool, true, {}, {}, "",
              "PMVS: tilt each patch to the plane through its neighbours when it matches as well (the garden paper)"},
             {"max_cluster_views", "Photos per cluster (PMVS)", ParamLevel::More, ParamType::Int, 0, 0, 1000, "views",
              "PMVS: split large photo sets into clusters of at most this many photos, densified one by one (0: no split)"},
