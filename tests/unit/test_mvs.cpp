@@ -291,7 +291,7 @@ namespace {
 // Value noise: smooth random texture on the plane z = 0, about 40 blobs per unit.
 float planeTexture(double x, double y) {
   auto h = [](int i, int j) {
-    uint32_t v = static_cast<uint32_t>(i * 73856093) ^ static_cast<uint32_t>(j * 19349663);
+    uint32_t v = static_cast<uint32_t>(i) * 73856093u ^ static_cast<uint32_t>(j) * 19349663u;  // unsigned: wraps, defined
     v = (v ^ (v >> 13)) * 0x5bd1e995u;
     return ((v ^ (v >> 15)) & 0xffff) / 65535.0f;
   };
