@@ -1,6 +1,7 @@
 #pragma once
 // Stable 64-bit FNV-1a hash, used for stage fingerprints (must not change between runs or builds).
 #include <cstdint>
+#include <cstdio>
 #include <string>
 
 namespace parallax {
@@ -18,6 +19,13 @@ inline std::string hexHash(uint64_t h) {
   std::string out(16, '0');
   for (int i = 15; i >= 0; --i, h >>= 4) out[i] = digits[h & 15];
   return out;
+}
+
+// A number as it enters a fingerprint key: 9 significant digits, the same text on every build.
+inline std::string keyNumber(double v) {
+  char b[32];
+  std::snprintf(b, sizeof(b), "%.9g", v);
+  return b;
 }
 
 }  // namespace parallax

@@ -36,19 +36,19 @@ namespace {
 // Bumped whenever the patch algorithm changes, so cluster results of an older build are not reused.
 constexpr int kPatchRevision = 1;
 
-std::string fmt(double v) {
-  char b[32];
-  std::snprintf(b, sizeof(b), "%.9g", v);
-  return b;
-}
-
 std::string optionsKey(const PmvsOptions& o) {
   return "pmvs-rev" + std::to_string(kPatchRevision) + "|" + std::to_string(o.cell_size) + "|" + std::to_string(o.window) + "|" +
-         fmt(o.min_correlation) + "|" + fmt(o.seed_correlation) + "|" + std::to_string(o.min_views) + "|" + std::to_string(o.rounds) +
-         "|" + fmt(o.max_angle_deg) + "|" + fmt(o.epipolar_px) + "|" + std::to_string(o.max_candidates) + "|" +
+         keyNumber(o.min_correlation) + "|" + keyNumber(o.seed_correlation) + "|" + std::to_string(o.min_views) + "|" + std::to_string(o.rounds) +
+         "|" + keyNumber(o.max_angle_deg) + "|" + keyNumber(o.epipolar_px) + "|" + std::to_string(o.max_candidates) + "|" +
          std::to_string(static_cast<int>(o.seed_order)) + "|" + std::to_string(o.sparse_seeds) + "|" + std::to_string(o.normal_correction) +
-         "|" + std::to_string(o.features.cell) + "|" + std::to_string(o.features.per_cell) + "|" + fmt(o.features.min_harris) + "|" +
-         fmt(o.features.min_dog) + "|" + std::to_string(o.batch);
+         "|" + std::to_string(o.features.cell) + "|" + std::to_string(o.features.per_cell) + "|" + keyNumber(o.features.min_harris) + "|" +
+         keyNumber(o.features.min_dog) + "|" + std::to_string(o.batch);
+}
+
+std::string clusterName(size_t k) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "cluster_%03zu", k);
+  return name;
 }
 
 void addStats(PmvsStats& total, const PmvsStats& s) {
@@ -165,15 +165,14 @@ PointCloud patchDense(const PatchDenseInput& in, const PmvsOptions& o, int max_c
   for (size_t k = 0; k < clusters.size(); ++k) {
     progress.check();
     const Progress sub = progress.sub(0.9 * k / clusters.size(), 0.9 * (k + 1) / clusters.size());
-    char name[32];
-    std::snprintf(name, sizeof(name), "cluster_%03zu", k);
+    const std::string name = clusterName(k);
     std::string fp_key = key;
     for (int v : clusters[k])
-      fp_key += "|" + in.image_fp[v] + "|" + fmt((*in.plans)[v].depth_min) + "|" + fmt((*in.plans)[v].depth_max);
+      fp_key += "|" + in.image_fp[v] + "|" + keyNumber((*in.plans)[v].depth_min) + "|" + keyNumber((*in.plans)[v].depth_max);
     if (o.sparse_seeds) fp_key += "|sparse" + std::to_string(in.model->points.size());
     const std::string fp = hexHash(fnv1a(fp_key));
-    const fs::path file = in.workspace / "clusters" / (std::string(name) + ".patch");
-    const fs::path task = in.workspace / ".tasks" / (std::string("pmvs_") + name);
+    const fs::path file = in.workspace / "clusters" / (name + ".patch");
+    const fs::path task = in.workspace / ".tasks" / ("pmvs_" + name);
     if (taskDone(task, fp) && fs::exists(file)) {
       try {
         sets.push_back(readPatchFile(file));
@@ -190,12 +189,9 @@ PointCloud patchDense(const PatchDenseInput& in, const PmvsOptions& o, int max_c
     sets.push_back(std::move(patches));
   }
   // Cluster files of an earlier run with more clusters are not part of this result.
-  for (size_t k = clusters.size();; ++k) {
-    char name[32];
-    std::snprintf(name, sizeof(name), "cluster_%03zu", k);
-    if (!fs::exists(in.workspace / "clusters" / (std::string(name) + ".patch"))) break;
-    fs::remove(in.workspace / "clusters" / (std::string(name) + ".patch"));
-    fs::remove(in.workspace / ".tasks" / (std::string("pmvs_") + name));
+  for (size_t k = clusters.size(); fs::exists(in.workspace / "clusters" / (clusterName(k) + ".patch")); ++k) {
+    fs::remove(in.workspace / "clusters" / (clusterName(k) + ".patch"));
+    fs::remove(in.workspace / ".tasks" / ("pmvs_" + clusterName(k)));
   }
   for (const auto& s : sets) report->patches_before_merge += s.size();
   std::vector<Patch> patches = sets.size() == 1 ? std::move(sets.front()) : mergePatchSets(sets, views, o.cell_size);

@@ -46,17 +46,11 @@ nlohmann::json DenseReport::toJson() const {
 
 namespace {
 
-std::string fmt(double v) {
-  char b[32];
-  std::snprintf(b, sizeof(b), "%.9g", v);
-  return b;
-}
-
 std::string viewKey(const DenseView& v) {
   std::string s = v.name + "|" + std::to_string(v.width) + "x" + std::to_string(v.height);
-  for (int i = 0; i < 9; ++i) s += "|" + fmt(v.K(i / 3, i % 3));
-  for (int i = 0; i < 9; ++i) s += "|" + fmt(v.R(i / 3, i % 3));
-  for (int i = 0; i < 3; ++i) s += "|" + fmt(v.t(i));
+  for (int i = 0; i < 9; ++i) s += "|" + keyNumber(v.K(i / 3, i % 3));
+  for (int i = 0; i < 9; ++i) s += "|" + keyNumber(v.R(i / 3, i % 3));
+  for (int i = 0; i < 3; ++i) s += "|" + keyNumber(v.t(i));
   return s;
 }
 
@@ -65,8 +59,8 @@ constexpr int kDepthMapRevision = 2;
 
 std::string patchMatchKey(const PatchMatchOptions& o) {
   return "rev" + std::to_string(kDepthMapRevision) + "|" + std::to_string(o.window_radius) + "|" + std::to_string(o.window_step) + "|" + std::to_string(o.iterations) + "|" +
-         fmt(o.sigma_color) + "|" + fmt(o.sigma_spatial) + "|" + std::to_string(o.top_k) + "|" + fmt(o.max_cost) + "|" +
-         fmt(o.geom_weight) + "|" + fmt(o.geom_max_error) + "|" + std::to_string(o.seed) + "|" +
+         keyNumber(o.sigma_color) + "|" + keyNumber(o.sigma_spatial) + "|" + std::to_string(o.top_k) + "|" + keyNumber(o.max_cost) + "|" +
+         keyNumber(o.geom_weight) + "|" + keyNumber(o.geom_max_error) + "|" + std::to_string(o.seed) + "|" +
          std::to_string(o.coarse_to_fine) + "|" + std::to_string(o.fine_iterations) + "|" + std::to_string(o.coarse_min_size) +
          "|" + std::to_string(o.geometric_neighbours);
 }
@@ -123,7 +117,7 @@ DenseReport reconstructDense(const Reconstruction& sparse, const fs::path& image
       const Camera& dst = model.cameras.at(img.image_id);
       const fs::path in = image_dir / img.name, out = ws.images() / img.name;
       std::string key = fileStamp(in) + "|" + cameraModelName(src.model);
-      for (double p : src.params) key += "|" + fmt(p);
+      for (double p : src.params) key += "|" + keyNumber(p);
       key += "|" + viewKey(views[i]);
       const std::string fp = hexHash(fnv1a(key));
       image_fp[i] = fp;
@@ -219,7 +213,7 @@ DenseReport reconstructDense(const Reconstruction& sparse, const fs::path& image
   const std::string pm_key = patchMatchKey(opt.patch_match);
   std::vector<std::string> photo_fp(n);
   for (int i = 0; i < n; ++i) {
-    std::string key = "photometric|" + pm_key + "|" + image_fp[i] + "|" + fmt(plans[i].depth_min) + "|" + fmt(plans[i].depth_max) +
+    std::string key = "photometric|" + pm_key + "|" + image_fp[i] + "|" + keyNumber(plans[i].depth_min) + "|" + keyNumber(plans[i].depth_max) +
                       "|" + std::to_string(seeds[i].size());
     for (int s : sources[i]) key += "|" + image_fp[s];
     photo_fp[i] = hexHash(fnv1a(key));

@@ -34,6 +34,14 @@ Eigen::Vector3d triangulate(const Eigen::Matrix<double, 3, 4>& P1, const Eigen::
   return X.head<3>() / X.w();
 }
 
+// PMVS's neighbour relation: each centre lies near the other's plane, within twice the world size
+// of one cell at the first patch (seen from its reference image).
+bool areNeighbours(const Patch& p, const Patch& q, const DenseView& p_ref, int cell_size) {
+  const double rho = cell_size * (p_ref.R * p.centre + p_ref.t).z() / p_ref.K(0, 0);
+  const Eigen::Vector3d d = q.centre - p.centre;
+  return std::abs(d.dot(p.normal)) + std::abs(d.dot(q.normal)) < 2 * rho;
+}
+
 // What expansion and matching propose: a new patch and the cell it was made for.
 struct Proposal {
   Patch patch;
@@ -100,13 +108,7 @@ class PmvsSolver {
   }
   double depthIn(const Eigen::Vector3d& c, int j) const { return (views_[j].R * c + views_[j].t).z(); }
 
-  // PMVS's neighbour relation: each centre lies near the other's plane (within twice the world size
-  // of one cell at the patch).
-  bool neighbours(const Patch& p, const Patch& q) const {
-    const double rho = o_.cell_size * photo_.footprint(p.centre, p.ref);
-    const Eigen::Vector3d d = q.centre - p.centre;
-    return std::abs(d.dot(p.normal)) + std::abs(d.dot(q.normal)) < 2 * rho;
-  }
+  bool neighbours(const Patch& p, const Patch& q) const { return areNeighbours(p, q, views_[p.ref], o_.cell_size); }
 
   // Some live patch matched in image j lies in front of p there, and is not p's neighbour.
   bool occluded(const Patch& p, int j) const {
@@ -534,8 +536,6 @@ std::vector<Patch> mergePatchSets(const std::vector<std::vector<Patch>>& sets, c
   for (const auto& set : sets)
     for (const Patch& q : set) {
       if (q.ref < 0 || q.ref >= static_cast<int>(views.size())) continue;
-      const DenseView& r = views[q.ref];
-      const double rho = cell_size * (r.R * q.centre + r.t).z() / r.K(0, 0);
       // Asked in the matching image that sees the patch finest: a coarser one's cell spans several
       // patches that a single run would keep too.
       int finest = -1;
@@ -548,10 +548,8 @@ std::vector<Patch> mergePatchSets(const std::vector<std::vector<Patch>>& sets, c
       const int cell = finest < 0 ? -1 : cellOf(q.centre, finest);
       auto it = cell < 0 ? cells[0].end() : cells[finest].find(cell);
       if (cell >= 0 && it != cells[finest].end())
-        for (int k : it->second) {
-          const Eigen::Vector3d d = out[k].centre - q.centre;
-          if (std::abs(d.dot(q.normal)) + std::abs(d.dot(out[k].normal)) < 2 * rho) { duplicate = true; break; }
-        }
+        for (int k : it->second)
+          if (areNeighbours(q, out[k], views[q.ref], cell_size)) { duplicate = true; break; }
       if (duplicate) continue;
       out.push_back(q);
       for (int j : q.good) {
