@@ -13,6 +13,7 @@
 #include "geometry/pose_estimation.h"
 #include "io/ply_cloud.h"
 #include "pipeline/known_cameras_project.h"
+#include "pipeline/stereo_project.h"
 #include "eval/synthetic_scene.h"
 #include "io/model_io.h"
 #include "progress_printer.h"
@@ -39,7 +40,30 @@ void printSparseSummary(const Project& project) {
   if (s.value("models", 1) > 1) std::printf("%d models (the largest is in sparse/, the others in sparse/models/)\n", s.value("models", 1));
   std::printf("Sparse model: %s\n", project.sparseDir().string().c_str());
 }
+void printStereoSummary(const Project& project) {
+  if (!project.stages.count("stereo-rig")) return;
+  const auto& s = project.stages.at("stereo-rig").summary;
+  const nlohmann::json m = s.value("per_keyframe_mean", nlohmann::json::object());
+  std::printf("Stereo-rig cloud: %zu points from %zu keyframes of %zu frames\n", s.value("points", size_t(0)), s.value("keyframes", size_t(0)),
+              s.value("frames", size_t(0)));
+  if (m.contains("points") && m.contains("ms")) {
+    const auto& p = m["points"];
+    const auto& a = m["percent_accepted"];
+    const auto& t = m["ms"];
+    std::printf("  per keyframe: %ld valid disparities, %ld geometric (%.2f %%), %ld photometric (%.2f %%), %ld fused (%.2f %%)\n",
+                p.value("disparity", 0L), p.value("geometric", 0L), a.value("geometric", 0.0), p.value("photometric", 0L),
+                a.value("photometric", 0.0), p.value("fused", 0L), a.value("fused", 0.0));
+    std::printf("  ms per keyframe: stereo %.1f, normalisation %.1f, multi-view %.1f, outliers %.1f, voxel %.1f, total %.1f\n",
+                t.value("stereo", 0.0), t.value("normalisation", 0.0), t.value("multiview", 0.0), t.value("outliers", 0.0),
+                t.value("voxel", 0.0), t.value("total", 0.0));
+  }
+  std::printf("Per-keyframe table: %s\nDense cloud file: %s  (open in MeshLab or Blender)\n", (project.denseDir() / "summary.json").string().c_str(),
+              (project.denseDir() / "fused.ply").string().c_str());
+}
+
 void printDenseSummary(const Project& project) {
+  if (project.isStereo()) return printStereoSummary(project);
+  if (!project.stages.count("dense")) return;
   const auto& s = project.stages.at("dense").summary;
   const bool pmvs = s.value("method", std::string()) == "pmvs";
   std::printf("Dense cloud (%s): %zu points from %d of %d views (%d %s reused), peak memory %.0f MB\n", pmvs ? "PMVS" : "PatchMatch",
@@ -132,12 +156,14 @@ int cmdRunStages(const Pipeline& pipeline, const RunRequest& req, const std::vec
     const nlohmann::json o = it == req.overrides.end() ? nlohmann::json::object() : it->second;
     const auto r = pipeline.runStage(project, name, o, progressFor(printer), req.force);
     printer.finish();
-    if (r.skipped) std::printf("%-9s up to date (skipped)\n", name.c_str());
+    if (r.not_used) std::printf("%-9s not used by this project\n", name.c_str());
+    else if (r.skipped) std::printf("%-9s up to date (skipped)\n", name.c_str());
     else std::printf("%-9s done in %.1f s\n", name.c_str(), r.seconds);
     std::fflush(stdout);
   }
   if (std::find(stages.begin(), stages.end(), "sfm") != stages.end()) printSparseSummary(project);
-  if (std::find(stages.begin(), stages.end(), "dense") != stages.end()) printDenseSummary(project);
+  if (std::find(stages.begin(), stages.end(), "dense") != stages.end() || std::find(stages.begin(), stages.end(), "stereo-rig") != stages.end())
+    printDenseSummary(project);
   printSurfaceSummary(project, stages);
   return kOk;
 }
@@ -197,6 +223,26 @@ int cmdImportCameras(const Pipeline& pipeline, const RunRequest& req, const std:
   if (!r.without_camera.empty()) std::printf("  %zu photos have no camera in %s and are left out\n", r.without_camera.size(), cameras.c_str());
   if (!r.without_photo.empty()) std::printf("  %zu cameras have no photo in the image folder\n", r.without_photo.size());
   std::printf("Next: parallax-cli dense %s\n", project.dir().string().c_str());
+  return kOk;
+}
+
+int cmdImportStereo(const Pipeline& pipeline, const RunRequest& req, const StereoRequest& st) {
+  // The whole sequence is checked before the project is touched.
+  const StereoSequence seq = readStereoSequence(st.left, st.right, st.calib, st.poses);
+  const ProjectLock lock = lockProject(req.project_dir);
+  Project project = Project::exists(req.project_dir) ? Project::open(req.project_dir) : Project::create(req.project_dir, st.left);
+  if (!req.preset.empty()) {
+    presetFromName(req.preset);
+    project.preset = req.preset;
+  }
+  ProgressPrinter printer("import-stereo");
+  const StereoImportResult r = importStereoSequence(pipeline, project, seq, progressFor(printer));
+  printer.finish();
+  std::printf("Project %s: stereo rig, %d frames, baseline %.4g, %dx%d\n", project.dir().string().c_str(), r.frames, seq.rig.baseline,
+              seq.rig.width, seq.rig.height);
+  if (r.posed > 0) std::printf("  %d poses from %s (features, match and sfm provided, not run)\n", r.posed, r.poses_from.c_str());
+  else std::printf("  no poses given: sfm finds them from the left photos, stereo-rig scales them by the baseline\n");
+  std::printf("Next: parallax-cli run --project %s  (stereo-rig makes the dense cloud)\n", project.dir().string().c_str());
   return kOk;
 }
 

@@ -23,6 +23,11 @@ struct RunRequest {
   std::string until;        // run: stop after this stage (empty: all)
 };
 
+struct StereoRequest {
+  std::string left, right, calib, poses;
+};
+int cmdImportStereo(const Pipeline& pipeline, const RunRequest& req, const StereoRequest& stereo);
+
 // Takes the project's one-writer lock (creating the folder when needed); throws ProjectInUse.
 ProjectLock lockProject(const std::string& dir);
 int cmdNew(const Pipeline& pipeline, const RunRequest& req);

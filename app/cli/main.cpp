@@ -71,11 +71,20 @@ int main(int argc, char** argv) {
   auto* c_cams = app.add_subcommand("import-cameras", "make a project from photos with known (calibrated) cameras: no SfM");
   c_cams->add_option("project", req.project_dir, "project folder (created if missing)")->required();
   c_cams->add_option("--images", req.images_dir, "folder of photos")->required()->check(CLI::ExistingDirectory);
-  c_cams->add_option("--format", cameras_format, "colmap | middlebury | strecha | robovision")->required();
-  c_cams->add_option("cameras", cameras_path, "the cameras: COLMAP model folder, *_par.txt, folder of .camera files, or robovision images folder")->required();
+  c_cams->add_option("--format", cameras_format, "colmap | middlebury | strecha | robovision | kitti")->required();
+  c_cams->add_option("cameras", cameras_path, "the cameras: COLMAP model folder, *_par.txt, folder of .camera files, robovision images folder, or KITTI folder (calib.txt, poses.txt)")->required();
   c_cams->add_option("--preset", req.preset, "fast | balanced | high");
   bool intrinsics_only = false;
   c_cams->add_flag("--intrinsics-only", intrinsics_only, "take only the intrinsics: SfM finds the poses and keeps the intrinsics fixed");
+
+  StereoRequest stereo;
+  auto* c_stereo = app.add_subcommand("import-stereo", "make a project from a calibrated stereo sequence (left and right photos, calib.txt, poses)");
+  c_stereo->add_option("project", req.project_dir, "project folder (created if missing)")->required();
+  c_stereo->add_option("--left", stereo.left, "folder of left photos")->required()->check(CLI::ExistingDirectory);
+  c_stereo->add_option("--right", stereo.right, "folder of right photos (same names as the left ones, or same count)")->required()->check(CLI::ExistingDirectory);
+  c_stereo->add_option("--calib", stereo.calib, "KITTI calib.txt: P0 and P1, rectified")->required()->check(CLI::ExistingFile);
+  c_stereo->add_option("--poses", stereo.poses, "KITTI poses.txt (one per frame) or a COLMAP text model folder; without it sfm finds the poses");
+  c_stereo->add_option("--preset", req.preset, "fast | balanced | high");
 
   std::string ref_cloud, align;
   std::vector<double> taus;
@@ -184,6 +193,7 @@ int main(int argc, char** argv) {
       return cmdFillHole(pipeline, req, hole_ids, hole_undo);
     }
     if (c_cams->parsed()) return cmdImportCameras(pipeline, req, cameras_path, cameras_format, intrinsics_only);
+    if (c_stereo->parsed()) return cmdImportStereo(pipeline, req, stereo);
     if (c_evc->parsed()) return cmdEvalCloud(src, ref_cloud, taus, align, gt, gt_format, json_out);
     if (c_export->parsed()) return cmdExport(src, format, out);
     if (c_eval->parsed()) return cmdEvalPoses(src, gt, gt_format, json_out);

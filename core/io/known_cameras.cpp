@@ -1,5 +1,6 @@
 #include "io/known_cameras.h"
 
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <regex>
@@ -10,6 +11,7 @@
 #include "base/atomic_file.h"
 #include "base/error.h"
 #include "io/model_io.h"
+#include "stereo/stereo_rig.h"
 
 namespace parallax {
 
@@ -146,6 +148,27 @@ std::vector<KnownCamera> readColmap(const fs::path& dir) {
   return out;
 }
 
+// A KITTI odometry sequence: path is its folder (calib.txt and poses.txt) or its poses.txt (with
+// calib.txt beside it); the left camera P0 of frame i is image NNNNNN.png.
+std::vector<KnownCamera> readKitti(const fs::path& path) {
+  const fs::path dir = fs::is_directory(path) ? path : path.parent_path();
+  const fs::path poses = fs::is_directory(path) ? dir / "poses.txt" : path;
+  const StereoRig rig = readKittiCalib(dir / "calib.txt");
+  std::vector<KnownCamera> out;
+  const auto p = readKittiPoses(poses);
+  for (size_t i = 0; i < p.size(); ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%06zu.png", i);
+    KnownCamera k;
+    k.name = name;
+    k.camera = pinhole(rig.fx, rig.fy, rig.cx, rig.cy, 0, 0);
+    k.R = p[i].first;
+    k.t = p[i].second;
+    out.push_back(k);
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<KnownCamera> readKnownCameras(const fs::path& path, const std::string& format) {
@@ -155,7 +178,8 @@ std::vector<KnownCamera> readKnownCameras(const fs::path& path, const std::strin
   else if (format == "middlebury") out = readMiddlebury(path);
   else if (format == "strecha") out = readStrecha(path);
   else if (format == "robovision") out = readRobovision(path);
-  else throw Error("cameras format '" + format + "'", "unknown (use colmap, middlebury, strecha or robovision)");
+  else if (format == "kitti") out = readKitti(path);
+  else throw Error("cameras format '" + format + "'", "unknown (use colmap, middlebury, strecha, robovision or kitti)");
   for (const auto& k : out) {
     const double det = k.R.determinant();
     if (!(std::abs(det - 1.0) < 1e-3) || !((k.R * k.R.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-3))

@@ -2,7 +2,8 @@
 // Calibrated cameras given with a data set (no SfM needed): intrinsics and pose per image file name.
 // Formats: colmap (a COLMAP text model folder), middlebury (*_par.txt: name K R t), strecha (folder
 // of <image>.camera files), robovision (the images folder with intrinsics_cameraNN.txt (HALCON) and
-// extrinsics_cameraNN.txt). Pixel convention: OpenCV's (top-left pixel centre at 0, 0).
+// extrinsics_cameraNN.txt), kitti (a KITTI odometry folder: calib.txt's P0 and poses.txt, images
+// NNNNNN.png). Pixel convention: OpenCV's (top-left pixel centre at 0, 0).
 #include <Eigen/Core>
 #include <filesystem>
 #include <map>

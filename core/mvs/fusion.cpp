@@ -156,4 +156,36 @@ void voxelDownsample(PointCloud& cloud, double voxel) {
   cloud = std::move(out);
 }
 
+void removeRadiusOutliers(PointCloud& cloud, double radius, int min_neighbours) {
+  if (radius <= 0 || min_neighbours <= 0 || cloud.size() == 0) return;
+  // A hash grid of cells one radius wide: a point's neighbours lie in the 27 cells around its own.
+  auto cellOf = [&](const Eigen::Vector3f& p) {
+    return Eigen::Vector3i(static_cast<int>(std::floor(p.x() / radius)), static_cast<int>(std::floor(p.y() / radius)),
+                           static_cast<int>(std::floor(p.z() / radius)));
+  };
+  auto key = [](const Eigen::Vector3i& c) {
+    return (static_cast<uint64_t>(c.x() & 0x1FFFFF) << 42) | (static_cast<uint64_t>(c.y() & 0x1FFFFF) << 21) | static_cast<uint64_t>(c.z() & 0x1FFFFF);
+  };
+  std::unordered_map<uint64_t, std::vector<uint32_t>> cells;
+  cells.reserve(cloud.size() / 4 + 1);
+  for (size_t i = 0; i < cloud.size(); ++i) cells[key(cellOf(cloud.xyz[i]))].push_back(static_cast<uint32_t>(i));
+  const float r2 = static_cast<float>(radius * radius);
+  std::vector<bool> keep(cloud.size(), false);
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    const Eigen::Vector3f& p = cloud.xyz[i];
+    const Eigen::Vector3i c = cellOf(p);
+    int found = 0;
+    for (int dz = -1; dz <= 1 && found < min_neighbours; ++dz)
+      for (int dy = -1; dy <= 1 && found < min_neighbours; ++dy)
+        for (int dx = -1; dx <= 1 && found < min_neighbours; ++dx) {
+          auto it = cells.find(key(c + Eigen::Vector3i(dx, dy, dz)));
+          if (it == cells.end()) continue;
+          for (uint32_t j : it->second)
+            if (j != i && (cloud.xyz[j] - p).squaredNorm() <= r2 && ++found >= min_neighbours) break;
+        }
+    keep[i] = found >= min_neighbours;
+  }
+  cloud.filter(keep);
+}
+
 }  // namespace parallax

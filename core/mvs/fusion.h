@@ -35,6 +35,8 @@ PointCloud fuseDepthMaps(const std::vector<FusionInput>& inputs, const FusionOpt
 // Drops points whose mean distance to their k nearest neighbours exceeds the cloud's mean of that
 // by more than std_ratio standard deviations.
 void removeStatisticalOutliers(PointCloud& cloud, int k, double std_ratio);
+// Drops points with fewer than min_neighbours other points within radius (PCL's radius filter).
+void removeRadiusOutliers(PointCloud& cloud, double radius, int min_neighbours);
 // One point per occupied voxel (the mean of its points, normal renormalised).
 void voxelDownsample(PointCloud& cloud, double voxel_size);
 

@@ -15,7 +15,14 @@ namespace fs = std::filesystem;
 
 KnownCamerasResult importKnownCameras(const Pipeline& pipeline, Project& project, const fs::path& cameras_path,
                                       const std::string& format, const Progress& progress, bool intrinsics_only) {
-  const std::vector<KnownCamera> known = readKnownCameras(cameras_path, format);
+  return importKnownCameras(pipeline, project, readKnownCameras(cameras_path, format), fs::absolute(cameras_path).string(), format,
+                            progress, intrinsics_only);
+}
+
+KnownCamerasResult importKnownCameras(const Pipeline& pipeline, Project& project, const std::vector<KnownCamera>& known,
+                                      const std::string& source, const std::string& format, const Progress& progress,
+                                      bool intrinsics_only) {
+  const fs::path cameras_path = source;
   pipeline.runStage(project, "import", {}, progress.sub(0, 0.9));
   // The import stage guesses focal lengths for photos without EXIF; here the given cameras decide.
   logInfo("cameras: intrinsics", intrinsics_only ? "" : " and poses", " come from ", cameras_path.string(),
@@ -24,7 +31,7 @@ KnownCamerasResult importKnownCameras(const Pipeline& pipeline, Project& project
   for (const auto& k : known) by_name[fs::path(k.name).filename().string()] = &k;
   KnownCamerasResult result;
   Reconstruction rec;
-  std::string fingerprint_text = format + "|" + fs::absolute(cameras_path).string();
+  std::string fingerprint_text = format + "|" + source;
   for (const auto& im : project.images) {
     if (!im.usable()) continue;
     auto it = by_name.find(fs::path(im.name).filename().string());
@@ -79,7 +86,7 @@ KnownCamerasResult importKnownCameras(const Pipeline& pipeline, Project& project
   // sparse/ is assembled beside the old one and swapped in whole.
   const fs::path tmp = project.dir() / (".sparse.tmp-" + std::to_string(std::random_device{}()));
   nlohmann::json summary;
-  summary["provided"] = "known cameras (" + format + ") from " + fs::absolute(cameras_path).string();
+  summary["provided"] = "known cameras (" + format + ") from " + source;
   summary["registered"] = result.matched;
   summary["images"] = project.usableImages();
   summary["points"] = 0;

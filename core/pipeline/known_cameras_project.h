@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <string>
 
+#include "io/known_cameras.h"
 #include "pipeline/pipeline.h"
 
 namespace parallax {
@@ -22,5 +23,9 @@ struct KnownCamerasResult {
 // run as usual and sfm keeps them fixed (sfm.keep_intrinsics); the poses in the file are ignored.
 KnownCamerasResult importKnownCameras(const Pipeline& pipeline, Project& project, const std::filesystem::path& cameras,
                                       const std::string& format, const Progress& progress, bool intrinsics_only = false);
+// The same with the cameras already read; source names them in messages (a file or folder).
+KnownCamerasResult importKnownCameras(const Pipeline& pipeline, Project& project, const std::vector<KnownCamera>& known,
+                                      const std::string& source, const std::string& format, const Progress& progress,
+                                      bool intrinsics_only = false);
 
 }  // namespace parallax

@@ -37,6 +37,7 @@ Pipeline::Pipeline() {
   stages_.push_back(makeFeaturesStage());
   stages_.push_back(makeMatchStage());
   stages_.push_back(makeSfmStage());
+  stages_.push_back(makeStereoRigStage());
   stages_.push_back(makeDenseStage());
   stages_.push_back(makeMeshStage());
   stages_.push_back(makeHolesStage());
@@ -54,6 +55,12 @@ std::vector<std::string> Pipeline::stageNames() const {
   std::vector<std::string> n;
   for (const auto& s : stages_) n.push_back(s->name());
   return n;
+}
+
+bool Pipeline::applies(const Project& project, const std::string& stage) const {
+  const Stage* s = find(stage);
+  if (!s) throw Error("stage '" + stage + "'", "unknown");
+  return s->appliesTo(project);
 }
 
 nlohmann::json Pipeline::resolveParams(const Project& project, const std::string& stage, const nlohmann::json& overrides) const {
@@ -114,6 +121,7 @@ std::string Pipeline::whyRerun(const Project& project, const std::string& stage,
   };
   const Stage* s = find(stage);
   if (!s) throw Error("stage '" + stage + "'", "unknown");
+  if (!s->appliesTo(project)) return "";
   auto it = project.stages.find(stage);
   if (it == project.stages.end() || it->second.status == "never") return "never run";
   const StageRecord& rec = it->second;
@@ -144,9 +152,16 @@ Pipeline::RunResult Pipeline::runStage(Project& project, const std::string& stag
                                        const Progress& progress, bool force) const {
   const Stage* s = find(stage);
   if (!s) throw Error("stage '" + stage + "'", "unknown");
+  if (!s->appliesTo(project)) {
+    RunResult unused;
+    unused.skipped = unused.not_used = true;
+    logInfo(stage, ": not used by this project", project.isStereo() ? " (a stereo-rig project: stereo-rig makes the dense cloud)" : "");
+    return unused;
+  }
   // The earlier stages must be done and current.
   for (const auto& prev : stages_) {
     if (prev->name() == stage) break;
+    if (!prev->appliesTo(project)) continue;
     auto it = project.stages.find(prev->name());
     if (it == project.stages.end() || (it->second.status != "done" && it->second.status != "provided"))
       throw Error("stage '" + stage + "'", "needs '" + prev->name() + "' to run first");

@@ -17,6 +17,8 @@ class Pipeline {
   const std::vector<std::unique_ptr<Stage>>& stages() const { return stages_; }
   const Stage* find(const std::string& name) const;  // nullptr when unknown
   std::vector<std::string> stageNames() const;
+  // False for a stage this project does not use (dense in a stereo-rig project, stereo-rig elsewhere).
+  bool applies(const Project& project, const std::string& stage) const;
 
   // Effective parameters of a stage for this project (throws Error on an invalid override).
   nlohmann::json resolveParams(const Project& project, const std::string& stage, const nlohmann::json& overrides = {}) const;
@@ -37,6 +39,7 @@ class Pipeline {
 
   struct RunResult {
     bool skipped = false;
+    bool not_used = false;  // the project does not use this stage (skipped too)
     double seconds = 0;
     nlohmann::json summary;
   };

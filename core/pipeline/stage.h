@@ -18,6 +18,8 @@ class Stage {
   virtual ~Stage() = default;
   virtual const StageSchema& schema() const = 0;
   std::string name() const { return schema().stage; }
+  // Whether this project uses the stage at all (stereo-rig projects use stereo-rig instead of dense).
+  virtual bool appliesTo(const Project&) const { return true; }
   // Extra inputs that are not parameters or earlier stages (the image folder listing, for import).
   virtual std::string externalFingerprint(const Project&) const { return ""; }
   // Files the stage's success leaves behind; when one has gone, the stage is not up to date.
@@ -36,6 +38,7 @@ std::unique_ptr<Stage> makeImportStage();
 std::unique_ptr<Stage> makeFeaturesStage();
 std::unique_ptr<Stage> makeMatchStage();
 std::unique_ptr<Stage> makeSfmStage();
+std::unique_ptr<Stage> makeStereoRigStage();
 std::unique_ptr<Stage> makeDenseStage();
 std::unique_ptr<Stage> makeMeshStage();
 std::unique_ptr<Stage> makeHolesStage();

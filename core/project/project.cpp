@@ -134,4 +134,9 @@ Project Project::open(const fs::path& dir) {
   return p;
 }
 
+bool Project::isStereo() const {
+  std::error_code ec;
+  return std::filesystem::exists(stereoRigPath(), ec);
+}
+
 }  // namespace parallax

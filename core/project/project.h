@@ -57,6 +57,9 @@ class Project {
   std::filesystem::path exportDir() const { return dir_ / "export"; }
   // Intrinsics given by the user (import-cameras --intrinsics-only), kept fixed by sfm.keep_intrinsics.
   std::filesystem::path knownIntrinsicsPath() const { return dir_ / "known_intrinsics.json"; }
+  // A stereo-rig project (import-stereo): the rig, the right photos' folder and the frame pairs.
+  std::filesystem::path stereoRigPath() const { return dir_ / "stereo_rig.json"; }
+  bool isStereo() const;
   std::filesystem::path jsonPath() const { return dir_ / "project.json"; }
 
   std::string preset = "balanced";

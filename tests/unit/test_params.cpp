@@ -25,7 +25,7 @@ TEST(ParamSchema, ValidateAndParse) {
 
 TEST(ParamSchema, EveryStageDeclaresValidDefaultsAndPresets) {
   Pipeline pipeline;
-  ASSERT_EQ(pipeline.stageNames(), (std::vector<std::string>{"import", "features", "match", "sfm", "dense", "mesh", "holes", "texture", "export"}));
+  ASSERT_EQ(pipeline.stageNames(), (std::vector<std::string>{"import", "features", "match", "sfm", "stereo-rig", "dense", "mesh", "holes", "texture", "export"}));
   for (const auto& s : pipeline.stages()) {
     for (const auto& p : s->schema().params) {
       EXPECT_FALSE(p.help.empty()) << s->name() << "." << p.name;

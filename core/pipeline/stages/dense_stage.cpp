@@ -54,6 +54,8 @@ class DenseStage : public Stage {
     return s;
   }
 
+  bool appliesTo(const Project& project) const override { return !project.isStereo(); }
+
   std::vector<std::filesystem::path> outputs(const Project& project) const override {
     return {project.denseDir() / "fused.ply"};
   }

@@ -1,0 +1,224 @@
+// stereo-rig: the dense cloud of a stereo-rig project (import-stereo), in place of dense. Disparity
+// per keyframe, uncertainty, multi-view geometric and photometric checks, weighted fusion,
+// visibility masks, radius outlier and voxel filters (stereo/stereo_fusion.h). Writes the dense
+// workspace the later stages read (dense/fused.ply, dense/sparse with the keyframes' cameras,
+// dense/images) plus dense/summary.json with the per-step table, swapped in whole.
+#include <algorithm>
+#include <filesystem>
+#include <random>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "base/atomic_file.h"
+#include "base/error.h"
+#include "base/log.h"
+#include "io/model_io.h"
+#include "io/ply_cloud.h"
+#include "mvs/dense_reconstructor.h"
+#include "pipeline/stage.h"
+#include "pipeline/stereo_project.h"
+#include "pipeline/task_record.h"
+#include "stereo/stereo_fusion.h"
+
+namespace parallax {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Poses found by sfm have an arbitrary scale: the stereo depth of the sparse points in a few
+// keyframes gives it (median ratio of stereo depth to model depth).
+double metricScale(const StereoSequence& seq, const Reconstruction& rec, const std::vector<int>& keys, const DisparityOptions& o,
+                   const Progress& progress) {
+  std::map<std::string, const Image*> by_name;
+  for (const auto& [id, img] : rec.images)
+    if (img.registered) by_name[img.name] = &img;
+  std::vector<double> ratios;
+  const int samples = std::min<int>(8, static_cast<int>(keys.size()));
+  for (int s = 0; s < samples; ++s) {
+    progress.check();
+    const StereoFrame& f = seq.frames[keys[s * keys.size() / samples]];
+    auto it = by_name.find(f.left);
+    if (it == by_name.end()) continue;
+    const cv::Mat l = cv::imread((seq.left_dir / f.left).string(), cv::IMREAD_GRAYSCALE);
+    const cv::Mat r = cv::imread((seq.right_dir / f.right).string(), cv::IMREAD_GRAYSCALE);
+    if (l.empty() || r.empty()) continue;
+    const cv::Mat d = computeDisparity(l, r, o);
+    const Image& img = *it->second;
+    for (size_t i = 0; i < img.points2d.size() && i < img.point3d_ids.size(); ++i) {
+      const int64_t id = img.point3d_ids[i];
+      if (id < 0 || !rec.points.count(id)) continue;
+      const double z = (img.R() * rec.points.at(id).xyz + img.t).z();
+      const int x = static_cast<int>(std::lround(img.points2d[i].x())), y = static_cast<int>(std::lround(img.points2d[i].y()));
+      if (z <= 0 || x < 0 || y < 0 || x >= d.cols || y >= d.rows) continue;
+      const float disp = d.at<float>(y, x);
+      if (disp > 1) ratios.push_back(seq.rig.fx * seq.rig.baseline / disp / z);
+    }
+  }
+  if (ratios.size() < 20)
+    throw Error("stereo-rig", "cannot find the scale of the sfm poses: only " + std::to_string(ratios.size()) +
+                                  " sparse points have a stereo depth (give the poses with import-stereo --poses)");
+  std::nth_element(ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
+  return ratios[ratios.size() / 2];
+}
+
+class StereoRigStage : public Stage {
+ public:
+  const StageSchema& schema() const override {
+    static const StageSchema s{
+        "stereo-rig",
+        "Stereo rig cloud",
+        {
+            {"keyframe_min_motion", "Least motion between keyframes", ParamLevel::Basic, ParamType::Float, 0.5, 0.0, 1e6, "scene units",
+             "a frame becomes a keyframe when the rig moved at least this far since the last one (metres for KITTI)"},
+            {"keyframe_min_turn", "Least turn between keyframes", ParamLevel::More, ParamType::Float, 5.0, 0.0, 180.0, "deg",
+             "a frame also becomes a keyframe when the rig turned at least this much"},
+            {"max_disparity", "Largest disparity searched", ParamLevel::Basic, ParamType::Int, 128, 16, 1024, "px",
+             "the nearest things the stereo matcher can see (a multiple of 16; larger: nearer, slower)"},
+            {"block_size", "Stereo matching block", ParamLevel::More, ParamType::Int, 5, 1, 21, "px", "side of the block compared between left and right photos (odd)"},
+            {"wls_filter", "Smooth disparities (WLS)", ParamLevel::More, ParamType::Bool, false, {}, {}, "",
+             "fill and smooth the disparity with an edge-aware filter (denser, slower)"},
+            {"neighbourhood", "Keyframes compared", ParamLevel::Basic, ParamType::Int, 3, 1, 9, "keyframes",
+             "each keyframe's points are checked against the keyframes around it (odd: 3 or 5)", {}, 3, 5},
+            {"sigma_pointing", "Pointing error", ParamLevel::More, ParamType::Float, 0.5, 0.01, 10.0, "px", "image position error from calibration"},
+            {"sigma_matching", "Matching error", ParamLevel::More, ParamType::Float, 1.0, 0.01, 10.0, "px", "disparity error of the stereo matcher"},
+            {"max_uncertainty", "Largest point uncertainty", ParamLevel::Basic, ParamType::Float, 0.5, 1e-6, 1e6, "scene units²",
+             "points whose position variance (covariance trace) is above this are dropped: far points are uncertain"},
+            {"max_distance", "Largest disagreement between keyframes", ParamLevel::More, ParamType::Float, 0.5, 1e-6, 1e6, "scene units",
+             "a neighbouring keyframe agrees when its own point lies within this distance"},
+            {"min_photo", "Least photo agreement", ParamLevel::Basic, ParamType::Float, 0.7, -1.0, 1.0, "",
+             "mean correlation of the 7x7 windows a point needs (higher: fewer, cleaner points; moving cars drop out)"},
+            {"ncc_window", "Correlation window", ParamLevel::More, ParamType::Int, 7, 3, 15, "px", "side of the window correlated between keyframes (odd)"},
+            {"min_views", "Keyframes that must agree", ParamLevel::More, ParamType::Int, 3, 1, 9, "views", "the reference included"},
+            {"visibility_masks", "Skip what is already there", ParamLevel::More, ParamType::Bool, true, {}, {}, "",
+             "a pixel where an earlier keyframe's point lands is not reconstructed again"},
+            {"outlier_radius", "Stray point radius", ParamLevel::More, ParamType::Float, 0.2, 0.0, 1e6, "scene units",
+             "points with too few neighbours within this distance are dropped (0: off)"},
+            {"outlier_min_neighbours", "Least neighbours of a point", ParamLevel::More, ParamType::Int, 3, 0, 100, "points", "for the stray point filter"},
+            {"voxel_size", "Thin the cloud to one point per cube", ParamLevel::Basic, ParamType::Float, 0.05, 0.0, 1e6, "scene units",
+             "one point (the centroid) per cube of this size, per keyframe and over the whole cloud (0: off)", {}, 0.1, 0.02},
+        }};
+    return s;
+  }
+
+  bool appliesTo(const Project& project) const override { return project.isStereo(); }
+
+  std::string externalFingerprint(const Project& project) const override {
+    if (!project.isStereo()) return "";
+    std::string key = readTextFile(project.stereoRigPath());
+    try {
+      const StereoSequence s = readProjectStereo(project);
+      for (const auto& f : s.frames) key += "|" + fileStamp(s.right_dir / f.right);
+    } catch (const Error&) {
+      key += "|unreadable";
+    }
+    return key;
+  }
+
+  std::vector<fs::path> outputs(const Project& project) const override { return {project.denseDir() / "fused.ply"}; }
+  std::vector<fs::path> outputFolders(const Project& project) const override { return {project.denseDir()}; }
+
+  nlohmann::json run(Project& project, const nlohmann::json& params, const Progress& progress) const override {
+    StereoSequence seq = readProjectStereo(project);
+    if (!fs::is_directory(seq.right_dir)) throw Error(seq.right_dir.string(), "the right photos' folder has gone");
+    StereoFusionOptions o;
+    o.disparity.max_disparity = params.at("max_disparity").get<int>();
+    if (o.disparity.max_disparity % 16) throw Error("stereo-rig.max_disparity", "must be a multiple of 16");
+    o.disparity.block_size = params.at("block_size").get<int>();
+    if (o.disparity.block_size % 2 == 0) throw Error("stereo-rig.block_size", "must be odd");
+    o.disparity.wls = params.at("wls_filter").get<bool>();
+    o.neighbourhood = params.at("neighbourhood").get<int>();
+    if (o.neighbourhood % 2 == 0) throw Error("stereo-rig.neighbourhood", "must be odd (1, 3, 5, 7 or 9)");
+    o.errors.sigma_pointing = params.at("sigma_pointing").get<double>();
+    o.errors.sigma_matching = params.at("sigma_matching").get<double>();
+    o.max_covariance_trace = params.at("max_uncertainty").get<double>();
+    o.max_distance = params.at("max_distance").get<double>();
+    o.min_photo = params.at("min_photo").get<double>();
+    o.ncc_window = params.at("ncc_window").get<int>();
+    if (o.ncc_window % 2 == 0) throw Error("stereo-rig.ncc_window", "must be odd");
+    o.min_views = params.at("min_views").get<int>();
+    if (o.min_views > o.neighbourhood)
+      throw Error("stereo-rig.min_views", "is " + std::to_string(o.min_views) + " but only " + std::to_string(o.neighbourhood) +
+                                              " keyframes are compared (stereo-rig.neighbourhood)");
+    o.visibility_masks = params.at("visibility_masks").get<bool>();
+    o.outlier_radius = params.at("outlier_radius").get<double>();
+    o.outlier_min_neighbours = params.at("outlier_min_neighbours").get<int>();
+    o.voxel_size = params.at("voxel_size").get<double>();
+
+    if (!fs::exists(project.sparseDir() / "images.txt"))
+      throw Error(project.sparseDir().string(), "no poses (import-stereo with --poses, or run sfm first)");
+    Reconstruction rec = readColmapText(project.sparseDir());
+    std::vector<int> keys = chooseKeyframes(seq.frames, params.at("keyframe_min_motion").get<double>(), params.at("keyframe_min_turn").get<double>());
+    double scale = 1.0;
+    const bool metric = seq.poses_from.rfind("kitti", 0) == 0 || seq.poses_from.rfind("colmap", 0) == 0;
+    if (!metric) {
+      // sfm's poses: bring them to the rig's units first, then choose the keyframes.
+      std::vector<int> all;
+      for (int i = 0; i < static_cast<int>(seq.frames.size()); ++i)
+        if (seq.frames[i].has_pose) all.push_back(i);
+      if (all.size() < 2) throw Error("stereo-rig", "sfm registered " + std::to_string(all.size()) + " left photos: at least 2 are needed");
+      scale = metricScale(seq, rec, all, o.disparity, progress);
+      for (auto& f : seq.frames) f.t *= scale;
+      for (auto& [id, img] : rec.images) img.t *= scale;
+      logInfo("stereo-rig: sfm poses scaled by ", scale, " to the rig's baseline of ", seq.rig.baseline);
+      keys = chooseKeyframes(seq.frames, params.at("keyframe_min_motion").get<double>(), params.at("keyframe_min_turn").get<double>());
+    }
+    if (keys.size() < static_cast<size_t>(o.min_views))
+      throw Error("stereo-rig", std::to_string(keys.size()) + " keyframes (of " + std::to_string(seq.frames.size()) +
+                                    " frames) but stereo-rig.min_views is " + std::to_string(o.min_views) +
+                                    ": lower stereo-rig.keyframe_min_motion");
+    StereoFusionReport report;
+    const PointCloud cloud = fuseStereoSequence(seq, keys, o, progress.sub(0.0, 0.93), report);
+    if (cloud.size() == 0) throw Error("stereo-rig", "no point passed the checks (lower stereo-rig.min_photo or raise stereo-rig.max_uncertainty)");
+
+    // The dense workspace, staged and swapped in whole: the cloud, the keyframes' cameras and photos.
+    const fs::path staged = project.dir() / (".dense.staged-" + std::to_string(std::random_device{}()));
+    try {
+      fs::create_directories(staged / "images");
+      Reconstruction model;
+      for (int k : keys) {
+        const StereoFrame& f = seq.frames[k];
+        for (const auto& [id, img] : rec.images) {
+          if (img.name != f.left || !img.registered) continue;
+          Image copy = img;
+          copy.points2d.clear();
+          copy.point3d_ids.clear();
+          model.images[id] = copy;
+          model.cameras[img.camera_id] = rec.cameras.at(img.camera_id);
+        }
+        fs::copy_file(seq.left_dir / f.left, staged / "images" / f.left, fs::copy_options::overwrite_existing);
+        progress.check();
+      }
+      writeColmapText(model, staged / "sparse");
+      writeCloudPly(cloud, staged / "fused.ply");
+      nlohmann::json summary = report.toJson();
+      summary["method"] = "stereo-rig";
+      summary["poses"] = seq.poses_from;
+      summary["pose_scale"] = scale;
+      writeTextAtomic(staged / "summary.json", summary.dump(1) + "\n");
+    } catch (...) {
+      std::error_code ec;
+      fs::remove_all(staged, ec);
+      throw;
+    }
+    swapInDirectory(staged, project.denseDir());
+    progress.report(1.0, std::to_string(cloud.size()) + " points");
+    logInfo("stereo-rig: ", cloud.size(), " points from ", keys.size(), " keyframes (", seq.frames.size(), " frames)\n", report.table());
+    nlohmann::json s;
+    s["method"] = "stereo-rig";
+    s["points"] = cloud.size();
+    s["frames"] = seq.frames.size();
+    s["keyframes"] = keys.size();
+    s["views"] = keys.size();
+    s["pose_scale"] = scale;
+    s["per_keyframe_mean"] = report.toJson()["per_keyframe_mean"];
+    s["points_before_final_filters"] = report.points_before_final;
+    return s;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Stage> makeStereoRigStage() { return std::make_unique<StereoRigStage>(); }
+
+}  // namespace parallax

@@ -1,0 +1,41 @@
+#include "stereo/disparity.h"
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/ximgproc/disparity_filter.hpp>
+
+#include "base/error.h"
+
+namespace parallax {
+
+cv::Mat computeDisparity(const cv::Mat& left, const cv::Mat& right, const DisparityOptions& o) {
+  if (left.empty() || right.empty() || left.size() != right.size() || left.type() != CV_8UC1 || right.type() != CV_8UC1)
+    throw Error("disparity", "needs two 8-bit grey images of one size");
+  if (o.max_disparity <= 0 || o.max_disparity % 16 != 0) throw Error("stereo-rig.max_disparity", "must be a positive multiple of 16");
+  if (o.block_size < 1 || o.block_size % 2 == 0) throw Error("stereo-rig.block_size", "must be odd");
+  const int bs = o.block_size;
+  // P1, P2: the usual smoothness penalties for one channel (8 and 32 per block pixel).
+  auto sgbm = cv::StereoSGBM::create(0, o.max_disparity, bs, 8 * bs * bs, 32 * bs * bs, o.max_lr_difference, 63, o.uniqueness,
+                                     o.speckle_window, o.speckle_range, cv::StereoSGBM::MODE_SGBM_3WAY);
+  cv::Mat fixed;  // disparity * 16, -16 where there is none
+  sgbm->compute(left, right, fixed);
+  cv::Mat disparity;
+  if (!o.wls) {
+    fixed.convertTo(disparity, CV_32F, 1.0 / 16.0);
+  } else {
+    auto right_matcher = cv::ximgproc::createRightMatcher(sgbm);
+    cv::Mat fixed_right, filtered;
+    right_matcher->compute(right, left, fixed_right);
+    auto wls = cv::ximgproc::createDisparityWLSFilter(sgbm);
+    wls->setLambda(o.wls_lambda);
+    wls->setSigmaColor(o.wls_sigma);
+    wls->filter(fixed, left, filtered, fixed_right);
+    filtered.convertTo(disparity, CV_32F, 1.0 / 16.0);
+    const cv::Mat confidence = wls->getConfidenceMap();  // 0..255
+    if (!confidence.empty()) disparity.setTo(0, confidence < o.wls_min_confidence * 255.0);
+  }
+  cv::threshold(disparity, disparity, 0, 0, cv::THRESH_TOZERO);
+  return disparity;
+}
+
+}  // namespace parallax

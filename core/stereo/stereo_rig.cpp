@@ -1,0 +1,239 @@
+#include "stereo/stereo_rig.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "base/error.h"
+#include "io/image_metadata.h"
+#include "io/model_io.h"
+
+namespace parallax {
+
+namespace fs = std::filesystem;
+
+nlohmann::json StereoRig::toJson() const {
+  return {{"fx", fx}, {"fy", fy}, {"cx", cx}, {"cy", cy}, {"baseline", baseline}, {"width", width}, {"height", height}};
+}
+
+StereoRig StereoRig::fromJson(const nlohmann::json& j) {
+  StereoRig r;
+  try {
+    r.fx = j.at("fx").get<double>();
+    r.fy = j.at("fy").get<double>();
+    r.cx = j.at("cx").get<double>();
+    r.cy = j.at("cy").get<double>();
+    r.baseline = j.at("baseline").get<double>();
+    r.width = j.at("width").get<int>();
+    r.height = j.at("height").get<int>();
+  } catch (const nlohmann::json::exception& e) {
+    throw Error("stereo rig", std::string("incomplete description (") + e.what() + ")");
+  }
+  if (!(r.fx > 0 && r.fy > 0 && r.baseline > 0 && r.width > 0 && r.height > 0))
+    throw Error("stereo rig", "focal length, baseline and image size must be positive");
+  return r;
+}
+
+namespace {
+
+// The 12 numbers of a 3x4 matrix on one line, after an optional "Pn:" label; false when the line
+// holds no numbers at all.
+bool parseMatrixLine(const std::string& line, const fs::path& file, int line_no, std::string& label, Eigen::Matrix<double, 3, 4>& P) {
+  std::string rest = line;
+  label.clear();
+  const auto colon = rest.find(':');
+  if (colon != std::string::npos) {
+    label = rest.substr(0, colon);
+    label.erase(std::remove_if(label.begin(), label.end(), ::isspace), label.end());
+    rest = rest.substr(colon + 1);
+  }
+  std::istringstream in(rest);
+  std::vector<double> v;
+  double x;
+  while (in >> x) v.push_back(x);
+  if (v.empty() && label.empty()) return false;
+  if (v.size() != 12 || !in.eof())
+    throw Error(file.string() + ":" + std::to_string(line_no),
+                "expected 12 numbers (a 3x4 matrix, row by row), found " + std::to_string(v.size()) + (in.eof() ? "" : " and text"));
+  for (double e : v)
+    if (!std::isfinite(e)) throw Error(file.string() + ":" + std::to_string(line_no), "a number is not finite");
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) P(r, c) = v[r * 4 + c];
+  return true;
+}
+
+}  // namespace
+
+StereoRig readKittiCalib(const fs::path& calib) {
+  std::ifstream in(calib);
+  if (!in) throw Error(calib.string(), "cannot open the calibration file");
+  std::map<std::string, Eigen::Matrix<double, 3, 4>> labelled;
+  std::vector<Eigen::Matrix<double, 3, 4>> unlabelled;
+  std::string line, label;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    Eigen::Matrix<double, 3, 4> P;
+    if (!parseMatrixLine(line, calib, line_no, label, P)) continue;
+    if (label.empty()) unlabelled.push_back(P);
+    else labelled[label] = P;
+  }
+  Eigen::Matrix<double, 3, 4> P0, P1;
+  if (labelled.count("P0") && labelled.count("P1")) P0 = labelled["P0"], P1 = labelled["P1"];
+  else if (labelled.empty() && unlabelled.size() >= 2) P0 = unlabelled[0], P1 = unlabelled[1];
+  else if (labelled.count("P0") || unlabelled.size() == 1)
+    throw Error(calib.string(), "has no P1 (the right camera's 3x4 projection matrix): a stereo rig needs P0 and P1");
+  else throw Error(calib.string(), "holds no projection matrices (expected P0 and P1, 12 numbers each)");
+  StereoRig r;
+  r.fx = P0(0, 0), r.fy = P0(1, 1), r.cx = P0(0, 2), r.cy = P0(1, 2);
+  if (!(r.fx > 0 && r.fy > 0) || std::abs(P0(2, 2) - 1.0) > 1e-9)
+    throw Error(calib.string(), "P0 is not a camera matrix K [I | 0] (focal lengths must be positive, P0[2,2] = 1)");
+  const double tol = 1e-6 * r.fx;
+  if (std::abs(P1(0, 0) - r.fx) > tol || std::abs(P1(1, 1) - r.fy) > tol || std::abs(P1(0, 2) - r.cx) > tol ||
+      std::abs(P1(1, 2) - r.cy) > tol || std::abs(P1(1, 3)) > tol)
+    throw Error(calib.string(), "P0 and P1 are not a rectified pair (same intrinsics, right camera beside the left one)");
+  // P1 = K [I | (-b, 0, 0)] after KITTI's convention (P0's own translation, if any, taken out).
+  r.baseline = (P0(0, 3) - P1(0, 3)) / r.fx;
+  if (!(r.baseline > 0))
+    throw Error(calib.string(), "P1 puts the right camera at x = " + std::to_string(-r.baseline) +
+                                    " from the left one: expected a positive baseline (P1[0,3] < 0)");
+  return r;
+}
+
+std::vector<std::pair<Eigen::Matrix3d, Eigen::Vector3d>> readKittiPoses(const fs::path& poses) {
+  std::ifstream in(poses);
+  if (!in) throw Error(poses.string(), "cannot open the poses file");
+  std::vector<std::pair<Eigen::Matrix3d, Eigen::Vector3d>> out;
+  std::string line, label;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    Eigen::Matrix<double, 3, 4> P;
+    if (!parseMatrixLine(line, poses, line_no, label, P)) continue;
+    const Eigen::Matrix3d Rcw = P.leftCols<3>();
+    if ((Rcw.transpose() * Rcw - Eigen::Matrix3d::Identity()).norm() > 1e-3 || Rcw.determinant() < 0)
+      throw Error(poses.string() + ":" + std::to_string(line_no), "the 3x3 part is not a rotation");
+    const Eigen::Matrix3d R = Rcw.transpose();
+    out.push_back({R, -R * P.col(3)});
+  }
+  if (out.empty()) throw Error(poses.string(), "holds no poses");
+  return out;
+}
+
+std::vector<std::string> listPhotos(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw Error(dir.string(), "is not a folder");
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    if (!e.is_regular_file()) continue;
+    std::string ext = e.path().extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+    if (isImageExtension(e.path()) || ext == ".bmp" || ext == ".pgm" || ext == ".ppm") names.push_back(e.path().filename().string());
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+namespace {
+
+void checkSize(const fs::path& photo, const StereoRig& rig) {
+  ImageMetadata md;
+  try {
+    md = readImageMetadata(photo);
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw Error(photo.string(), std::string("cannot read this photo (") + e.what() + ")");
+  }
+  if (md.width != rig.width || md.height != rig.height)
+    throw Error(photo.string(), "is " + std::to_string(md.width) + "x" + std::to_string(md.height) + " but the sequence's photos are " +
+                                    std::to_string(rig.width) + "x" + std::to_string(rig.height) +
+                                    " (left and right photos must all have one size: rectified pairs)");
+}
+
+}  // namespace
+
+StereoSequence readStereoSequence(const fs::path& left_dir, const fs::path& right_dir, const fs::path& calib, const fs::path& poses) {
+  StereoSequence s;
+  s.left_dir = fs::absolute(left_dir).lexically_normal();
+  s.right_dir = fs::absolute(right_dir).lexically_normal();
+  s.rig = readKittiCalib(calib);
+  const auto left = listPhotos(left_dir), right = listPhotos(right_dir);
+  if (left.size() < 2) throw Error(left_dir.string(), "needs at least 2 left photos (found " + std::to_string(left.size()) + ")");
+  if (right.empty()) throw Error(right_dir.string(), "holds no right photos");
+  const bool same_names = std::includes(right.begin(), right.end(), left.begin(), left.end());
+  if (!same_names) {
+    const bool some_names = std::any_of(left.begin(), left.end(), [&](const std::string& n) { return std::binary_search(right.begin(), right.end(), n); });
+    if (some_names)
+      for (const auto& m : left)
+        if (!std::binary_search(right.begin(), right.end(), m))
+          throw Error((right_dir / m).string(), "missing: the left photo " + (left_dir / m).string() + " has no right photo");
+    if (right.size() != left.size())
+      throw Error(right_dir.string(), "holds " + std::to_string(right.size()) + " right photos for " + std::to_string(left.size()) +
+                                          " left photos in " + left_dir.string() + " (missing right photos?)");
+  }
+  const ImageMetadata first = readImageMetadata(left_dir / left[0]);
+  s.rig.width = first.width;
+  s.rig.height = first.height;
+  if (s.rig.width <= 0 || s.rig.height <= 0) throw Error((left_dir / left[0]).string(), "cannot read its size");
+  for (size_t i = 0; i < left.size(); ++i) {
+    StereoFrame f;
+    f.left = left[i];
+    f.right = same_names ? left[i] : right[i];
+    checkSize(left_dir / f.left, s.rig);
+    checkSize(right_dir / f.right, s.rig);
+    s.frames.push_back(f);
+  }
+  if (poses.empty()) return s;
+  if (fs::is_directory(poses)) {
+    const Reconstruction rec = readColmapText(poses);
+    std::map<std::string, const Image*> by_name;
+    for (const auto& [id, img] : rec.images)
+      if (img.registered) by_name[fs::path(img.name).filename().string()] = &img;
+    int matched = 0;
+    for (auto& f : s.frames) {
+      auto it = by_name.find(f.left);
+      if (it == by_name.end()) continue;
+      f.has_pose = true;
+      f.R = it->second->R();
+      f.t = it->second->t;
+      ++matched;
+    }
+    if (matched < 2)
+      throw Error(poses.string(), "names " + std::to_string(matched) + " of the " + std::to_string(s.frames.size()) +
+                                      " left photos in " + left_dir.string() + " (at least 2 posed frames are needed)");
+    s.poses_from = "colmap " + fs::absolute(poses).string();
+  } else {
+    const auto p = readKittiPoses(poses);
+    if (p.size() != s.frames.size())
+      throw Error(poses.string(), "has " + std::to_string(p.size()) + " poses for " + std::to_string(s.frames.size()) +
+                                      " stereo frames in " + left_dir.string() + " (one pose per frame, in order)");
+    for (size_t i = 0; i < p.size(); ++i) {
+      s.frames[i].has_pose = true;
+      s.frames[i].R = p[i].first;
+      s.frames[i].t = p[i].second;
+    }
+    s.poses_from = "kitti " + fs::absolute(poses).string();
+  }
+  return s;
+}
+
+std::vector<int> chooseKeyframes(const std::vector<StereoFrame>& frames, double min_motion, double min_turn_deg) {
+  std::vector<int> keys;
+  for (int i = 0; i < static_cast<int>(frames.size()); ++i) {
+    if (!frames[i].has_pose) continue;
+    if (keys.empty()) {
+      keys.push_back(i);
+      continue;
+    }
+    const StereoFrame& last = frames[keys.back()];
+    const double moved = (frames[i].centre() - last.centre()).norm();
+    const double turned = Eigen::AngleAxisd(frames[i].R * last.R.transpose()).angle() * 180.0 / M_PI;
+    if (moved >= min_motion || turned >= min_turn_deg) keys.push_back(i);
+  }
+  return keys;
+}
+
+}  // namespace parallax
