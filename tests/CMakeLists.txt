@@ -22,7 +22,7 @@ endfunction()
 
 parallax_test(unit_tests
   unit/test_camera.cpp unit/test_geometry.cpp unit/test_bundle_adjustment.cpp unit/test_params.cpp
-  unit/test_database.cpp unit/test_matching.cpp unit/test_project.cpp unit/test_model_io.cpp unit/test_features.cpp unit/test_pose_eval.cpp unit/test_image_metadata.cpp unit/test_mvs.cpp)
+  unit/test_database.cpp unit/test_matching.cpp unit/test_project.cpp unit/test_model_io.cpp unit/test_features.cpp unit/test_pose_eval.cpp unit/test_image_metadata.cpp unit/test_mvs.cpp unit/test_stereo.cpp)
 target_link_libraries(unit_tests PRIVATE PkgConfig::EXIV2)
 parallax_test(sample_sfm_test integration/test_sample_sfm.cpp)
 parallax_test(bad_input_test integration/test_bad_input.cpp)
@@ -81,3 +81,8 @@ parallax_test(hostile_input_test integration/test_hostile_input.cpp)
 target_link_libraries(hostile_input_test PRIVATE PkgConfig::SQLITE3 JPEG::JPEG ZLIB::ZLIB)
 add_dependencies(hostile_input_test parallax-cli)
 set_tests_properties(hostile_input_test PROPERTIES TIMEOUT 1200)
+
+# The stereo rig: Middlebury disparity, KITTI odometry fused and checked against later frames.
+parallax_test(dataset_stereo_test integration/test_datasets_stereo.cpp FILTER -DatasetStereoLong.*)
+add_dependencies(dataset_stereo_test parallax-cli)
+set_tests_properties(dataset_stereo_test PROPERTIES TIMEOUT 1200)

@@ -49,6 +49,10 @@ int cmdCheck(const Pipeline& pipeline, const std::string& dir) {
   std::vector<std::string> redo;
   std::string first_redo;
   for (const auto& name : pipeline.stageNames()) {
+    if (!pipeline.applies(project, name)) {
+      std::printf("  %-12s not used by this project\n", name.c_str());
+      continue;
+    }
     const auto it = project.stages.find(name);
     const std::string status = it == project.stages.end() ? "never" : it->second.status;
     bool damaged = false;

@@ -17,22 +17,29 @@ cv::Mat computeDisparity(const cv::Mat& left, const cv::Mat& right, const Dispar
   // P1, P2: the usual smoothness penalties for one channel (8 and 32 per block pixel).
   auto sgbm = cv::StereoSGBM::create(0, o.max_disparity, bs, 8 * bs * bs, 32 * bs * bs, o.max_lr_difference, 63, o.uniqueness,
                                      o.speckle_window, o.speckle_range, cv::StereoSGBM::MODE_SGBM_3WAY);
+  // OpenCV leaves the first max_disparity columns without disparity; padding both images on the
+  // left by that much (edge pixels repeated) gives those columns one (cut off again below).
+  const int pad = o.max_disparity;
+  cv::Mat padded_left, padded_right;
+  cv::copyMakeBorder(left, padded_left, 0, 0, pad, 0, cv::BORDER_REPLICATE);
+  cv::copyMakeBorder(right, padded_right, 0, 0, pad, 0, cv::BORDER_REPLICATE);
+  const cv::Rect inside(pad, 0, left.cols, left.rows);
   cv::Mat fixed;  // disparity * 16, -16 where there is none
-  sgbm->compute(left, right, fixed);
+  sgbm->compute(padded_left, padded_right, fixed);
   cv::Mat disparity;
   if (!o.wls) {
-    fixed.convertTo(disparity, CV_32F, 1.0 / 16.0);
+    fixed(inside).convertTo(disparity, CV_32F, 1.0 / 16.0);
   } else {
     auto right_matcher = cv::ximgproc::createRightMatcher(sgbm);
     cv::Mat fixed_right, filtered;
-    right_matcher->compute(right, left, fixed_right);
+    right_matcher->compute(padded_right, padded_left, fixed_right);
     auto wls = cv::ximgproc::createDisparityWLSFilter(sgbm);
     wls->setLambda(o.wls_lambda);
     wls->setSigmaColor(o.wls_sigma);
-    wls->filter(fixed, left, filtered, fixed_right);
-    filtered.convertTo(disparity, CV_32F, 1.0 / 16.0);
+    wls->filter(fixed, padded_left, filtered, fixed_right);
+    filtered(inside).convertTo(disparity, CV_32F, 1.0 / 16.0);
     const cv::Mat confidence = wls->getConfidenceMap();  // 0..255
-    if (!confidence.empty()) disparity.setTo(0, confidence < o.wls_min_confidence * 255.0);
+    if (!confidence.empty() && o.wls_min_confidence > 0) disparity.setTo(0, confidence(inside) < o.wls_min_confidence * 255.0);
   }
   cv::threshold(disparity, disparity, 0, 0, cv::THRESH_TOZERO);
   return disparity;

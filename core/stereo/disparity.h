@@ -15,7 +15,7 @@ struct DisparityOptions {
   int max_lr_difference = 1; // px; left-right check (-1: off)
   bool wls = false;          // weighted-least-squares filtering (denser, smoother)
   double wls_lambda = 8000, wls_sigma = 1.5;
-  double wls_min_confidence = 0.5;  // WLS: pixels whose confidence is below this share of the best are invalid
+  double wls_min_confidence = 0.0;  // WLS: pixels whose confidence is below this share of the best are invalid (0: keep all)
 };
 
 // left, right: 8-bit grey of one size. Returns CV_32F disparity in px, 0 where there is none.

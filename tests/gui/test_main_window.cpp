@@ -1,5 +1,6 @@
 // GUI tests (QtTest) under Xvfb: the new-project flow to a sparse model, the viewport's picture,
 // cancelling, the generated parameter panel, and the offscreen renderer against the viewport.
+#include <fstream>
 #include <iostream>
 
 #include <QApplication>
@@ -22,6 +23,7 @@
 #include "io/ply_mesh.h"
 #include "mesh/mesh_cleanup.h"
 #include "pipeline/hole_edits.h"
+#include "pipeline/stereo_project.h"
 #include "widgets/export_dialog.h"
 #include "widgets/holes_panel.h"
 #include "widgets/image_browser.h"
@@ -538,6 +540,58 @@ class GuiTest : public QObject {
     const QString log = w.logText();
     QVERIFY2(log.contains("could not be placed: kermit000.jpg, kermit001.jpg"), qPrintable(log.right(600)));
     QVERIFY(log.contains("too little overlap"));
+  }
+
+  // A stereo-rig project (six KITTI frames): Run all makes the cloud with stereo-rig (dense is not
+  // shown and not run), the tree item carries the per-step table, and the viewport shows the cloud.
+  void stereoRigProjectShowsItsStageTableAndCloud() {
+    const fs::path k = requireDataset("kitti_odometry_06_stereo");
+    if (k.empty()) {
+      if (inCI()) QFAIL("kitti_odometry_06_stereo missing (required in CI)");
+      QSKIP("kitti_odometry_06_stereo not found (set PARALLAX_DATASETS)");
+    }
+    const fs::path seq = dir_->path() / "kitti6";
+    fs::create_directories(seq / "l"), fs::create_directories(seq / "r");
+    for (int i = 0; i < 6; ++i) {
+      char n[16];
+      std::snprintf(n, sizeof n, "%06d.png", i);
+      fs::copy_file(k / "image_l" / n, seq / "l" / n, fs::copy_options::overwrite_existing);
+      fs::copy_file(k / "image_r" / n, seq / "r" / n, fs::copy_options::overwrite_existing);
+    }
+    {
+      std::ifstream in(k / "poses.txt");
+      std::ofstream out(seq / "poses.txt");
+      std::string line;
+      for (int i = 0; i < 6 && std::getline(in, line); ++i) out << line << "\n";
+    }
+    Pipeline pipeline;
+    Project p = Project::create(seq / "project", seq / "l");
+    importStereoSequence(pipeline, p, readStereoSequence(seq / "l", seq / "r", k / "calib.txt", seq / "poses.txt"), Progress());
+    MainWindow w;
+    w.show();
+    QVERIFY(w.openProject(QString::fromStdString((seq / "project").string())));
+    QVERIFY(!w.tree()->item("stereo")->isHidden());
+    QVERIFY(w.tree()->item("dense")->isHidden());
+    QSignalSpy spy(&w, &MainWindow::runFinished);
+    w.runStages({"stereo-rig", "dense"}, false);
+    QVERIFY(spy.wait(120000));
+    QCOMPARE(spy.first().at(1).toBool(), false);  // not cancelled
+    const Project done = Project::open(seq / "project");
+    QVERIFY(done.stages.count("stereo-rig") && done.stages.at("stereo-rig").status == "done");
+    QVERIFY(!done.stages.count("dense") || done.stages.at("dense").status == "never");
+    QTreeWidgetItem* item = w.tree()->item("stereo");
+    QVERIFY2(item->text(1).contains("from 6 keyframes"), qPrintable(item->text(1)));
+    QCOMPARE(item->childCount(), 5);
+    QVERIFY2(item->child(1)->text(0).contains("agree in 3D") && item->child(1)->text(1).contains("%"), qPrintable(item->child(1)->text(1)));
+    w.tree()->setCurrentItem(item);
+    w.viewport()->vtkWidget()->setFixedSize(640, 480);
+    w.viewport()->setView("iso");
+    QTest::qWait(200);
+    const QImage shot = w.viewport()->screenshot();
+    saveShot(w.grab().toImage(), "stereo_rig.png");
+    const PixelStats st = stats(shot, kBackground);
+    std::cout << "[ MEASURED ] stereo rig cloud (6 KITTI frames): coverage " << st.coverage << "\n";
+    QVERIFY2(st.coverage > 0.03, qPrintable(QString("coverage %1").arg(st.coverage)));
   }
 
   void cleanupTestCase() { dir_.reset(); }

@@ -118,6 +118,12 @@ bool ImageBrowser::showMap(const ProjectImage& im) {
   const bool depth = map_mode_ == "depth";
   // PMVS grows patches, not a depth map per photo: maps left by an earlier PatchMatch run would
   // not belong to the cloud on show.
+  if (project_->isStereo()) {
+    view_->clear();
+    caption_->setText(tr("%1: a stereo-rig project makes a disparity per keyframe, not a %2 per photo (see the stereo rig cloud)")
+                          .arg(QString::fromStdString(im.name), depth ? tr("depth map") : tr("normal map")));
+    return false;
+  }
   const auto rec = project_->stages.find("dense");
   if (rec != project_->stages.end() && rec->second.status == "done" && rec->second.summary.value("method", std::string()) == "pmvs") {
     view_->clear();

@@ -377,6 +377,10 @@ void MainWindow::runStages(const QStringList& stages_in, bool force) {
   QStringList stages = stages_in;
   if (stages.isEmpty())
     for (const auto& n : pipeline_.stageNames()) stages << QString::fromStdString(n);
+  // Stages this project does not use (dense in a stereo-rig project, stereo-rig elsewhere) are left out.
+  for (int i = stages.size() - 1; i >= 0; --i)
+    if (pipeline_.find(stages[i].toStdString()) && !pipeline_.applies(*project_, stages[i].toStdString())) stages.removeAt(i);
+  if (stages.isEmpty()) return;
   progress_->setValue(0);
   progress_->setVisible(true);
   std::vector<std::string> names;
@@ -448,7 +452,7 @@ void MainWindow::showItem(const QString& key) {
   if (key == "images" || key == "cameras" || key == "features" || key == "match" || key == "sfm") {
     dense = false;
     mode = "points";
-  } else if (key == "dense") {
+  } else if (key == "dense" || key == "stereo") {
     mode = "points";
   } else if (key == "mesh") {
     mesh_file = raw;

@@ -9,7 +9,8 @@ namespace {
 const char* kKeys[][3] = {
     // key, label, stage whose parameters the item shows
     {"images", "Images", "import"},     {"cameras", "Cameras", "import"}, {"features", "Features", "features"},
-    {"match", "Matches", "match"},      {"sfm", "Sparse cloud", "sfm"},   {"dense", "Dense cloud", "dense"},
+    {"match", "Matches", "match"},      {"sfm", "Sparse cloud", "sfm"},   {"stereo", "Stereo rig cloud", "stereo-rig"},
+    {"dense", "Dense cloud", "dense"},
     {"mesh", "Mesh", "mesh"},           {"holes", "Holes", "holes"},      {"texture", "Texture", "texture"},
     {"export", "Exported model", "export"},
 };
@@ -22,7 +23,7 @@ ProjectTree::ProjectTree(QWidget* parent) : QTreeWidget(parent) {
   header()->setStretchLastSection(true);
   // Wide enough for "12 / 12 registered, 4521 points" beside the item names at the default size.
   setMinimumWidth(360);
-  setRootIsDecorated(false);
+  setRootIsDecorated(true);
   for (const auto& k : kKeys) {
     auto* it = new QTreeWidgetItem(this, {tr(k[1]), tr("—")});
     it->setData(0, Qt::UserRole, QString(k[0]));
@@ -49,6 +50,11 @@ void ProjectTree::refresh(const Project* p) {
     item(key)->setToolTip(1, text);
   };
   for (const auto& k : kKeys) item(k[0])->setText(1, tr("—"));
+  // A stereo-rig project makes its dense cloud with stereo-rig; the others with dense.
+  const bool stereo = p && p->isStereo();
+  item("stereo")->setHidden(!stereo);
+  item("dense")->setHidden(stereo);
+  qDeleteAll(item("stereo")->takeChildren());
   if (!p) return;
   auto status = [&](const std::string& stage) -> const StageRecord* {
     auto it = p->stages.find(stage);
@@ -80,6 +86,10 @@ void ProjectTree::refresh(const Project* p) {
                      .arg(r->summary.value("depth_maps", 0))
                      .arg(r->summary.value("views", 0)) + stale(r));
   else set("dense", tr("not run"));
+  if (const auto* r = status("stereo-rig"); r && r->status != "never") {
+    set("stereo", tr("%1 points from %2 keyframes").arg(r->summary.value("points", 0)).arg(r->summary.value("keyframes", 0)) + stale(r));
+    addStereoTable(r->summary);
+  } else set("stereo", tr("not run"));
   if (const auto* r = status("mesh"); r && r->status != "never")
     set("mesh", tr("%1 vertices, %2 faces, %3 pieces")
                     .arg(r->summary.value("vertices", 0))
@@ -96,8 +106,44 @@ void ProjectTree::refresh(const Project* p) {
     set("export", tr("%1 files in export/").arg(r->summary.contains("files") ? int(r->summary["files"].size()) : 0) + stale(r));
   else set("export", tr("not run"));
   // Known cameras: the sparse stages were given, not computed.
-  if (const auto* r = status("sfm"); r && r->status == "provided")
+  if (const auto* r = status("sfm"); r && r->status == "provided") {
     set("sfm", tr("%1 known cameras (given)").arg(r->summary.value("registered", 0)));
+    set("features", tr("not needed (cameras given)"));
+    set("match", tr("not needed (cameras given)"));
+  }
+}
+
+void ProjectTree::addStereoTable(const nlohmann::json& summary) {
+  // The per-step table of the stereo fusion, per keyframe (mean): points kept and time spent.
+  QTreeWidgetItem* parent = item("stereo");
+  const nlohmann::json m = summary.value("per_keyframe_mean", nlohmann::json::object());
+  if (!m.contains("points") || !m.contains("ms")) return;
+  const auto& pts = m["points"];
+  const auto& pct = m["percent_accepted"];
+  const auto& ms = m["ms"];
+  auto row = [&](const QString& label, const QString& value, const QString& why) {
+    auto* it = new QTreeWidgetItem(parent, {label, value});
+    it->setData(0, Qt::UserRole, QString("stereo"));
+    it->setData(0, Qt::UserRole + 1, QString("stereo-rig"));
+    it->setToolTip(0, why);
+    it->setToolTip(1, why);
+  };
+  auto count = [&](const char* key, const char* share) {
+    QString v = QString::number(pts.value(key, 0L));
+    if (share) v += tr(" (%1 %)").arg(pct.value(share, 0.0), 0, 'f', 2);
+    return v;
+  };
+  row(tr("Points per keyframe: stereo"), count("disparity", nullptr), tr("Pixels with a disparity (a 3D point) per keyframe, on average"));
+  row(tr("… agree in 3D"), count("geometric", "geometric"), tr("Points that the neighbouring keyframes' own stereo puts at the same place"));
+  row(tr("… look alike"), count("photometric", "photometric"), tr("Points whose neighbourhood looks the same in the neighbouring keyframes (moving cars drop out here)"));
+  row(tr("… kept"), count("fused", "fused"), tr("Points left after the stray-point filter and the voxel grid"));
+  row(tr("Time per keyframe"), tr("%1 ms").arg(ms.value("total", 0.0), 0, 'f', 0),
+      tr("Stereo matching %1 ms, multi-view checks %2 ms, outliers %3 ms, voxel grid %4 ms")
+          .arg(ms.value("stereo", 0.0), 0, 'f', 1)
+          .arg(ms.value("multiview", 0.0), 0, 'f', 1)
+          .arg(ms.value("outliers", 0.0), 0, 'f', 1)
+          .arg(ms.value("voxel", 0.0), 0, 'f', 1));
+  parent->setExpanded(true);
 }
 
 }  // namespace parallax::ui

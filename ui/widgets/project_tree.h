@@ -3,6 +3,8 @@
 // and the stages still to come), each item with its status and counts.
 #include <QTreeWidget>
 
+#include <nlohmann/json.hpp>
+
 #include "project/project.h"
 
 namespace parallax::ui {
@@ -12,9 +14,12 @@ class ProjectTree : public QTreeWidget {
  public:
   explicit ProjectTree(QWidget* parent = nullptr);
   void refresh(const Project* project);
-  // Item for a key: "images", "cameras", "features", "match", "sfm", "dense", "mesh", "texture".
+  // Item for a key: "images", "cameras", "features", "match", "sfm", "stereo", "dense", "mesh", "texture".
   QTreeWidgetItem* item(const QString& key) const;
   static QString stageOf(QTreeWidgetItem* item);  // pipeline stage shown by the item ("" for none)
+
+ private:
+  void addStereoTable(const nlohmann::json& summary);
 
  signals:
   void stageSelected(QString stage);

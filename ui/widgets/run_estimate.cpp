@@ -11,6 +11,7 @@ double RunEstimate::weight(const std::string& s) {
   if (s == "match") return 6;
   if (s == "sfm") return 8;
   if (s == "dense") return 45;
+  if (s == "stereo-rig") return 10;
   if (s == "mesh") return 15;
   if (s == "holes") return 3;
   if (s == "texture") return 8;
