@@ -1,5 +1,6 @@
 // Known-camera files: Middlebury *_par.txt, Strecha .camera, robovision HALCON intrinsics and
-// extrinsics, and known_intrinsics.json. The first byte picks the format.
+// extrinsics, known_intrinsics.json, and a KITTI odometry folder (calib.txt + poses.txt). The first
+// byte picks the format.
 #include "base/error.h"
 #include "fuzz_input.h"
 #include "io/known_cameras.h"
@@ -7,7 +8,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace parallax;
   if (size == 0) return 0;
-  const int kind = data[0] % 4;
+  const int kind = data[0] % 5;
   ++data;
   --size;
   const auto root = fuzz::scratchDir() / ("cams" + std::to_string(kind));
@@ -26,6 +27,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       fuzz::writeText(root / "extrinsics_camera01.txt", parts[1]);
       fuzz::writeText(root / "camera01.png", "");
       (void)readKnownCameras(root, "robovision");
+    } else if (kind == 4) {
+      const auto parts = fuzz::splitParts(data, size, 2);
+      fuzz::writeText(root / "calib.txt", parts[0]);
+      fuzz::writeText(root / "poses.txt", parts[1]);
+      (void)readKnownCameras(root, "kitti");
     } else {
       fuzz::writeText(root / "known_intrinsics.json", std::string(reinterpret_cast<const char*>(data), size));
       (void)readKnownIntrinsics(root / "known_intrinsics.json");

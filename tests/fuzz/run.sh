@@ -49,6 +49,10 @@ if [ ! -d "$SEEDS/fuzz_image" ]; then
     { printf '\x02'; grep -v '^#' "$R/intrinsics_camera01.txt" | grep -v '^$'; printf '\n====\n'; cat "$R/extrinsics_camera01.txt"; } \
       > "$SEEDS/fuzz_known_cameras/robovision"
   fi
+  K="$DATA/kitti_odometry_06_stereo"
+  if [ -f "$K/calib.txt" ]; then
+    { printf '\x04'; cat "$K/calib.txt"; printf '\n====\n'; head -n 3 "$K/poses.txt"; } > "$SEEDS/fuzz_known_cameras/kitti"
+  fi
   printf '\x03{"a.png": {"model": "PINHOLE", "width": 640, "height": 480, "params": [500, 500, 320, 240]}}' \
     > "$SEEDS/fuzz_known_cameras/intrinsics"
 fi

@@ -128,6 +128,14 @@ TEST(KittiStereo, StageOnAll51FramesThroughTheCliAndOnToAMesh) {
     std::printf("T_photo %s: %s\n", thresholds[i], r["per_keyframe_mean"].dump().c_str());
   }
   EXPECT_GT(photometric[0], 2 * photometric[1]);
+
+  // The same poses as a COLMAP text model (this project's sparse/): the same cloud.
+  const fs::path q = dir / "from_colmap";
+  ASSERT_EQ(runCommand(cli + " import-stereo " + q.string() + " --left " + (k / "image_l").string() + " --right " + (k / "image_r").string() +
+                           " --calib " + (k / "calib.txt").string() + " --poses " + (p / "sparse").string() + " -q", &out), 0) << out;
+  ASSERT_EQ(runCommand(cli + " stereo-rig " + q.string() + " -q", &out), 0) << out;
+  const size_t colmap_points = Project::open(q).stages.at("stereo-rig").summary.value("points", size_t(0));
+  EXPECT_NEAR(static_cast<double>(colmap_points), s.value("points", 0.0), 0.001 * s.value("points", 0.0));
 }
 
 TEST(KittiStereo, CancellingLeavesTheProjectAsItWas) {
