@@ -84,6 +84,8 @@ std::map<std::string, std::string> artifactsOf(const fs::path& proj, const std::
     // resumes from, not a result.
     a = folderDigest(proj / "dense" / "sparse");
     a["fused.ply"] = fs::exists(proj / "dense" / "fused.ply") ? hashFileContent(proj / "dense" / "fused.ply") : "<missing>";
+  } else if (stage == "stereo-rig") {
+    a = folderDigest(proj / "dense");  // the cloud, the keyframes' cameras and photos
   } else if (stage == "mesh") {
     // Open3D's threaded Poisson solver sums in a varying order: the surface differs run to run in
     // its last digits. Its measures stand for it (compared within a tolerance, see sameResult).
@@ -129,7 +131,8 @@ std::string summaryWithoutTimes(nlohmann::json j) {
   if (j.is_object()) {
     for (auto it = j.begin(); it != j.end();) {
       const std::string& k = it.key();
-      if (k.find("seconds") != std::string::npos || k.find("peak_memory") != std::string::npos || k.find("reused") != std::string::npos)
+      if (k.find("seconds") != std::string::npos || k.find("peak_memory") != std::string::npos || k.find("reused") != std::string::npos ||
+          k == "ms")
         it = j.erase(it);
       else {
         it.value() = nlohmann::json::parse(summaryWithoutTimes(it.value()));
@@ -188,6 +191,39 @@ class CrashSafety : public ::testing::Test {
     for (const auto& s : kSparse) sparse_.artifacts[s] = artifactsOf(sparse_.dir, s);
   }
   static void TearDownTestSuite() { delete dir_; }
+
+  // A stereo-rig project of the first 8 KITTI frames, run through stereo-rig (empty without the data set).
+  static const Reference& stereo() {
+    if (stereo_.dir.empty()) {
+      const fs::path k = requireDataset("kitti_odometry_06_stereo");
+      if (k.empty()) return stereo_;
+      const fs::path seq = dir_->path() / "kitti8";
+      fs::create_directories(seq / "l"), fs::create_directories(seq / "r");
+      std::ifstream in(k / "poses.txt");
+      std::ofstream poses(seq / "poses.txt");
+      std::string line;
+      for (int i = 0; i < 8 && std::getline(in, line); ++i) {
+        char n[16];
+        std::snprintf(n, sizeof n, "%06d.png", i);
+        fs::copy_file(k / "image_l" / n, seq / "l" / n);
+        fs::copy_file(k / "image_r" / n, seq / "r" / n);
+        poses << line << "\n";
+      }
+      poses.close();
+      const fs::path dir = dir_->path() / "reference-stereo";
+      std::string out;
+      EXPECT_EQ(runCommand(cliPath() + " import-stereo " + dir.string() + " --left " + (seq / "l").string() + " --right " +
+                               (seq / "r").string() + " --calib " + (k / "calib.txt").string() + " --poses " + (seq / "poses.txt").string() +
+                               " -q && " + cliPath() + " run --project " + dir.string() + " --until stereo-rig -q --threads 2",
+                           &out),
+                0)
+          << out;
+      stereo_.stages = {"import", "features", "match", "sfm", "stereo-rig"};
+      for (const auto& s : stereo_.stages) stereo_.artifacts[s] = artifactsOf(dir, s);
+      stereo_.dir = dir;
+    }
+    return stereo_;
+  }
 
   // The sparse reference carried on to an exported model, made the first time a surface stage
   // asks. Small on purpose (dense at 240 px, 2 rounds; a depth-7 mesh): a trial reruns a stage in full.
@@ -308,10 +344,10 @@ class CrashSafety : public ::testing::Test {
   }
 
   static TempDir* dir_;
-  static Reference sparse_, surface_;
+  static Reference sparse_, surface_, stereo_;
 };
 TempDir* CrashSafety::dir_ = nullptr;
-Reference CrashSafety::sparse_, CrashSafety::surface_;
+Reference CrashSafety::sparse_, CrashSafety::surface_, CrashSafety::stereo_;
 
 int trialsPerStage() {
   const char* e = std::getenv("PARALLAX_KILL_TRIALS");
@@ -325,6 +361,13 @@ TEST_F(CrashSafety, FeaturesKilledAtRandomMoments) { killHarness(sparse_, "featu
 TEST_F(CrashSafety, MatchKilledAtRandomMoments) { killHarness(sparse_, "match", trialsPerStage(), 303); }
 TEST_F(CrashSafety, SfmKilledAtRandomMoments) { killHarness(sparse_, "sfm", trialsPerStage(), 404); }
 TEST_F(CrashSafety, DenseKilledAtRandomMoments) { killHarness(surface(), "dense", trialsPerStage(), 505); }
+TEST_F(CrashSafety, StereoRigKilledAtRandomMoments) {
+  if (stereo().dir.empty()) {
+    if (inCI()) FAIL() << "kitti_odometry_06_stereo missing (required in CI)";
+    GTEST_SKIP() << "kitti_odometry_06_stereo not found (set PARALLAX_DATASETS)";
+  }
+  killHarness(stereo(), "stereo-rig", trialsPerStage(), 555);
+}
 TEST_F(CrashSafety, MeshKilledAtRandomMoments) { killHarness(surface(), "mesh", trialsPerStage(), 606); }
 TEST_F(CrashSafety, HolesKilledAtRandomMoments) { killHarness(surface(), "holes", trialsPerStage(), 707); }
 TEST_F(CrashSafety, TextureKilledAtRandomMoments) { killHarness(surface(), "texture", trialsPerStage(), 808); }
