@@ -1,6 +1,7 @@
 #include "stereo/stereo_rig.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -46,7 +47,7 @@ bool parseMatrixLine(const std::string& line, const fs::path& file, int line_no,
   const auto colon = rest.find(':');
   if (colon != std::string::npos) {
     label = rest.substr(0, colon);
-    label.erase(std::remove_if(label.begin(), label.end(), ::isspace), label.end());
+    label.erase(std::remove_if(label.begin(), label.end(), [](unsigned char c) { return std::isspace(c) != 0; }), label.end());
     rest = rest.substr(colon + 1);
   }
   std::istringstream in(rest);
@@ -129,7 +130,7 @@ std::vector<std::string> listPhotos(const fs::path& dir) {
   for (const auto& e : fs::directory_iterator(dir, ec)) {
     if (!e.is_regular_file()) continue;
     std::string ext = e.path().extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     if (isImageExtension(e.path()) || ext == ".bmp" || ext == ".pgm" || ext == ".ppm") names.push_back(e.path().filename().string());
   }
   std::sort(names.begin(), names.end());

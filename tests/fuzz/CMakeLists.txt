@@ -27,7 +27,8 @@ add_library(loaders STATIC
   ${CORE}/base/atomic_file.cpp ${CORE}/base/log.cpp ${CORE}/camera/camera.cpp
   ${CORE}/scene/point_cloud.cpp ${CORE}/scene/reconstruction.cpp ${CORE}/mesh/triangle_mesh.cpp
   ${CORE}/io/model_io.cpp ${CORE}/io/ply_cloud.cpp ${CORE}/io/ply_mesh.cpp ${CORE}/io/known_cameras.cpp
-  ${CORE}/io/database.cpp ${CORE}/io/image_metadata.cpp ${CORE}/io/sensor_table.cpp ${CORE}/project/project.cpp)
+  ${CORE}/io/database.cpp ${CORE}/io/image_metadata.cpp ${CORE}/io/sensor_table.cpp ${CORE}/project/project.cpp
+  ${CORE}/stereo/stereo_rig.cpp)
 target_include_directories(loaders PUBLIC ${CORE} ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(loaders PUBLIC PARALLAX_VERSION="fuzz")
 target_compile_options(loaders PUBLIC ${SAN} -fsanitize=fuzzer-no-link)

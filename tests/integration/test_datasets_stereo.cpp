@@ -221,15 +221,25 @@ TEST(KittiStereo, BadSequencesAreRefusedWithTheReason) {
 }
 
 // No odometry: sfm finds the left cameras' poses (intrinsics fixed from P0), stereo-rig brings
-// them to metres with the baseline. The distance driven must match poses.txt (measured 0.3 % off).
+// them to metres with the baseline. On frames 0-20 (21 frames, to keep CI short: all 51 take 130 s,
+// +0.73 %) the distance driven must match poses.txt (measured +0.81 %; bound 3 %).
 TEST(KittiStereo, WithoutOdometrySfmPosesAreScaledByTheBaseline) {
   PARALLAX_REQUIRE_DATASET(k, "kitti_odometry_06_stereo");
   TempDir dir("kitti-sfm");
+  const int frames = 21;
+  for (const char* side : {"image_l", "image_r"}) {
+    fs::create_directories(dir / side);
+    for (int i = 0; i < frames; ++i) {
+      char n[16];
+      std::snprintf(n, sizeof n, "%06d.png", i);
+      fs::copy_file(k / side / n, dir / side / n);
+    }
+  }
   const fs::path p = dir / "project";
   std::string out;
   const std::string cli = cliPath();
-  ASSERT_EQ(runCommand(cli + " import-stereo " + p.string() + " --left " + (k / "image_l").string() + " --right " + (k / "image_r").string() +
-                           " --calib " + (k / "calib.txt").string(), &out), 0) << out;
+  ASSERT_EQ(runCommand(cli + " import-stereo " + p.string() + " --left " + (dir / "image_l").string() + " --right " +
+                           (dir / "image_r").string() + " --calib " + (k / "calib.txt").string(), &out), 0) << out;
   EXPECT_NE(out.find("no poses given"), std::string::npos) << out;
   ASSERT_EQ(runCommand(cli + " run --project " + p.string() + " --until stereo-rig", &out), 0) << out;
   EXPECT_NE(out.find("sfm       done"), std::string::npos) << out;
@@ -237,12 +247,12 @@ TEST(KittiStereo, WithoutOdometrySfmPosesAreScaledByTheBaseline) {
   const auto truth = readKittiPoses(k / "poses.txt");
   std::map<std::string, Eigen::Vector3d> ours;
   for (const auto& [id, img] : scaled.images) ours[img.name] = img.center();
-  ASSERT_TRUE(ours.count("000000.png") && ours.count("000050.png")) << ours.size() << " keyframes";
+  ASSERT_TRUE(ours.count("000000.png") && ours.count("000020.png")) << ours.size() << " keyframes";
   auto centre = [&](int i) { return Eigen::Vector3d(-truth[i].first.transpose() * truth[i].second); };
-  const double driven = (centre(50) - centre(0)).norm(), measured = (ours["000050.png"] - ours["000000.png"]).norm();
+  const double driven = (centre(frames - 1) - centre(0)).norm(), measured = (ours["000020.png"] - ours["000000.png"]).norm();
   std::printf("driven %.3f m (poses.txt), %.3f m from sfm scaled by the baseline (%+.2f %%)\n", driven, measured, 100 * (measured / driven - 1));
   EXPECT_NEAR(measured / driven, 1.0, 0.03);
-  EXPECT_GT(Project::open(p).stages.at("stereo-rig").summary.value("points", 0), 200000);
+  EXPECT_GT(Project::open(p).stages.at("stereo-rig").summary.value("points", 0), 50000);
 }
 
 // Bench, not CI (tests/bench/stereo_rig.sh): our PatchMatch dense stage on the left photos of
