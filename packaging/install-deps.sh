@@ -5,7 +5,7 @@ set -euo pipefail
 
 PKGS=(
   build-essential cmake ninja-build ccache pkg-config file
-  libopencv-dev libeigen3-dev libceres-dev libsqlite3-dev libexiv2-dev
+  libopencv-dev libopencv-contrib-dev libeigen3-dev libceres-dev libsqlite3-dev libexiv2-dev
   nlohmann-json3-dev libcli11-dev libgtest-dev libtbb-dev libnanoflann-dev
   libxxhash-dev libjpeg-dev zlib1g-dev libcgal-dev libopenmesh-dev libassimp-dev libopen3d-dev
   meshlab blender python3-numpy assimp-utils

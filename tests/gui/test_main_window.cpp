@@ -551,22 +551,10 @@ class GuiTest : public QObject {
       QSKIP("kitti_odometry_06_stereo not found (set PARALLAX_DATASETS)");
     }
     const fs::path seq = dir_->path() / "kitti6";
-    fs::create_directories(seq / "l"), fs::create_directories(seq / "r");
-    for (int i = 0; i < 6; ++i) {
-      char n[16];
-      std::snprintf(n, sizeof n, "%06d.png", i);
-      fs::copy_file(k / "image_l" / n, seq / "l" / n, fs::copy_options::overwrite_existing);
-      fs::copy_file(k / "image_r" / n, seq / "r" / n, fs::copy_options::overwrite_existing);
-    }
-    {
-      std::ifstream in(k / "poses.txt");
-      std::ofstream out(seq / "poses.txt");
-      std::string line;
-      for (int i = 0; i < 6 && std::getline(in, line); ++i) out << line << "\n";
-    }
+    copyKittiFrames(k, seq, 6);
     Pipeline pipeline;
     Project p = Project::create(seq / "project", seq / "l");
-    importStereoSequence(pipeline, p, readStereoSequence(seq / "l", seq / "r", k / "calib.txt", seq / "poses.txt"), Progress());
+    importStereoSequence(pipeline, p, readStereoSequence(seq / "l", seq / "r", seq / "calib.txt", seq / "poses.txt"), Progress());
     MainWindow w;
     w.show();
     QVERIFY(w.openProject(QString::fromStdString((seq / "project").string())));

@@ -198,22 +198,11 @@ class CrashSafety : public ::testing::Test {
       const fs::path k = requireDataset("kitti_odometry_06_stereo");
       if (k.empty()) return stereo_;
       const fs::path seq = dir_->path() / "kitti8";
-      fs::create_directories(seq / "l"), fs::create_directories(seq / "r");
-      std::ifstream in(k / "poses.txt");
-      std::ofstream poses(seq / "poses.txt");
-      std::string line;
-      for (int i = 0; i < 8 && std::getline(in, line); ++i) {
-        char n[16];
-        std::snprintf(n, sizeof n, "%06d.png", i);
-        fs::copy_file(k / "image_l" / n, seq / "l" / n);
-        fs::copy_file(k / "image_r" / n, seq / "r" / n);
-        poses << line << "\n";
-      }
-      poses.close();
+      copyKittiFrames(k, seq, 8);
       const fs::path dir = dir_->path() / "reference-stereo";
       std::string out;
       EXPECT_EQ(runCommand(cliPath() + " import-stereo " + dir.string() + " --left " + (seq / "l").string() + " --right " +
-                               (seq / "r").string() + " --calib " + (k / "calib.txt").string() + " --poses " + (seq / "poses.txt").string() +
+                               (seq / "r").string() + " --calib " + (seq / "calib.txt").string() + " --poses " + (seq / "poses.txt").string() +
                                " -q && " + cliPath() + " run --project " + dir.string() + " --until stereo-rig -q --threads 2",
                            &out),
                 0)

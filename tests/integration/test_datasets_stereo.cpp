@@ -160,20 +160,8 @@ TEST(KittiStereo, BadSequencesAreRefusedWithTheReason) {
   TempDir dir("kitti-bad");
   // A five-frame copy to spoil in different ways.
   auto make = [&](const std::string& name) {
-    const fs::path s = dir / name;
-    fs::create_directories(s / "l"), fs::create_directories(s / "r");
-    std::ifstream poses(k / "poses.txt");
-    std::ofstream five(s / "poses.txt");
-    std::string line;
-    for (int i = 0; i < 5 && std::getline(poses, line); ++i) {
-      char n[16];
-      std::snprintf(n, sizeof n, "%06d.png", i);
-      fs::copy_file(k / "image_l" / n, s / "l" / n);
-      fs::copy_file(k / "image_r" / n, s / "r" / n);
-      five << line << "\n";
-    }
-    fs::copy_file(k / "calib.txt", s / "calib.txt");
-    return s;
+    copyKittiFrames(k, dir / name, 5);
+    return dir / name;
   };
   const std::string cli = cliPath();
   auto run = [&](const fs::path& s, std::string* out) {
@@ -227,19 +215,12 @@ TEST(KittiStereo, WithoutOdometrySfmPosesAreScaledByTheBaseline) {
   PARALLAX_REQUIRE_DATASET(k, "kitti_odometry_06_stereo");
   TempDir dir("kitti-sfm");
   const int frames = 21;
-  for (const char* side : {"image_l", "image_r"}) {
-    fs::create_directories(dir / side);
-    for (int i = 0; i < frames; ++i) {
-      char n[16];
-      std::snprintf(n, sizeof n, "%06d.png", i);
-      fs::copy_file(k / side / n, dir / side / n);
-    }
-  }
+  copyKittiFrames(k, dir.path(), frames);
   const fs::path p = dir / "project";
   std::string out;
   const std::string cli = cliPath();
-  ASSERT_EQ(runCommand(cli + " import-stereo " + p.string() + " --left " + (dir / "image_l").string() + " --right " +
-                           (dir / "image_r").string() + " --calib " + (k / "calib.txt").string(), &out), 0) << out;
+  ASSERT_EQ(runCommand(cli + " import-stereo " + p.string() + " --left " + (dir / "l").string() + " --right " +
+                           (dir / "r").string() + " --calib " + (dir / "calib.txt").string(), &out), 0) << out;
   EXPECT_NE(out.find("no poses given"), std::string::npos) << out;
   ASSERT_EQ(runCommand(cli + " run --project " + p.string() + " --until stereo-rig", &out), 0) << out;
   EXPECT_NE(out.find("sfm       done"), std::string::npos) << out;
@@ -264,13 +245,8 @@ TEST(KittiStereo, WithoutOdometrySfmPosesAreScaledByTheBaseline) {
 TEST(DatasetStereoLong, PatchMatchOnFrames0To45ForComparison) {
   PARALLAX_REQUIRE_DATASET(k, "kitti_odometry_06_stereo");
   TempDir dir("kitti-patchmatch");
-  const fs::path images = dir / "left46";
-  fs::create_directories(images);
-  for (int i = 0; i < 46; ++i) {
-    char n[16];
-    std::snprintf(n, sizeof n, "%06d.png", i);
-    fs::copy_file(k / "image_l" / n, images / n);
-  }
+  copyKittiFrames(k, dir.path(), 46);
+  const fs::path images = dir / "l";
   const fs::path p = dir / "project";
   std::string out;
   const std::string cli = cliPath();

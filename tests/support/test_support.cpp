@@ -1,5 +1,7 @@
 #include "support/test_support.h"
 
+#include <fstream>
+
 #include "eval/synthetic_scene.h"
 #include "mesh/holes.h"
 #include "mesh/mesh_cleanup.h"
@@ -98,6 +100,22 @@ int runCommand(const std::string& cmd, std::string* output) {
 [[maybe_unused]] const bool kPassiveOpenMp = (restartWithPassiveOpenMpWait(), true);
 
 std::string cliPath() { return PARALLAX_CLI; }
+
+void copyKittiFrames(const fs::path& kitti, const fs::path& dir, int frames) {
+  fs::create_directories(dir / "l");
+  fs::create_directories(dir / "r");
+  std::ifstream in(kitti / "poses.txt");
+  std::ofstream poses(dir / "poses.txt");
+  std::string line;
+  for (int i = 0; i < frames && std::getline(in, line); ++i) {
+    char name[16];
+    std::snprintf(name, sizeof name, "%06d.png", i);
+    fs::copy_file(kitti / "image_l" / name, dir / "l" / name, fs::copy_options::overwrite_existing);
+    fs::copy_file(kitti / "image_r" / name, dir / "r" / name, fs::copy_options::overwrite_existing);
+    poses << line << "\n";
+  }
+  fs::copy_file(kitti / "calib.txt", dir / "calib.txt", fs::copy_options::overwrite_existing);
+}
 
 std::vector<Eigen::Vector3f> cutRoundHoles(TriangleMesh& mesh, size_t count, float radius, float spacing, float rim_clearance,
                                            const std::function<bool(const Eigen::Vector3f&)>& accept) {

@@ -49,6 +49,10 @@ double texturedPhotoDifference(const Project& project, size_t view, double* cove
 std::vector<Eigen::Vector3f> cutRoundHoles(TriangleMesh& mesh, size_t count, float radius, float spacing, float rim_clearance,
                                            const std::function<bool(const Eigen::Vector3f&)>& accept = {});
 
+// The first `frames` frames of a KITTI odometry folder copied into dir: l/ and r/ (NNNNNN.png),
+// poses.txt (their poses) and calib.txt, a sequence of its own to cut down or spoil.
+void copyKittiFrames(const fs::path& kitti, const fs::path& dir, int frames);
+
 // A client program that must be there in CI (install-deps installs it), and may be missing elsewhere.
 bool haveClient(const std::string& name);
 // What Blender 3.4 (`blender -b`) sees in a model file: {"faces", "vertices", "images", "colours"}, or
