@@ -44,7 +44,7 @@ StereoImportResult importStereoSequence(const Pipeline& pipeline, Project& proje
   return r;
 }
 
-StereoSequence readProjectStereo(const Project& project) {
+StereoSequence readStereoRigFile(const Project& project) {
   const fs::path path = project.stereoRigPath();
   nlohmann::json j;
   try {
@@ -64,14 +64,18 @@ StereoSequence readProjectStereo(const Project& project) {
     throw Error(path.string(), e.what());
   }
   s.left_dir = project.imageDir();
-  if (!fs::exists(project.sparseDir() / "images.txt")) return s;
-  const Reconstruction rec = readColmapText(project.sparseDir());
+  return s;
+}
+
+void setPosesFrom(StereoSequence& s, const Reconstruction& rec) {
   std::map<std::string, const Image*> by_name;
   for (const auto& [id, img] : rec.images)
     if (img.registered) by_name[img.name] = &img;
-  for (auto& f : s.frames)
-    if (auto it = by_name.find(f.left); it != by_name.end()) f.has_pose = true, f.R = it->second->R(), f.t = it->second->t;
-  return s;
+  for (auto& f : s.frames) {
+    auto it = by_name.find(f.left);
+    f.has_pose = it != by_name.end();
+    if (f.has_pose) f.R = it->second->R(), f.t = it->second->t;
+  }
 }
 
 }  // namespace parallax

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "pipeline/pipeline.h"
+#include "scene/reconstruction.h"
 #include "stereo/stereo_rig.h"
 
 namespace parallax {
@@ -22,8 +23,10 @@ struct StereoImportResult {
 // Checks the whole sequence first (readStereoSequence), then writes the project. Throws Error.
 StereoImportResult importStereoSequence(const Pipeline& pipeline, Project& project, const StereoSequence& seq, const Progress& progress);
 
-// The project's sequence: the rig and frames from stereo_rig.json, the poses from sparse/ (frames
-// whose left photo is not registered have none). Throws Error naming the file.
-StereoSequence readProjectStereo(const Project& project);
+// The project's sequence from stereo_rig.json: the rig, the folders and the frames, without poses.
+// Throws Error naming the file.
+StereoSequence readStereoRigFile(const Project& project);
+// Poses from a model of the left photos (sparse/): frames whose left photo is not registered have none.
+void setPosesFrom(StereoSequence& sequence, const Reconstruction& model);
 
 }  // namespace parallax

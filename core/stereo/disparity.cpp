@@ -8,11 +8,15 @@
 
 namespace parallax {
 
+void checkDisparityOptions(const DisparityOptions& o) {
+  if (o.max_disparity <= 0 || o.max_disparity % 16 != 0) throw Error("stereo-rig.max_disparity", "must be a positive multiple of 16");
+  if (o.block_size < 1 || o.block_size % 2 == 0) throw Error("stereo-rig.block_size", "must be odd");
+}
+
 cv::Mat computeDisparity(const cv::Mat& left, const cv::Mat& right, const DisparityOptions& o) {
   if (left.empty() || right.empty() || left.size() != right.size() || left.type() != CV_8UC1 || right.type() != CV_8UC1)
     throw Error("disparity", "needs two 8-bit grey images of one size");
-  if (o.max_disparity <= 0 || o.max_disparity % 16 != 0) throw Error("stereo-rig.max_disparity", "must be a positive multiple of 16");
-  if (o.block_size < 1 || o.block_size % 2 == 0) throw Error("stereo-rig.block_size", "must be odd");
+  checkDisparityOptions(o);
   const int bs = o.block_size;
   // P1, P2: the usual smoothness penalties for one channel (8 and 32 per block pixel).
   auto sgbm = cv::StereoSGBM::create(0, o.max_disparity, bs, 8 * bs * bs, 32 * bs * bs, o.max_lr_difference, 63, o.uniqueness,

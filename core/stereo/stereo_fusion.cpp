@@ -206,6 +206,7 @@ PointCloud fuseStereoSequence(const StereoSequence& seq, const std::vector<int>&
   report = StereoFusionReport();
   if (o.neighbourhood < 1 || o.neighbourhood % 2 == 0) throw Error("stereo-rig.neighbourhood", "must be odd (1, 3, 5, ...)");
   if (o.ncc_window < 3 || o.ncc_window % 2 == 0) throw Error("stereo-rig.ncc_window", "must be odd and at least 3");
+  checkDisparityOptions(o.disparity);
   for (int k : keys)
     if (k < 0 || k >= static_cast<int>(seq.frames.size()) || !seq.frames[k].has_pose)
       throw Error("stereo-rig", "keyframe " + std::to_string(k) + " has no pose");

@@ -65,21 +65,35 @@ bool parseMatrixLine(const std::string& line, const fs::path& file, int line_no,
   return true;
 }
 
+struct MatrixLine {
+  std::string label;
+  Eigen::Matrix<double, 3, 4> P;
+  int line_no;
+};
+
+// Every 3x4 matrix of a file, one per line (empty lines skipped). what: "calibration" or "poses".
+std::vector<MatrixLine> readMatrixLines(const fs::path& path, const char* what) {
+  std::ifstream in(path);
+  if (!in) throw Error(path.string(), std::string("cannot open the ") + what + " file");
+  std::vector<MatrixLine> out;
+  std::string line;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    MatrixLine m;
+    m.line_no = ++line_no;
+    if (parseMatrixLine(line, path, line_no, m.label, m.P)) out.push_back(m);
+  }
+  return out;
+}
+
 }  // namespace
 
 StereoRig readKittiCalib(const fs::path& calib) {
-  std::ifstream in(calib);
-  if (!in) throw Error(calib.string(), "cannot open the calibration file");
   std::map<std::string, Eigen::Matrix<double, 3, 4>> labelled;
   std::vector<Eigen::Matrix<double, 3, 4>> unlabelled;
-  std::string line, label;
-  int line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    Eigen::Matrix<double, 3, 4> P;
-    if (!parseMatrixLine(line, calib, line_no, label, P)) continue;
-    if (label.empty()) unlabelled.push_back(P);
-    else labelled[label] = P;
+  for (const MatrixLine& m : readMatrixLines(calib, "calibration")) {
+    if (m.label.empty()) unlabelled.push_back(m.P);
+    else labelled[m.label] = m.P;
   }
   Eigen::Matrix<double, 3, 4> P0, P1;
   if (labelled.count("P0") && labelled.count("P1")) P0 = labelled["P0"], P1 = labelled["P1"];
@@ -104,20 +118,13 @@ StereoRig readKittiCalib(const fs::path& calib) {
 }
 
 std::vector<std::pair<Eigen::Matrix3d, Eigen::Vector3d>> readKittiPoses(const fs::path& poses) {
-  std::ifstream in(poses);
-  if (!in) throw Error(poses.string(), "cannot open the poses file");
   std::vector<std::pair<Eigen::Matrix3d, Eigen::Vector3d>> out;
-  std::string line, label;
-  int line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    Eigen::Matrix<double, 3, 4> P;
-    if (!parseMatrixLine(line, poses, line_no, label, P)) continue;
-    const Eigen::Matrix3d Rcw = P.leftCols<3>();
+  for (const MatrixLine& m : readMatrixLines(poses, "poses")) {
+    const Eigen::Matrix3d Rcw = m.P.leftCols<3>();
     if ((Rcw.transpose() * Rcw - Eigen::Matrix3d::Identity()).norm() > 1e-3 || Rcw.determinant() < 0)
-      throw Error(poses.string() + ":" + std::to_string(line_no), "the 3x3 part is not a rotation");
+      throw Error(poses.string() + ":" + std::to_string(m.line_no), "the 3x3 part is not a rotation");
     const Eigen::Matrix3d R = Rcw.transpose();
-    out.push_back({R, -R * P.col(3)});
+    out.push_back({R, -R * m.P.col(3)});
   }
   if (out.empty()) throw Error(poses.string(), "holds no poses");
   return out;
@@ -128,10 +135,7 @@ std::vector<std::string> listPhotos(const fs::path& dir) {
   if (!fs::is_directory(dir, ec)) throw Error(dir.string(), "is not a folder");
   std::vector<std::string> names;
   for (const auto& e : fs::directory_iterator(dir, ec)) {
-    if (!e.is_regular_file()) continue;
-    std::string ext = e.path().extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    if (isImageExtension(e.path()) || ext == ".bmp" || ext == ".pgm" || ext == ".ppm") names.push_back(e.path().filename().string());
+    if (e.is_regular_file() && isImageExtension(e.path())) names.push_back(e.path().filename().string());
   }
   std::sort(names.begin(), names.end());
   return names;

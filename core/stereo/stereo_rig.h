@@ -37,7 +37,7 @@ StereoRig readKittiCalib(const std::filesystem::path& calib);
 // Returned world -> camera. Throws Error naming the file and line.
 std::vector<std::pair<Eigen::Matrix3d, Eigen::Vector3d>> readKittiPoses(const std::filesystem::path& poses);
 
-// The photos of a folder, sorted by name (png, jpg, jpeg, tif, tiff, bmp, pgm, ppm).
+// The photos of a folder the import stage takes (isImageExtension), sorted by name.
 std::vector<std::string> listPhotos(const std::filesystem::path& dir);
 
 struct StereoSequence {

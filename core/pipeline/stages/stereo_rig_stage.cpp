@@ -107,7 +107,7 @@ class StereoRigStage : public Stage {
     if (!project.isStereo()) return "";
     std::string key = readTextFile(project.stereoRigPath());
     try {
-      const StereoSequence s = readProjectStereo(project);
+      const StereoSequence s = readStereoRigFile(project);
       for (const auto& f : s.frames) key += "|" + fileStamp(s.right_dir / f.right);
     } catch (const Error&) {
       key += "|unreadable";
@@ -119,23 +119,19 @@ class StereoRigStage : public Stage {
   std::vector<fs::path> outputFolders(const Project& project) const override { return {project.denseDir()}; }
 
   nlohmann::json run(Project& project, const nlohmann::json& params, const Progress& progress) const override {
-    StereoSequence seq = readProjectStereo(project);
+    StereoSequence seq = readStereoRigFile(project);
     if (!fs::is_directory(seq.right_dir)) throw Error(seq.right_dir.string(), "the right photos' folder has gone");
     StereoFusionOptions o;
     o.disparity.max_disparity = params.at("max_disparity").get<int>();
-    if (o.disparity.max_disparity % 16) throw Error("stereo-rig.max_disparity", "must be a multiple of 16");
     o.disparity.block_size = params.at("block_size").get<int>();
-    if (o.disparity.block_size % 2 == 0) throw Error("stereo-rig.block_size", "must be odd");
     o.disparity.wls = params.at("wls_filter").get<bool>();
     o.neighbourhood = params.at("neighbourhood").get<int>();
-    if (o.neighbourhood % 2 == 0) throw Error("stereo-rig.neighbourhood", "must be odd (1, 3, 5, 7 or 9)");
     o.errors.sigma_pointing = params.at("sigma_pointing").get<double>();
     o.errors.sigma_matching = params.at("sigma_matching").get<double>();
     o.max_covariance_trace = params.at("max_uncertainty").get<double>();
     o.max_distance = params.at("max_distance").get<double>();
     o.min_photo = params.at("min_photo").get<double>();
     o.ncc_window = params.at("ncc_window").get<int>();
-    if (o.ncc_window % 2 == 0) throw Error("stereo-rig.ncc_window", "must be odd");
     o.min_views = params.at("min_views").get<int>();
     if (o.min_views > o.neighbourhood)
       throw Error("stereo-rig.min_views", "is " + std::to_string(o.min_views) + " but only " + std::to_string(o.neighbourhood) +
@@ -144,15 +140,16 @@ class StereoRigStage : public Stage {
     o.outlier_radius = params.at("outlier_radius").get<double>();
     o.outlier_min_neighbours = params.at("outlier_min_neighbours").get<int>();
     o.voxel_size = params.at("voxel_size").get<double>();
+    checkDisparityOptions(o.disparity);  // before any photo is read (fusion checks the rest itself)
 
     if (!fs::exists(project.sparseDir() / "images.txt"))
       throw Error(project.sparseDir().string(), "no poses (import-stereo with --poses, or run sfm first)");
     Reconstruction rec = readColmapText(project.sparseDir());
-    std::vector<int> keys = chooseKeyframes(seq.frames, params.at("keyframe_min_motion").get<double>(), params.at("keyframe_min_turn").get<double>());
+    setPosesFrom(seq, rec);
     double scale = 1.0;
     const bool metric = seq.poses_from.rfind("kitti", 0) == 0 || seq.poses_from.rfind("colmap", 0) == 0;
     if (!metric) {
-      // sfm's poses: bring them to the rig's units first, then choose the keyframes.
+      // sfm's poses: bring them to the rig's units first (keyframes are chosen by motion in metres).
       std::vector<int> all;
       for (int i = 0; i < static_cast<int>(seq.frames.size()); ++i)
         if (seq.frames[i].has_pose) all.push_back(i);
@@ -161,8 +158,9 @@ class StereoRigStage : public Stage {
       for (auto& f : seq.frames) f.t *= scale;
       for (auto& [id, img] : rec.images) img.t *= scale;
       logInfo("stereo-rig: sfm poses scaled by ", scale, " to the rig's baseline of ", seq.rig.baseline);
-      keys = chooseKeyframes(seq.frames, params.at("keyframe_min_motion").get<double>(), params.at("keyframe_min_turn").get<double>());
     }
+    const std::vector<int> keys =
+        chooseKeyframes(seq.frames, params.at("keyframe_min_motion").get<double>(), params.at("keyframe_min_turn").get<double>());
     if (keys.size() < static_cast<size_t>(o.min_views))
       throw Error("stereo-rig", std::to_string(keys.size()) + " keyframes (of " + std::to_string(seq.frames.size()) +
                                     " frames) but stereo-rig.min_views is " + std::to_string(o.min_views) +
@@ -170,28 +168,31 @@ class StereoRigStage : public Stage {
     StereoFusionReport report;
     const PointCloud cloud = fuseStereoSequence(seq, keys, o, progress.sub(0.0, 0.93), report);
     if (cloud.size() == 0) throw Error("stereo-rig", "no point passed the checks (lower stereo-rig.min_photo or raise stereo-rig.max_uncertainty)");
+    const nlohmann::json report_json = report.toJson();
 
     // The dense workspace, staged and swapped in whole: the cloud, the keyframes' cameras and photos.
     const fs::path staged = project.dir() / (".dense.staged-" + std::to_string(std::random_device{}()));
     try {
       fs::create_directories(staged / "images");
+      std::map<std::string, const Image*> by_name;
+      for (const auto& [id, img] : rec.images)
+        if (img.registered) by_name[img.name] = &img;
       Reconstruction model;
       for (int k : keys) {
         const StereoFrame& f = seq.frames[k];
-        for (const auto& [id, img] : rec.images) {
-          if (img.name != f.left || !img.registered) continue;
-          Image copy = img;
+        if (auto it = by_name.find(f.left); it != by_name.end()) {  // a keyframe has a pose: it is there
+          Image copy = *it->second;
           copy.points2d.clear();
           copy.point3d_ids.clear();
-          model.images[id] = copy;
-          model.cameras[img.camera_id] = rec.cameras.at(img.camera_id);
+          model.images[copy.image_id] = copy;
+          model.cameras[copy.camera_id] = rec.cameras.at(copy.camera_id);
         }
         fs::copy_file(seq.left_dir / f.left, staged / "images" / f.left, fs::copy_options::overwrite_existing);
         progress.check();
       }
       writeColmapText(model, staged / "sparse");
       writeCloudPly(cloud, staged / "fused.ply");
-      nlohmann::json summary = report.toJson();
+      nlohmann::json summary = report_json;
       summary["method"] = "stereo-rig";
       summary["poses"] = seq.poses_from;
       summary["pose_scale"] = scale;
@@ -211,7 +212,7 @@ class StereoRigStage : public Stage {
     s["keyframes"] = keys.size();
     s["views"] = keys.size();
     s["pose_scale"] = scale;
-    s["per_keyframe_mean"] = report.toJson()["per_keyframe_mean"];
+    s["per_keyframe_mean"] = report_json["per_keyframe_mean"];
     s["points_before_final_filters"] = report.points_before_final;
     return s;
   }
