@@ -118,6 +118,14 @@ TEST(KittiStereo, StageOnAll51FramesThroughTheCliAndOnToAMesh) {
   // dense/sparse holds the keyframes' cameras (texture reads them), dense/images their photos.
   EXPECT_TRUE(fs::exists(p / "dense" / "sparse" / "images.txt"));
   EXPECT_TRUE(fs::exists(p / "dense" / "images" / "000050.png"));
+  // parallax-cli render draws the stereo cloud of the project (points mode, no X server).
+  const fs::path png = dir / "street.png";
+  ASSERT_EQ(runCommand("env -u DISPLAY " + cli + " render " + p.string() + " --mode points --view top --size 640x480 --out " + png.string(), &out), 0) << out;
+  const cv::Mat shot = cv::imread(png.string(), cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(shot.empty());
+  const double covered = cv::countNonZero(shot > 40) / static_cast<double>(shot.total());
+  std::printf("render of the stereo cloud from the top: %.1f %% of the picture covered\n", 100 * covered);
+  EXPECT_GT(covered, 0.03);
 
   long photometric[2];
   const char* thresholds[2] = {"0.2", "0.8"};
