@@ -22,7 +22,7 @@ endfunction()
 
 parallax_test(unit_tests
   unit/test_camera.cpp unit/test_geometry.cpp unit/test_bundle_adjustment.cpp unit/test_params.cpp
-  unit/test_database.cpp unit/test_matching.cpp unit/test_project.cpp unit/test_model_io.cpp unit/test_features.cpp unit/test_pose_eval.cpp unit/test_image_metadata.cpp unit/test_mvs.cpp unit/test_stereo.cpp)
+  unit/test_database.cpp unit/test_matching.cpp unit/test_project.cpp unit/test_model_io.cpp unit/test_features.cpp unit/test_pose_eval.cpp unit/test_image_metadata.cpp unit/test_mvs.cpp unit/test_stereo.cpp unit/test_retrieval.cpp)
 target_link_libraries(unit_tests PRIVATE PkgConfig::EXIV2)
 parallax_test(sample_sfm_test integration/test_sample_sfm.cpp)
 parallax_test(bad_input_test integration/test_bad_input.cpp)
@@ -32,6 +32,8 @@ add_dependencies(bad_input_test parallax-cli)
 parallax_test(dataset_sparse_test integration/test_datasets_sparse.cpp)
 set_tests_properties(dataset_sparse_test PROPERTIES TIMEOUT 1800)
 set_tests_properties(sample_sfm_test cli_test PROPERTIES TIMEOUT 600)
+parallax_test(sparse_scale_test integration/test_sparse_scale.cpp)
+set_tests_properties(sparse_scale_test PROPERTIES TIMEOUT 900)
 
 # GUI tests run under Xvfb (Mesa software GL), as a user's desktop would.
 if(TARGET parallax_ui AND TARGET Qt5::Test)

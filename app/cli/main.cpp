@@ -101,7 +101,7 @@ int main(int argc, char** argv) {
   int views = 24, width = 640, height = 480;
   auto* c_sample = app.add_subcommand("sample", "render the built-in synthetic sample scene");
   c_sample->add_option("dir", sample_dir, "output folder")->required();
-  c_sample->add_option("--views", views, "number of views")->check(CLI::Range(3, 360));
+  c_sample->add_option("--views", views, "number of views")->check(CLI::Range(3, 3000));
   c_sample->add_option("--width", width, "image width")->check(CLI::Range(64, 8192));
   c_sample->add_option("--height", height, "image height")->check(CLI::Range(64, 8192));
 

@@ -175,11 +175,18 @@ int writeSyntheticSample(const fs::path& dir, const SampleOptions& opt, const Pr
   const Eigen::Vector3d target(0, 0.1, 0.3);
   struct View { Eigen::Matrix3d R; Eigen::Vector3d t, C; std::string name; };
   std::vector<View> views(opt.views);
+  // Up to 100 views, one ring; more views go on three rings (low and far, the given ring, high and
+  // near), as a user walking round a statue several times would take them, named ring by ring.
+  const int rings = opt.views > 100 ? 3 : 1;
   for (int v = 0; v < opt.views; ++v) {
-    const double a = 2 * M_PI * v / opt.views;
+    const int ring = rings == 1 ? 0 : v * rings / opt.views;
+    const int first = (ring * opt.views + rings - 1) / rings, count = ((ring + 1) * opt.views + rings - 1) / rings - first;
+    const double a = 2 * M_PI * (v - first) / count + 0.7 * ring;
+    const double radius = rings == 1 ? opt.radius : opt.radius * (1.12 - 0.12 * ring);
+    const double lift = rings == 1 ? 0.0 : 0.8 * (ring - 1);
     // Alternate heights a little so the ring is not planar (better conditioned SfM).
-    const double z = opt.height_z + 0.25 * std::sin(3 * a);
-    const Eigen::Vector3d C(opt.radius * std::cos(a), opt.radius * std::sin(a), z);
+    const double z = opt.height_z + lift + 0.25 * std::sin(3 * a);
+    const Eigen::Vector3d C(radius * std::cos(a), radius * std::sin(a), z);
     const Eigen::Vector3d zc = (target - C).normalized();
     const Eigen::Vector3d xc = zc.cross(Eigen::Vector3d(0, 0, 1)).normalized();
     const Eigen::Vector3d yc = zc.cross(xc);
@@ -188,7 +195,7 @@ int writeSyntheticSample(const fs::path& dir, const SampleOptions& opt, const Pr
     R.row(1) = yc;
     R.row(2) = zc;
     char name[32];
-    std::snprintf(name, sizeof(name), "view_%03d.png", v);
+    std::snprintf(name, sizeof(name), opt.views > 1000 ? "view_%04d.png" : "view_%03d.png", v);
     views[v] = {R, -R * C, C, name};
   }
   const double cx = opt.width / 2.0 - 0.5, cy = opt.height / 2.0 - 0.5;

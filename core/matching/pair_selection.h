@@ -1,15 +1,17 @@
 #pragma once
-// Which image pairs to match: all of them, or each image with its next N in name order.
+// Which image pairs to match: all of them, or each image with its next N in name order (retrieval,
+// the third way, lives in image_retrieval.h; auto picks exhaustive or retrieval by collection size).
 #include <string>
 #include <utility>
 #include <vector>
 
 namespace parallax {
 
-enum class PairMode { Exhaustive, Sequential };
+enum class PairMode { Auto, Exhaustive, Sequential, Retrieval };
 PairMode pairModeFromName(const std::string& name);
 
-// Indices into a list of n images (ordered by name). Sequential with wrap=true closes a ring.
+// Indices into a list of n images (ordered by name), for Exhaustive and Sequential. Sequential with
+// wrap=true closes a ring.
 std::vector<std::pair<int, int>> selectPairs(int n, PairMode mode, int overlap, bool wrap = false);
 
 }  // namespace parallax

@@ -4,6 +4,7 @@
 #include <ceres/rotation.h>
 #include <glog/logging.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <map>
@@ -18,22 +19,58 @@ namespace parallax {
 
 namespace {
 
+// Reprojection residual of X seen by a camera at pose (angle-axis, translation) with intrinsics cam.
+template <typename T, typename P, typename C>
+void reproject(const P* pose, const T* X, const C* cam, double u, double v, T* res) {
+  T p[3];
+  const T aa[3] = {T(pose[0]), T(pose[1]), T(pose[2])};
+  ceres::AngleAxisRotatePoint(aa, X, p);
+  p[0] += T(pose[3]);
+  p[1] += T(pose[4]);
+  p[2] += T(pose[5]);
+  const T c[5] = {T(cam[0]), T(cam[1]), T(cam[2]), T(cam[3]), T(cam[4])};
+  T pu, pv;
+  radialProject(c, p[0] / p[2], p[1] / p[2], &pu, &pv);
+  res[0] = pu - T(u);
+  res[1] = pv - T(v);
+}
+
+// Everything free: pose, point and intrinsics.
 struct ReprojectionCost {
   ReprojectionCost(double u, double v) : u_(u), v_(v) {}
   template <typename T>
   bool operator()(const T* pose, const T* X, const T* cam, T* res) const {
-    T p[3];
-    ceres::AngleAxisRotatePoint(pose, X, p);
-    p[0] += pose[3];
-    p[1] += pose[4];
-    p[2] += pose[5];
-    T u, v;
-    radialProject(cam, p[0] / p[2], p[1] / p[2], &u, &v);
-    res[0] = u - T(u_);
-    res[1] = v - T(v_);
+    reproject(pose, X, cam, u_, v_, res);
     return true;
   }
   double u_, v_;
+};
+
+// Intrinsics held (local adjustments, fixed calibrations): the camera is no parameter block, so the
+// derivatives are 9-wide instead of 14, and every Schur f-block is a 6-vector pose, the case
+// Ceres's SchurEliminator<2, 3, 6> is specialised for.
+struct FixedCameraCost {
+  FixedCameraCost(double u, double v, const double* cam) : u_(u), v_(v) { std::copy(cam, cam + 5, cam_); }
+  template <typename T>
+  bool operator()(const T* pose, const T* X, T* res) const {
+    reproject(pose, X, cam_, u_, v_, res);
+    return true;
+  }
+  double u_, v_, cam_[5];
+};
+
+// Pose and intrinsics held (images outside a local window): only the point moves.
+struct FixedViewCost {
+  FixedViewCost(double u, double v, const double* pose, const double* cam) : u_(u), v_(v) {
+    std::copy(pose, pose + 6, pose_);
+    std::copy(cam, cam + 5, cam_);
+  }
+  template <typename T>
+  bool operator()(const T* X, T* res) const {
+    reproject(pose_, X, cam_, u_, v_, res);
+    return true;
+  }
+  double u_, v_, pose_[6], cam_[5];
 };
 
 void toArray(const Image& img, double* pose) {
@@ -90,6 +127,7 @@ BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& opt, const 
   ceres::Problem problem(popt);
 
   std::set<int> used_constant;
+  const bool camera_held = !opt.refine_focal && !opt.refine_principal_point && !opt.refine_distortion;
   for (int64_t pid : point_ids) {
     Point3D& p = rec.points.at(pid);
     for (const auto& el : p.track) {
@@ -103,15 +141,23 @@ BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& opt, const 
       auto [cit, cinserted] = cams.try_emplace(img.camera_id);
       if (cinserted) cit->second = rec.cameras.at(img.camera_id).params;
       const Eigen::Vector2d& x = img.points2d[el.point2d_idx];
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ReprojectionCost, 2, 6, 3, 5>(new ReprojectionCost(x.x(), x.y())),
-                               loss, it->second.data(), p.xyz.data(), cit->second.data());
+      if (camera_held && !is_var)
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<FixedViewCost, 2, 3>(new FixedViewCost(x.x(), x.y(), it->second.data(), cit->second.data())),
+                                 loss, p.xyz.data());
+      else if (camera_held)
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<FixedCameraCost, 2, 6, 3>(new FixedCameraCost(x.x(), x.y(), cit->second.data())),
+                                 loss, it->second.data(), p.xyz.data());
+      else
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ReprojectionCost, 2, 6, 3, 5>(new ReprojectionCost(x.x(), x.y())),
+                                 loss, it->second.data(), p.xyz.data(), cit->second.data());
       ++summary.residuals;
     }
   }
   if (summary.residuals == 0) return summary;
-  // Poses of images not in the variable set stay fixed.
+  // Poses of images not in the variable set stay fixed (they are parameter blocks only where the
+  // intrinsics move).
   for (auto& [id, pose] : poses)
-    if (!variable.count(id)) problem.SetParameterBlockConstant(pose.data());
+    if (!variable.count(id) && problem.HasParameterBlock(pose.data())) problem.SetParameterBlockConstant(pose.data());
 
   if (opt.fix_gauge && variable_in.empty()) {
     // Global adjustment: fix the first registered image, and the largest translation coordinate of
@@ -127,6 +173,7 @@ BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& opt, const 
     }
   }
   for (auto& [id, params] : cams) {
+    if (camera_held) continue;  // no parameter block: the costs hold a copy
     std::vector<int> fixed;
     if (!opt.refine_focal) fixed.push_back(0);
     if (!opt.refine_principal_point) { fixed.push_back(1); fixed.push_back(2); }
@@ -136,13 +183,15 @@ BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& opt, const 
     else if (!fixed.empty()) problem.SetManifold(params.data(), new ceres::SubsetManifold(5, fixed));
   }
 
+  const size_t moving = std::count_if(poses.begin(), poses.end(), [&](const auto& kv) { return variable.count(kv.first) > 0; });
   ceres::Solver::Options so;
   so.max_num_iterations = opt.max_iterations;
   so.num_threads = opt.num_threads > 0 ? opt.num_threads : ThreadPool::global().size();
+  if (static_cast<int>(moving) > opt.threads_above_images) so.num_threads = ThreadPool::global().size();
   so.function_tolerance = 1e-6;
   so.gradient_tolerance = 1e-10;
   so.parameter_tolerance = 1e-8;
-  if (poses.size() <= 60) {
+  if (moving <= 60) {
     so.linear_solver_type = ceres::DENSE_SCHUR;
   } else if (ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)) {
     so.linear_solver_type = ceres::SPARSE_SCHUR;

@@ -14,9 +14,13 @@ struct BundleOptions {
   bool refine_k2 = true;          // with refine_distortion; false keeps k2 fixed
   double loss_scale = 1.0;  // pixels
   int max_iterations = 100;
-  // One thread: Ceres's threaded Schur elimination sums in varying order (results differ in the
-  // last bits from run to run) and measured no faster here (fountain: 16.3 s vs 16.2 s).
+  // One thread for small problems: Ceres's threaded evaluation and Schur elimination sum in
+  // varying order (results differ in the last bits from run to run) and measured no faster there
+  // (fountain, 11 images: 16.3 s vs 16.2 s). Problems with more than threads_above_images
+  // adjusted images use every thread of the pool (300 synthetic views: 1.5 s per global iteration
+  // on one thread), and are then reproducible only to those last bits.
   int num_threads = 1;      // 0 = the global pool's size
+  int threads_above_images = 100;
   bool fix_gauge = true;    // hold the first image and one translation coordinate of the second
 };
 

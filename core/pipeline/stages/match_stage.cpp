@@ -1,11 +1,13 @@
-// match: nearest-neighbour matching of descriptors for the selected image pairs (exhaustive or
-// sequential), then geometric verification (F / E / H). Writes matches and two-view geometries.
+// match: nearest-neighbour matching of descriptors for the selected image pairs (exhaustive,
+// sequential, or by image retrieval; auto chooses by the number of photos), then geometric
+// verification (F / E / H). Writes matches and two-view geometries.
 #include <mutex>
 
 #include "base/log.h"
 #include "base/thread_pool.h"
 #include "io/database.h"
 #include "matching/descriptor_matcher.h"
+#include "matching/image_retrieval.h"
 #include "matching/pair_selection.h"
 #include "matching/two_view_verifier.h"
 #include "pipeline/stage.h"
@@ -22,8 +24,18 @@ class MatchStage : public Stage {
         "match",
         "Match images",
         {
-            {"mode", "Which photos to compare", ParamLevel::Basic, ParamType::Choice, "exhaustive", 0, 0, "", "exhaustive: every pair; sequential: each image with the next 'overlap' by name",
-             {"exhaustive", "sequential"}},
+            {"mode", "Which photos to compare", ParamLevel::Basic, ParamType::Choice, "auto", 0, 0, "",
+             "auto: every pair up to 'exhaustive_up_to' photos, retrieval above; exhaustive: every pair; sequential: each image with the next 'overlap' by name; "
+             "retrieval: each image with its most similar ones (a vocabulary tree of its own features)",
+             {"auto", "exhaustive", "sequential", "retrieval"}},
+            {"exhaustive_up_to", "Compare every pair up to", ParamLevel::More, ParamType::Int, 60, 2, 100000, "photos",
+             "auto mode: below this many photos every pair is compared, above it only retrieved ones (every pair grows with the square of the count)"},
+            {"retrieval_images", "Similar photos to compare", ParamLevel::More, ParamType::Int, 20, 1, 1000, "images",
+             "retrieval (and loop detection): how many of the most similar photos each photo is compared with", {}, 12, 30},
+            {"retrieval_neighbours", "Following photos to compare too", ParamLevel::More, ParamType::Int, 3, 0, 1000, "images",
+             "retrieval: also compare each photo with the next ones by name (photos taken one after another overlap)"},
+            {"loop_detection", "Find where a sequence returns", ParamLevel::More, ParamType::Bool, false, 0, 0, "",
+             "sequential mode: also compare each photo with its most similar ones, to close loops of a video or a drive"},
             {"overlap", "Following photos to compare", ParamLevel::Basic, ParamType::Int, 10, 1, 1000, "images", "sequential mode: how many following images to match"},
             {"loop", "Photos go round in a ring", ParamLevel::Basic, ParamType::Bool, false, 0, 0, "", "sequential mode: the sequence is a closed ring (last matches first)"},
             {"ratio", "Match distinctiveness (ratio test)", ParamLevel::More, ParamType::Float, 0.8, 0.3, 1.0, "", "Lowe's ratio test: best / second-best distance"},
@@ -56,8 +68,22 @@ class MatchStage : public Stage {
       kps[i] = db.readKeypoints(images[i].image_id);
       desc[i] = toUnitFloat(db.readDescriptors(images[i].image_id));
     }
-    const auto pairs = selectPairs(n, pairModeFromName(params.at("mode").get<std::string>()), params.at("overlap").get<int>(),
-                                   params.at("loop").get<bool>());
+    PairMode mode = pairModeFromName(params.at("mode").get<std::string>());
+    if (mode == PairMode::Auto) mode = n <= params.at("exhaustive_up_to").get<int>() ? PairMode::Exhaustive : PairMode::Retrieval;
+    const bool loops = mode == PairMode::Sequential && params.at("loop_detection").get<bool>();
+    std::vector<std::pair<int, int>> pairs;
+    if (mode == PairMode::Retrieval || loops) {
+      progress.report(0.0, "finding similar photos");
+      RetrievalOptions ro;
+      ro.images = params.at("retrieval_images").get<int>();
+      ro.neighbours = mode == PairMode::Retrieval ? params.at("retrieval_neighbours").get<int>() : params.at("overlap").get<int>();
+      ro.wrap = params.at("loop").get<bool>();
+      pairs = retrievalPairs(desc, ro);
+    } else {
+      pairs = selectPairs(n, mode, params.at("overlap").get<int>(), params.at("loop").get<bool>());
+    }
+    const char* mode_names[] = {"auto", "exhaustive", "sequential", "retrieval"};
+    const std::string mode_used = std::string(mode_names[static_cast<int>(mode)]) + (loops ? " + loop detection" : "");
     std::vector<std::vector<FeatureMatch>> raw(pairs.size());
     std::vector<TwoViewGeometry> geo(pairs.size());
     std::mutex m;
@@ -105,8 +131,8 @@ class MatchStage : public Stage {
         isolated.push_back(images[i].name);
         logWarn("match: ", images[i].name, " shares no verified matches with any other image");
       }
-    logInfo("match: ", pairs.size(), " pairs, ", verified, " verified");
-    return {{"pairs", pairs.size()}, {"verified_pairs", verified}, {"verified_matches", total_inliers}, {"isolated_images", isolated}};
+    logInfo("match: ", pairs.size(), " pairs (", mode_used, "), ", verified, " verified");
+    return {{"mode", mode_used}, {"pairs", pairs.size()}, {"verified_pairs", verified}, {"verified_matches", total_inliers}, {"isolated_images", isolated}};
   }
 };
 
