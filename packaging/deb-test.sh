@@ -5,6 +5,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD=${DEB_BUILD_DIR:-build-deb}
+# ccache keys relative to the source tree (as build.sh): a clone elsewhere (CI's) hits the cache.
+export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD} CCACHE_NOHASHDIR=${CCACHE_NOHASHDIR:-1}
 if [ ! -f "$BUILD/build.ninja" ]; then
   cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release -DPARALLAX_NATIVE=OFF -DPARALLAX_BUILD_TESTS=OFF
 fi
