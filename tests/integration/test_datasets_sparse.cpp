@@ -151,3 +151,76 @@ TEST(DatasetSparse, MixedImageSizesGetTheirOwnCameraAndRegister) {
   const Reconstruction rec = readColmapText(dir / "p" / "sparse");
   EXPECT_EQ(rec.cameras.size(), 2u);
 }
+
+// The robovision ring from its 12 calibrated cameras' intrinsics, kept fixed (issue 12: without
+// them 9 of 12 register).
+TEST(DatasetSparse, RobovisionRingWithKnownIntrinsics) {
+  PARALLAX_REQUIRE_DATASET(d, "robovision_ring12");
+  TempDir dir("robovision_known_k");
+  Pipeline pipeline;
+  Project p = Project::create(dir / "p", d / "images");
+  importKnownCameras(pipeline, p, d / "images", "robovision", Progress(), /*intrinsics_only=*/true);
+  for (const char* stage : {"features", "match", "sfm"}) pipeline.runStage(p, stage, {}, Progress());
+  const Reconstruction rec = readColmapText(p.sparseDir());
+  EXPECT_EQ(rec.numRegistered(), 12);
+  const PoseEvaluation ev = evaluatePoses(rec, readGroundTruth(d / "images", "robovision"));
+  report("robovision, known intrinsics", ev);
+  EXPECT_EQ(ev.registered, 12);
+  EXPECT_LE(ev.rotation_mean_deg, 0.5);   // measured 0.26 deg
+  EXPECT_LE(ev.centre_rms_percent, 1.0);  // measured 0.44 %
+}
+
+// KITTI 06's 51 left frames as a video: sequential matching with loop detection (retrieval),
+// intrinsics from P0. The drive is nearly straight, so a similarity fitted to the centres leaves the
+// roll about the road undetermined: the rotations are judged frame to frame (alignment-free), the
+// centres after the alignment, and the distance driven between frames against poses.txt.
+TEST(DatasetSparse, KittiLeftFramesAsASequence) {
+  PARALLAX_REQUIRE_DATASET(k, "kitti_odometry_06_stereo");
+  TempDir dir("kitti_sequence");
+  Pipeline pipeline;
+  Project p = Project::create(dir / "p", k / "image_l");
+  importKnownCameras(pipeline, p, k, "kitti", Progress(), /*intrinsics_only=*/true);
+  pipeline.runStage(p, "features", {}, Progress());
+  const auto m = pipeline.runStage(p, "match", {{"mode", "sequential"}, {"loop_detection", true}}, Progress());
+  EXPECT_EQ(m.summary["mode"].get<std::string>(), "sequential + loop detection");
+  pipeline.runStage(p, "sfm", {}, Progress());
+  const Reconstruction rec = readColmapText(p.sparseDir());
+  EXPECT_EQ(rec.numRegistered(), 51);
+  const GroundTruth gt = readGroundTruth(k / "poses.txt", "kitti");
+  const PoseEvaluation ev = evaluatePoses(rec, gt);
+  report("kitti 06 left, sequence", ev);
+  EXPECT_EQ(ev.registered, 51);
+  EXPECT_LE(ev.centre_rms_percent, 0.5);
+  std::map<std::string, const Image*> by_name;
+  for (const auto& [id, img] : rec.images)
+    if (img.registered) by_name[img.name] = &img;
+  double rot_sum = 0, rot_max = 0, step_sum = 0, gt_step_sum = 0;
+  std::vector<double> ours_steps, gt_steps;
+  int n = 0;
+  for (auto it = by_name.begin(); std::next(it) != by_name.end(); ++it) {
+    const Image& a = *it->second;
+    const Image& b = *std::next(it)->second;
+    const GtPose& ga = gt.at(a.name);
+    const GtPose& gb = gt.at(b.name);
+    // Relative rotation a -> b, ours against the truth.
+    const Eigen::Matrix3d d = (b.R() * a.R().transpose()) * (gb.R * ga.R.transpose()).transpose();
+    const double e = rotationAngleDeg(d);
+    rot_sum += e;
+    rot_max = std::max(rot_max, e);
+    ours_steps.push_back((b.center() - a.center()).norm());
+    gt_steps.push_back((gb.C - ga.C).norm());
+    step_sum += ours_steps.back();
+    gt_step_sum += gt_steps.back();
+    ++n;
+  }
+  ASSERT_GT(n, 0);
+  // Steps in metres (ours scaled to the same total length): the relative translation error.
+  double step_err = 0;
+  for (int i = 0; i < n; ++i) step_err += std::abs(ours_steps[i] * gt_step_sum / step_sum - gt_steps[i]) / gt_steps[i];
+  step_err /= n;
+  std::cout << "[ MEASURED ] kitti 06 left: frame-to-frame rotation error mean " << rot_sum / n << " deg, max " << rot_max
+            << "; frame-to-frame distance error " << 100 * step_err << " %; " << m.summary["pairs"] << " pairs\n";
+  EXPECT_LE(rot_sum / n, 0.1);  // measured 0.039 deg
+  EXPECT_LE(rot_max, 0.3);      // measured 0.145 deg
+  EXPECT_LE(step_err, 0.015);   // measured 0.26 %
+}

@@ -1,5 +1,5 @@
 // Sparse reconstruction at scale: the synthetic sample from 300 views (three rings, 320 x 240),
-// matched by image retrieval (what `match.mode = auto` picks above 60 photos), every view
+// matched by image retrieval (what `match.mode = auto` picks above 40 photos), every view
 // registered, the cameras against the renderer's own.
 #include <gtest/gtest.h>
 

@@ -28,8 +28,8 @@ class MatchStage : public Stage {
              "auto: every pair up to 'exhaustive_up_to' photos, retrieval above; exhaustive: every pair; sequential: each image with the next 'overlap' by name; "
              "retrieval: each image with its most similar ones (a vocabulary tree of its own features)",
              {"auto", "exhaustive", "sequential", "retrieval"}},
-            {"exhaustive_up_to", "Compare every pair up to", ParamLevel::More, ParamType::Int, 60, 2, 100000, "photos",
-             "auto mode: below this many photos every pair is compared, above it only retrieved ones (every pair grows with the square of the count)"},
+            {"exhaustive_up_to", "Compare every pair up to", ParamLevel::More, ParamType::Int, 40, 2, 100000, "photos",
+             "auto mode: up to this many photos every pair is compared, above it only retrieved ones (every pair grows with the square of the count; measured crossover on the sample: 30 photos 0.9 s vs 1.1 s, 50 photos 2.2 s vs 1.7 s)"},
             {"retrieval_images", "Similar photos to compare", ParamLevel::More, ParamType::Int, 20, 1, 1000, "images",
              "retrieval (and loop detection): how many of the most similar photos each photo is compared with", {}, 12, 30},
             {"retrieval_neighbours", "Following photos to compare too", ParamLevel::More, ParamType::Int, 3, 0, 1000, "images",
