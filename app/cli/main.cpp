@@ -71,8 +71,8 @@ int main(int argc, char** argv) {
   auto* c_cams = app.add_subcommand("import-cameras", "make a project from photos with known (calibrated) cameras: no SfM");
   c_cams->add_option("project", req.project_dir, "project folder (created if missing)")->required();
   c_cams->add_option("--images", req.images_dir, "folder of photos")->required()->check(CLI::ExistingDirectory);
-  c_cams->add_option("--format", cameras_format, "colmap | middlebury | strecha | robovision | kitti")->required();
-  c_cams->add_option("cameras", cameras_path, "the cameras: COLMAP model folder, *_par.txt, folder of .camera files, robovision images folder, or KITTI folder (calib.txt, poses.txt)")->required();
+  c_cams->add_option("--format", cameras_format, "colmap | middlebury | strecha | robovision | kitti | intrinsics (a JSON file of your own calibration, with --intrinsics-only)")->required();
+  c_cams->add_option("cameras", cameras_path, "the cameras: COLMAP model folder, *_par.txt, folder of .camera files, robovision images folder, KITTI folder (calib.txt, poses.txt), or intrinsics .json")->required();
   c_cams->add_option("--preset", req.preset, "fast | balanced | high");
   bool intrinsics_only = false;
   c_cams->add_flag("--intrinsics-only", intrinsics_only, "take only the intrinsics: SfM finds the poses and keeps the intrinsics fixed");

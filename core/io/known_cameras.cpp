@@ -1,5 +1,7 @@
 #include "io/known_cameras.h"
 
+#include <cmath>
+
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -179,7 +181,18 @@ std::vector<KnownCamera> readKnownCameras(const fs::path& path, const std::strin
   else if (format == "strecha") out = readStrecha(path);
   else if (format == "robovision") out = readRobovision(path);
   else if (format == "kitti") out = readKitti(path);
-  else throw Error("cameras format '" + format + "'", "unknown (use colmap, middlebury, strecha, robovision or kitti)");
+  else if (format == "intrinsics") {
+    // A user's own calibration: intrinsics per photo and no poses (import-cameras --intrinsics-only).
+    for (const auto& [name, cam] : readKnownIntrinsics(path)) {
+      KnownCamera k;
+      k.name = name;
+      k.camera = cam;
+      k.R.setIdentity();
+      k.t.setZero();
+      out.push_back(k);
+    }
+  } else
+    throw Error("cameras format '" + format + "'", "unknown (use colmap, middlebury, strecha, robovision, kitti or intrinsics)");
   for (const auto& k : out) {
     const double det = k.R.determinant();
     if (!(std::abs(det - 1.0) < 1e-3) || !((k.R * k.R.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-3))
@@ -188,6 +201,26 @@ std::vector<KnownCamera> readKnownCameras(const fs::path& path, const std::strin
   }
   return out;
 }
+
+namespace {
+// Values no lens has: refused with the photo's name rather than left to break bundle adjustment.
+void checkPhysical(const Camera& c, const std::string& name, const fs::path& path) {
+  for (double v : c.params)
+    if (!std::isfinite(v)) throw Error(path.string(), name + ": a camera parameter is not a number");
+  const double side = std::max(c.width, c.height);
+  if (!(c.focalX() > 0.05 * side && c.focalY() > 0.05 * side && c.focalX() < 100 * side && c.focalY() < 100 * side))
+    throw Error(path.string(), name + ": focal length " + std::to_string(c.focalX()) + " px is impossible for a " +
+                                   std::to_string(c.width) + "x" + std::to_string(c.height) + " photo");
+  if (!(c.cx() >= 0 && c.cx() <= c.width && c.cy() >= 0 && c.cy() <= c.height))
+    throw Error(path.string(), name + ": principal point (" + std::to_string(c.cx()) + ", " + std::to_string(c.cy()) +
+                                   ") lies outside the " + std::to_string(c.width) + "x" + std::to_string(c.height) + " photo");
+  // Radial and tangential terms: what follows the pinhole part of the model.
+  const size_t pinhole = c.model == CameraModel::Pinhole || c.model == CameraModel::OpenCV ? 4 : 3;
+  for (size_t i = pinhole; i < c.params.size(); ++i)
+    if (std::abs(c.params[i]) > 1.5)
+      throw Error(path.string(), name + ": distortion coefficient " + std::to_string(c.params[i]) + " is beyond any real lens (|k| <= 1.5)");
+}
+}  // namespace
 
 void writeKnownIntrinsics(const fs::path& path, const std::map<std::string, Camera>& cameras) {
   nlohmann::json j = nlohmann::json::object();
@@ -208,6 +241,7 @@ std::map<std::string, Camera> readKnownIntrinsics(const fs::path& path) {
       c.height = imageSide(it.value().at("height").get<double>(), path);
       c.params = it.value().at("params").get<std::vector<double>>();
       if (static_cast<int>(c.params.size()) != cameraModelParamCount(c.model)) throw Error(path.string(), it.key() + ": wrong number of camera parameters");
+      checkPhysical(c, it.key(), path);
       out[it.key()] = c;
     }
   } catch (const nlohmann::json::exception& e) {

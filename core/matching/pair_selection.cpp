@@ -1,5 +1,7 @@
 #include "matching/pair_selection.h"
 
+#include <cctype>
+#include <filesystem>
 #include <set>
 
 #include "base/error.h"
@@ -36,6 +38,34 @@ std::vector<std::pair<int, int>> selectPairs(int n, PairMode mode, int overlap, 
     }
   }
   return pairs;
+}
+
+std::vector<std::string> sequenceGaps(const std::vector<std::string>& names) {
+  struct Numbered { std::string prefix, ext; long long number; int width; };
+  std::vector<Numbered> seq;
+  for (const auto& n : names) {
+    const std::filesystem::path p(n);
+    const std::string stem = p.stem().string();
+    size_t k = stem.size();
+    while (k > 0 && std::isdigit(static_cast<unsigned char>(stem[k - 1]))) --k;
+    if (k == stem.size() || stem.size() - k > 12) return {};
+    seq.push_back({stem.substr(0, k), p.extension().string(), std::stoll(stem.substr(k)), static_cast<int>(stem.size() - k)});
+  }
+  auto name = [](const Numbered& f, long long number) {
+    std::string digits = std::to_string(number);
+    if (static_cast<int>(digits.size()) < f.width) digits.insert(0, f.width - digits.size(), '0');
+    return f.prefix + digits + f.ext;
+  };
+  std::vector<std::string> gaps;
+  for (size_t i = 1; i < seq.size(); ++i) {
+    const Numbered &a = seq[i - 1], &b = seq[i];
+    if (a.prefix != b.prefix || b.number - a.number <= 1) continue;
+    const long long missing = b.number - a.number - 1;
+    gaps.push_back((missing == 1 ? name(a, a.number + 1) : name(a, a.number + 1) + " .. " + name(a, b.number - 1)) + " missing (" +
+                   std::to_string(missing) + " frame" + (missing == 1 ? "" : "s") + "), between " + name(a, a.number) + " and " +
+                   name(b, b.number));
+  }
+  return gaps;
 }
 
 }  // namespace parallax

@@ -14,4 +14,9 @@ PairMode pairModeFromName(const std::string& name);
 // wrap=true closes a ring.
 std::vector<std::pair<int, int>> selectPairs(int n, PairMode mode, int overlap, bool wrap = false);
 
+// Where a numbered sequence (names ending in a frame number: 000012.png, view_012.png) skips
+// frames: one line per gap ("000010.png .. 000014.png missing, between 000009.png and 000015.png").
+// Empty when the names are not all numbered or nothing is missing. names: in name order.
+std::vector<std::string> sequenceGaps(const std::vector<std::string>& names);
+
 }  // namespace parallax

@@ -23,6 +23,8 @@ KnownCamerasResult importKnownCameras(const Pipeline& pipeline, Project& project
                                       const std::string& source, const std::string& format, const Progress& progress,
                                       bool intrinsics_only) {
   const fs::path cameras_path = source;
+  if (format == "intrinsics" && !intrinsics_only)
+    throw Error(cameras_path.string(), "holds intrinsics only, no poses: import it with --intrinsics-only");
   pipeline.runStage(project, "import", {}, progress.sub(0, 0.9));
   // The import stage guesses focal lengths for photos without EXIF; here the given cameras decide.
   logInfo("cameras: intrinsics", intrinsics_only ? "" : " and poses", " come from ", cameras_path.string(),
@@ -61,6 +63,10 @@ KnownCamerasResult importKnownCameras(const Pipeline& pipeline, Project& project
     by_name.erase(it);
   }
   for (const auto& [name, k] : by_name) result.without_photo.push_back(name);
+  // A calibration the user wrote names photos that must be there (a data set's files may cover more frames).
+  if (format == "intrinsics" && !result.without_photo.empty())
+    throw Error(cameras_path.string(), "names " + std::to_string(result.without_photo.size()) + " photo(s) not in " +
+                                           project.imageDir().string() + ", e.g. " + result.without_photo.front());
   if (result.matched < 2)
     throw Error(cameras_path.string(), "the cameras do not match the photos in " + project.imageDir().string() + ": " +
                                            std::to_string(result.matched) + " of " + std::to_string(known.size()) +

@@ -93,3 +93,12 @@ TEST(PairSelection, NamesTheModesAndRefusesOthers) {
   EXPECT_THROW(pairModeFromName("vocab"), std::exception);
   EXPECT_THROW(selectPairs(5, PairMode::Retrieval, 1), std::exception);
 }
+
+TEST(PairSelection, SequenceGapsAreNamed) {
+  EXPECT_TRUE(sequenceGaps({"000000.png", "000001.png", "000002.png"}).empty());
+  EXPECT_TRUE(sequenceGaps({"a.png", "c.png"}).empty());  // not numbered: nothing to say
+  const auto g = sequenceGaps({"000008.png", "000009.png", "000015.png", "000017.png"});
+  ASSERT_EQ(g.size(), 2u);
+  EXPECT_EQ(g[0], "000010.png .. 000014.png missing (5 frames), between 000009.png and 000015.png");
+  EXPECT_EQ(g[1], "000016.png missing (1 frame), between 000015.png and 000017.png");
+}

@@ -71,6 +71,17 @@ class MatchStage : public Stage {
     PairMode mode = pairModeFromName(params.at("mode").get<std::string>());
     if (mode == PairMode::Auto) mode = n <= params.at("exhaustive_up_to").get<int>() ? PairMode::Exhaustive : PairMode::Retrieval;
     const bool loops = mode == PairMode::Sequential && params.at("loop_detection").get<bool>();
+    // A video or a drive with frames missing: sequential matching then bridges each gap with fewer
+    // overlapping frames than asked; say where.
+    nlohmann::json gaps = nlohmann::json::array();
+    if (mode == PairMode::Sequential) {
+      std::vector<std::string> names;
+      for (const auto& im : images) names.push_back(im.name);
+      for (const auto& g : sequenceGaps(names)) {
+        logWarn("match: the sequence has a gap: ", g, "; sequential matching compares across it");
+        gaps.push_back(g);
+      }
+    }
     std::vector<std::pair<int, int>> pairs;
     if (mode == PairMode::Retrieval || loops) {
       progress.report(0.0, "finding similar photos");
@@ -132,7 +143,7 @@ class MatchStage : public Stage {
         logWarn("match: ", images[i].name, " shares no verified matches with any other image");
       }
     logInfo("match: ", pairs.size(), " pairs (", mode_used, "), ", verified, " verified");
-    return {{"mode", mode_used}, {"pairs", pairs.size()}, {"verified_pairs", verified}, {"verified_matches", total_inliers}, {"isolated_images", isolated}};
+    return {{"mode", mode_used}, {"pairs", pairs.size()}, {"verified_pairs", verified}, {"verified_matches", total_inliers}, {"isolated_images", isolated}, {"sequence_gaps", gaps}};
   }
 };
 
