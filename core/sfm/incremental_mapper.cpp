@@ -8,9 +8,14 @@
 #include <opencv2/calib3d.hpp>
 
 #include "base/log.h"
+#include "base/thread_pool.h"
 #include "base/timer.h"
 #include "geometry/pose_estimation.h"
 #include "geometry/triangulation.h"
+#include "sfm/motion_averaging.h"
+
+#include <cstdlib>
+#include <functional>
 
 namespace parallax {
 
@@ -546,6 +551,170 @@ std::vector<Reconstruction> IncrementalMapper::run(const Progress& progress) {
   for (const auto& [k, v] : timing_) t += " " + k + "=" + std::to_string(v).substr(0, 5);
   logInfo("sfm timing (s):", t);
   progress.report(1.0, "structure from motion done");
+  return models;
+}
+
+}  // namespace parallax
+
+namespace parallax {
+
+std::vector<Reconstruction> IncrementalMapper::runGlobal(const Progress& progress) {
+  {
+    ScopedTiming st(timing_, "self_calibrate");
+    selfCalibrate();
+  }
+  // The pairs' relative poses are only as good as the focal lengths they were computed with. A
+  // focal length self-calibrated from fundamental matrices can be far off (the temple ring: 343 px
+  // for 1520): when the adjustment moves a focal length by more than 2 %, the pass is redone
+  // from the adjusted intrinsics (at most four passes).
+  std::vector<Reconstruction> models;
+  for (int pass = 0; pass < 4; ++pass) {
+    models = globalPass(progress);
+    if (models.empty()) return models;
+    bool moved = false;
+    for (auto& [id, cam] : in_.cameras) {
+      const Camera& adjusted = models.front().cameras.at(id);
+      if (std::abs(adjusted.focalX() / cam.focalX() - 1) > 0.02) moved = true;
+    }
+    if (!moved) break;
+    logInfo("global sfm: focal lengths moved by more than 2 % in the adjustment; again from the adjusted intrinsics");
+    for (auto& [id, cam] : in_.cameras) {
+      cam = models.front().cameras.at(id);
+      // Distortion fitted around wrong poses is no guide: start again without it.
+      for (size_t k = 3; k < cam.params.size(); ++k) cam.params[k] = 0;
+    }
+  }
+  return models;
+}
+
+std::vector<Reconstruction> IncrementalMapper::globalPass(const Progress& progress) {
+  Reconstruction rec = emptyModel();
+  progress.report(0.0, "relative poses of the photo pairs");
+  // 1. A relative pose per verified pair (essential matrix on its inliers).
+  struct PairPose { int a, b, inliers; RelativePose pose; bool ok = false; };
+  std::vector<PairPose> pp;
+  for (const auto& [key, info] : in_.graph.pairs())
+    if (info.num_inliers >= 30 && info.config != TwoViewConfig::Degenerate) pp.push_back({key.first, key.second, info.num_inliers, {}, false});
+  {
+    ScopedTiming st(timing_, "relative_poses");
+    ThreadPool::global().parallelFor(pp.size(), [&](size_t k) {
+      PairPose& p = pp[k];
+      const auto& inl = in_.graph.pairInliers(p.a, p.b);
+      std::vector<Eigen::Vector2d> x1, x2;
+      for (const auto& m : inl) {
+        x1.push_back(normalized(rec, p.a, m.first));
+        x2.push_back(normalized(rec, p.b, m.second));
+      }
+      const double thr = 0.5 * (pixelThresholdToNormalized(rec, p.a, 2.0) + pixelThresholdToNormalized(rec, p.b, 2.0));
+      p.ok = estimateRelativePose(x1, x2, thr, &p.pose) && p.pose.num_inliers >= std::max(20, p.inliers / 2);
+    });
+  }
+  progress.check();
+  // 2. Rotations.
+  std::vector<RelativeRotation> rel;
+  const PairPose* strongest = nullptr;
+  for (const auto& p : pp) {
+    if (!p.ok) continue;
+    rel.push_back({p.a, p.b, p.pose.R, static_cast<double>(p.pose.num_inliers)});
+    if (!strongest || p.pose.num_inliers > strongest->pose.num_inliers) strongest = &p;
+  }
+  if (!strongest) {
+    logWarn("global sfm: no pair gave a relative pose");
+    return {};
+  }
+  RotationAveragingResult rot;
+  {
+    ScopedTiming st(timing_, "rotation_averaging");
+    rot = averageRotations(rel);
+  }
+  logInfo("global sfm: ", rel.size(), " pair poses, rotations of ", rot.rotations.size(), " images averaged in ", rot.iterations,
+          " iterations, ", rot.outlier_pairs, " pairs disagree (> 5 deg)");
+  progress.report(0.2, "camera positions");
+  // 3. Tracks: connected (image, feature) sets along the verified inliers, at most one feature per image.
+  std::map<std::pair<int, int>, int> node;
+  std::vector<int> parent;
+  auto id_of = [&](int image, int f) {
+    auto [it, inserted] = node.try_emplace({image, f}, static_cast<int>(parent.size()));
+    if (inserted) parent.push_back(it->second);
+    return it->second;
+  };
+  std::function<int(int)> find = [&](int x) { return parent[x] == x ? x : parent[x] = find(parent[x]); };
+  for (const auto& p : pp) {
+    if (!p.ok || !rot.rotations.count(p.a) || !rot.rotations.count(p.b)) continue;
+    const auto& inl = in_.graph.pairInliers(p.a, p.b);
+    for (size_t i = 0; i < inl.size(); ++i) {
+      if (!p.pose.inlier[i]) continue;
+      const int u = find(id_of(p.a, static_cast<int>(inl[i].first))), v = find(id_of(p.b, static_cast<int>(inl[i].second)));
+      if (u != v) parent[std::max(u, v)] = std::min(u, v);
+    }
+  }
+  std::map<int, std::vector<std::pair<int, int>>> members;
+  for (const auto& [key, id] : node) members[find(id)].push_back(key);
+  std::vector<std::vector<std::pair<int, int>>> tracks;
+  for (auto& [root, m] : members) {
+    std::set<int> imgs;
+    bool clash = false;
+    for (const auto& [img, f] : m) clash |= !imgs.insert(img).second;
+    if (!clash && m.size() >= 2) tracks.push_back(std::move(m));
+  }
+  // Longest tracks first, enough of them to hold every camera (the linear system stays small).
+  std::stable_sort(tracks.begin(), tracks.end(), [](const auto& x, const auto& y) { return x.size() > y.size(); });
+  const size_t max_tracks = std::max<size_t>(2000, 60 * rot.rotations.size());
+  if (tracks.size() > max_tracks) tracks.resize(max_tracks);
+  std::vector<RayObservation> rays;
+  for (size_t t = 0; t < tracks.size(); ++t)
+    for (const auto& [img, f] : tracks[t]) {
+      const Eigen::Vector3d v = rot.rotations.at(img).transpose() * normalized(rec, img, f).homogeneous();
+      rays.push_back({img, static_cast<int>(t), v.normalized()});
+    }
+  // 4. Positions, twice: the second time without the rays the first solution calls wrong.
+  const Eigen::Vector3d dir = -(rot.rotations.at(strongest->b).transpose() * strongest->pose.t);
+  PositionsResult pos;
+  {
+    ScopedTiming st(timing_, "positions");
+    pos = positionsFromPoints(rays, static_cast<int>(tracks.size()), strongest->a, strongest->b, dir);
+  }
+  logInfo("global sfm: positions of ", pos.centres.size(), " images from ", rays.size(), " rays of ", tracks.size(), " tracks");
+  if (pos.centres.size() < 2) return {};
+  for (const auto& [id, c] : pos.centres) {
+    Image& img = rec.images.at(id);
+    img.q = Eigen::Quaterniond(rot.rotations.at(id));
+    img.t = -rot.rotations.at(id) * c;
+    img.registered = true;
+  }
+  progress.report(0.4, "triangulation and bundle adjustment");
+  // 5. Points along the correspondence graph, then the incremental mapper's refinement passes.
+  for (int id : rec.registeredIds()) triangulateImage(rec, id);
+  filterPoints(rec, nullptr);
+  for (int pass = 0; pass < 3; ++pass) {
+    progress.check();
+    globalAdjust(rec, false);
+    completeAndMerge(rec);
+    for (int id : rec.registeredIds()) triangulateImage(rec, id);
+  }
+  // Cameras the adjustment could not hold (too few points left): out, as the incremental mapper
+  // would never have registered them.
+  for (int id : rec.registeredIds()) {
+    int seen = 0;
+    for (int64_t p : rec.images.at(id).point3d_ids) seen += p >= 0;
+    if (seen < opt_.abs_pose_min_inliers) {
+      for (int i = 0; i < static_cast<int>(rec.images.at(id).point3d_ids.size()); ++i)
+        if (rec.images.at(id).point3d_ids[i] >= 0) rec.deleteObservation(id, i);
+      rec.images.at(id).registered = false;
+    }
+  }
+  progress.check();
+  globalAdjust(rec, true);
+  completeAndMerge(rec);
+  for (int id : rec.registeredIds()) triangulateImage(rec, id);
+  finalAdjust(rec);
+  logInfo("global model: ", rec.numRegistered(), " images, ", rec.points.size(), " points");
+  std::string t;
+  for (const auto& [k, v] : timing_) t += " " + k + "=" + std::to_string(v).substr(0, 5);
+  logInfo("sfm timing (s):", t);
+  progress.report(1.0, "structure from motion done");
+  std::vector<Reconstruction> models;
+  if (rec.numRegistered() >= std::min(opt_.min_model_size, static_cast<int>(in_.images.size()))) models.push_back(std::move(rec));
   return models;
 }
 

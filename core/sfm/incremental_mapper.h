@@ -1,7 +1,9 @@
 #pragma once
-// Incremental structure-from-motion: initial pair from an essential matrix, next-best view by
-// visible tracks, robust PnP, multi-view triangulation, local and global bundle adjustment,
-// outlier filtering and re-triangulation. Starts new models where the view graph is disconnected.
+// Structure from motion. run(): incremental: initial pair from an essential matrix, next-best view
+// by visible tracks, robust PnP, multi-view triangulation, local and global bundle adjustment,
+// outlier filtering and re-triangulation; new models where the view graph is disconnected.
+// runGlobal(): every camera at once: relative poses of the verified pairs, rotation averaging,
+// positions from points, then the same triangulation, filtering and adjustments (one model).
 #include <map>
 #include <set>
 #include <string>
@@ -57,6 +59,7 @@ class IncrementalMapper {
   IncrementalMapper(MapperInput input, MapperOptions options);
   // Models sorted by number of registered images, largest first.
   std::vector<Reconstruction> run(const Progress& progress);
+  std::vector<Reconstruction> runGlobal(const Progress& progress);
   // Focal lengths found by self-calibration, per camera (for the summary).
   const std::map<int, double>& selfCalibratedFocals() const { return self_calibrated_; }
   const std::map<std::string, double>& timing() const { return timing_; }
@@ -65,6 +68,7 @@ class IncrementalMapper {
   Reconstruction emptyModel() const;
   void selfCalibrate();
   bool initialize(Reconstruction& rec, const std::set<int>& taken);
+  std::vector<Reconstruction> globalPass(const Progress& progress);
   bool registerImage(Reconstruction& rec, int image_id);
   int triangulateImage(Reconstruction& rec, int image_id);
   int completeAndMerge(Reconstruction& rec);

@@ -51,6 +51,21 @@ TEST(DatasetSparse, MiddleburyTempleSparseRing) {
   EXPECT_LE(ev.centre_rms_percent, 0.3);
 }
 
+// The global mapper: the focal length self-calibrated from fundamental matrices is far off here
+// (343 px for about 1520), so the relative poses are redone from the adjusted focal length until it
+// settles (three passes). Less accurate than the incremental mapper on this set (0.18 deg, 0.20 %).
+TEST(DatasetSparse, MiddleburyTempleGlobalMapper) {
+  PARALLAX_REQUIRE_DATASET(d, "middlebury_temple_sparse_ring");
+  TempDir dir("temple_global");
+  Project p = runAll(d, dir / "p", {{"sfm", {{"mapper", "global"}}}});
+  EXPECT_EQ(p.stages.at("sfm").summary["registered"].get<int>(), 16);
+  const PoseEvaluation ev = evaluatePoses(readColmapText(dir / "p" / "sparse"), readGroundTruth(d / "templeSR_par.txt", "middlebury"));
+  report("temple, global mapper", ev);
+  EXPECT_EQ(ev.registered, 16);
+  EXPECT_LE(ev.rotation_mean_deg, 1.0);   // measured 0.49 deg
+  EXPECT_LE(ev.centre_rms_percent, 0.7);  // measured 0.35 %
+}
+
 // SfM from the known (calibrated) intrinsics, kept fixed: the poses only.
 TEST(DatasetSparse, MiddleburyTempleWithKnownIntrinsics) {
   PARALLAX_REQUIRE_DATASET(d, "middlebury_temple_sparse_ring");
@@ -171,7 +186,7 @@ TEST(DatasetSparse, RobovisionRingWithKnownIntrinsics) {
 }
 
 // KITTI 06's 51 left frames as a video: sequential matching with loop detection (retrieval),
-// intrinsics from P0. The drive is nearly straight, so a similarity fitted to the centres leaves the
+// intrinsics from P0, both mappers. The drive is nearly straight, so a similarity fitted to the centres leaves the
 // roll about the road undetermined: the rotations are judged frame to frame (alignment-free), the
 // centres after the alignment, and the distance driven between frames against poses.txt.
 TEST(DatasetSparse, KittiLeftFramesAsASequence) {
@@ -183,44 +198,50 @@ TEST(DatasetSparse, KittiLeftFramesAsASequence) {
   pipeline.runStage(p, "features", {}, Progress());
   const auto m = pipeline.runStage(p, "match", {{"mode", "sequential"}, {"loop_detection", true}}, Progress());
   EXPECT_EQ(m.summary["mode"].get<std::string>(), "sequential + loop detection");
-  pipeline.runStage(p, "sfm", {}, Progress());
-  const Reconstruction rec = readColmapText(p.sparseDir());
-  EXPECT_EQ(rec.numRegistered(), 51);
   const GroundTruth gt = readGroundTruth(k / "poses.txt", "kitti");
-  const PoseEvaluation ev = evaluatePoses(rec, gt);
-  report("kitti 06 left, sequence", ev);
-  EXPECT_EQ(ev.registered, 51);
-  EXPECT_LE(ev.centre_rms_percent, 0.5);
-  std::map<std::string, const Image*> by_name;
-  for (const auto& [id, img] : rec.images)
-    if (img.registered) by_name[img.name] = &img;
-  double rot_sum = 0, rot_max = 0, step_sum = 0, gt_step_sum = 0;
-  std::vector<double> ours_steps, gt_steps;
-  int n = 0;
-  for (auto it = by_name.begin(); std::next(it) != by_name.end(); ++it) {
-    const Image& a = *it->second;
-    const Image& b = *std::next(it)->second;
-    const GtPose& ga = gt.at(a.name);
-    const GtPose& gb = gt.at(b.name);
-    // Relative rotation a -> b, ours against the truth.
-    const Eigen::Matrix3d d = (b.R() * a.R().transpose()) * (gb.R * ga.R.transpose()).transpose();
-    const double e = rotationAngleDeg(d);
-    rot_sum += e;
-    rot_max = std::max(rot_max, e);
-    ours_steps.push_back((b.center() - a.center()).norm());
-    gt_steps.push_back((gb.C - ga.C).norm());
-    step_sum += ours_steps.back();
-    gt_step_sum += gt_steps.back();
-    ++n;
+  // Both mappers on the same matches: incremental (measured: frame to frame 0.039 deg, 0.26 %;
+  // centres 0.16 %) and global (0.001 deg from the incremental result's rotations; centres 0.18 %).
+  for (const std::string mapper : {"incremental", "global"}) {
+    const auto r = pipeline.runStage(p, "sfm", {{"mapper", mapper}}, Progress());
+    EXPECT_EQ(r.summary["mapper"].get<std::string>(), mapper);
+    const Reconstruction rec = readColmapText(p.sparseDir());
+    EXPECT_EQ(rec.numRegistered(), 51) << mapper;
+    const PoseEvaluation ev = evaluatePoses(rec, gt);
+    report("kitti 06 left, sequence, " + mapper, ev);
+    EXPECT_EQ(ev.registered, 51) << mapper;
+    EXPECT_LE(ev.centre_rms_percent, 0.5) << mapper;
+    std::map<std::string, const Image*> by_name;
+    for (const auto& [id, img] : rec.images)
+      if (img.registered) by_name[img.name] = &img;
+    double rot_sum = 0, rot_max = 0, step_sum = 0, gt_step_sum = 0;
+    std::vector<double> ours_steps, gt_steps;
+    int n = 0;
+    for (auto it = by_name.begin(); std::next(it) != by_name.end(); ++it) {
+      const Image& a = *it->second;
+      const Image& b = *std::next(it)->second;
+      const GtPose& ga = gt.at(a.name);
+      const GtPose& gb = gt.at(b.name);
+      // Relative rotation a -> b, ours against the truth.
+      const Eigen::Matrix3d d = (b.R() * a.R().transpose()) * (gb.R * ga.R.transpose()).transpose();
+      const double e = rotationAngleDeg(d);
+      rot_sum += e;
+      rot_max = std::max(rot_max, e);
+      ours_steps.push_back((b.center() - a.center()).norm());
+      gt_steps.push_back((gb.C - ga.C).norm());
+      step_sum += ours_steps.back();
+      gt_step_sum += gt_steps.back();
+      ++n;
+    }
+    ASSERT_GT(n, 0);
+    // Steps in metres (ours scaled to the same total length): the relative translation error.
+    double step_err = 0;
+    for (int i = 0; i < n; ++i) step_err += std::abs(ours_steps[i] * gt_step_sum / step_sum - gt_steps[i]) / gt_steps[i];
+    step_err /= n;
+    std::cout << "[ MEASURED ] kitti 06 left, " << mapper << ": frame-to-frame rotation error mean " << rot_sum / n << " deg, max "
+              << rot_max << "; frame-to-frame distance error " << 100 * step_err << " %; " << m.summary["pairs"] << " pairs, sfm "
+              << r.seconds << " s\n";
+    EXPECT_LE(rot_sum / n, 0.1) << mapper;
+    EXPECT_LE(rot_max, 0.3) << mapper;
+    EXPECT_LE(step_err, 0.015) << mapper;
   }
-  ASSERT_GT(n, 0);
-  // Steps in metres (ours scaled to the same total length): the relative translation error.
-  double step_err = 0;
-  for (int i = 0; i < n; ++i) step_err += std::abs(ours_steps[i] * gt_step_sum / step_sum - gt_steps[i]) / gt_steps[i];
-  step_err /= n;
-  std::cout << "[ MEASURED ] kitti 06 left: frame-to-frame rotation error mean " << rot_sum / n << " deg, max " << rot_max
-            << "; frame-to-frame distance error " << 100 * step_err << " %; " << m.summary["pairs"] << " pairs\n";
-  EXPECT_LE(rot_sum / n, 0.1);  // measured 0.039 deg
-  EXPECT_LE(rot_max, 0.3);      // measured 0.145 deg
-  EXPECT_LE(step_err, 0.015);   // measured 0.26 %
 }

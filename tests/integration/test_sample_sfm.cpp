@@ -51,6 +51,22 @@ TEST_F(SampleSfm, AllViewsRegisteredWithTightErrors) {
   EXPECT_EQ(readTextFile(proj / "sparse" / "images.txt"), first);
 }
 
+// The global mapper (rotation averaging, positions from points, one adjustment) on the same photos:
+// every view, as tight as the incremental mapper (measured 0.032 deg, 0.023 %).
+TEST_F(SampleSfm, GlobalMapperRegistersAllWithTightErrors) {
+  const fs::path proj = dir_->path() / "global";
+  Project p = runAll(dir_->path() / "scene" / "images", proj, {{"sfm", {{"mapper", "global"}}}});
+  const auto& s = p.stages.at("sfm").summary;
+  EXPECT_EQ(s["mapper"].get<std::string>(), "global");
+  EXPECT_EQ(s["registered"].get<int>(), 24);
+  const Reconstruction rec = readColmapText(proj / "sparse");
+  const PoseEvaluation ev = evaluatePoses(rec, readGroundTruth(dir_->path() / "scene" / "gt", "colmap"));
+  EXPECT_EQ(ev.registered, 24);
+  EXPECT_LT(ev.rotation_mean_deg, 0.1);
+  EXPECT_LT(ev.centre_rms_percent, 0.1);
+  EXPECT_NEAR(rec.cameras.begin()->second.focalX(), 620.0, 3.0);
+}
+
 TEST_F(SampleSfm, CancelledStageLeavesProjectAsItWas) {
   const fs::path proj = dir_->path() / "cancel";
   Project p = runAll(dir_->path() / "scene" / "images", proj, {{"features", {{"max_features", 3000}}}});

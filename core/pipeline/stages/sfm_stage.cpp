@@ -46,6 +46,10 @@ class SfmStage : public Stage {
         "sfm",
         "Structure from motion",
         {
+            {"mapper", "How cameras are found", ParamLevel::More, ParamType::Choice, "incremental", 0, 0, "",
+             "incremental: photo by photo from the best pair (the most robust); global: all at once from the pairs' relative poses "
+             "(rotation averaging, then positions), one model",
+             {"incremental", "global"}},
             {"max_reproj_error", "Largest reprojection error", ParamLevel::More, ParamType::Float, 4.0, 0.5, 20.0, "px", "observations farther than this from their projection are outliers"},
             {"min_tri_angle", "Smallest triangulation angle", ParamLevel::More, ParamType::Float, 1.5, 0.1, 20.0, "deg", "points seen under a smaller angle are too uncertain and dropped"},
             {"refine_focal", "Refine focal lengths", ParamLevel::Basic, ParamType::Bool, true, 0, 0, "", "refine focal lengths in bundle adjustment"},
@@ -125,7 +129,8 @@ class SfmStage : public Stage {
     }
     const int total = static_cast<int>(input.images.size());
     IncrementalMapper mapper(std::move(input), mo);
-    std::vector<Reconstruction> models = mapper.run(progress.sub(0.0, 0.9));
+    const bool global = params.at("mapper").get<std::string>() == "global";
+    std::vector<Reconstruction> models = global ? mapper.runGlobal(progress.sub(0.0, 0.9)) : mapper.run(progress.sub(0.0, 0.9));
     if (models.empty())
       throw Error(project.dir().string(), "no model could be built: the images share too few verified matches "
                                           "(too little overlap, or no texture)");
@@ -146,6 +151,7 @@ class SfmStage : public Stage {
       writeNvm(best, tmp / "model.nvm");
       summary = modelSummary(best, total);
       summary["models"] = models.size();
+      summary["mapper"] = global ? "global" : "incremental";
       std::vector<std::string> missing;
       for (const auto& [id, img] : best.images)
         if (!img.registered) missing.push_back(img.name);
