@@ -16,6 +16,16 @@ PairMode pairModeFromName(const std::string& name) {
   throw Error("match mode '" + name + "'", "unknown (use auto, exhaustive, sequential or retrieval)");
 }
 
+const char* pairModeName(PairMode mode) {
+  switch (mode) {
+    case PairMode::Auto: return "auto";
+    case PairMode::Exhaustive: return "exhaustive";
+    case PairMode::Sequential: return "sequential";
+    case PairMode::Retrieval: return "retrieval";
+  }
+  return "?";
+}
+
 std::vector<std::pair<int, int>> selectPairs(int n, PairMode mode, int overlap, bool wrap) {
   std::vector<std::pair<int, int>> pairs;
   if (mode != PairMode::Exhaustive && mode != PairMode::Sequential) throw Error("selectPairs", "retrieval pairs need the descriptors");

@@ -9,6 +9,7 @@ namespace parallax {
 
 enum class PairMode { Auto, Exhaustive, Sequential, Retrieval };
 PairMode pairModeFromName(const std::string& name);
+const char* pairModeName(PairMode mode);
 
 // Indices into a list of n images (ordered by name), for Exhaustive and Sequential. Sequential with
 // wrap=true closes a ring.

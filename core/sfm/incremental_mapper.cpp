@@ -14,7 +14,6 @@
 #include "geometry/triangulation.h"
 #include "sfm/motion_averaging.h"
 
-#include <cstdlib>
 #include <functional>
 
 namespace parallax {
@@ -547,9 +546,7 @@ std::vector<Reconstruction> IncrementalMapper::run(const Progress& progress) {
   std::stable_sort(models.begin(), models.end(), [](const Reconstruction& a, const Reconstruction& b) {
     return a.numRegistered() > b.numRegistered();
   });
-  std::string t;
-  for (const auto& [k, v] : timing_) t += " " + k + "=" + std::to_string(v).substr(0, 5);
-  logInfo("sfm timing (s):", t);
+  logTiming();
   progress.report(1.0, "structure from motion done");
   return models;
 }
@@ -584,7 +581,16 @@ std::vector<Reconstruction> IncrementalMapper::runGlobal(const Progress& progres
       for (size_t k = 3; k < cam.params.size(); ++k) cam.params[k] = 0;
     }
   }
+  logTiming();
+  progress.report(1.0, "structure from motion done");
   return models;
+}
+
+// Where the time went, per step, summed over the run.
+void IncrementalMapper::logTiming() const {
+  std::string t;
+  for (const auto& [k, v] : timing_) t += " " + k + "=" + std::to_string(v).substr(0, 5);
+  logInfo("sfm timing (s):", t);
 }
 
 std::vector<Reconstruction> IncrementalMapper::globalPass(const Progress& progress) {
@@ -709,10 +715,6 @@ std::vector<Reconstruction> IncrementalMapper::globalPass(const Progress& progre
   for (int id : rec.registeredIds()) triangulateImage(rec, id);
   finalAdjust(rec);
   logInfo("global model: ", rec.numRegistered(), " images, ", rec.points.size(), " points");
-  std::string t;
-  for (const auto& [k, v] : timing_) t += " " + k + "=" + std::to_string(v).substr(0, 5);
-  logInfo("sfm timing (s):", t);
-  progress.report(1.0, "structure from motion done");
   std::vector<Reconstruction> models;
   if (rec.numRegistered() >= std::min(opt_.min_model_size, static_cast<int>(in_.images.size()))) models.push_back(std::move(rec));
   return models;

@@ -69,6 +69,7 @@ class IncrementalMapper {
   void selfCalibrate();
   bool initialize(Reconstruction& rec, const std::set<int>& taken);
   std::vector<Reconstruction> globalPass(const Progress& progress);
+  void logTiming() const;
   bool registerImage(Reconstruction& rec, int image_id);
   int triangulateImage(Reconstruction& rec, int image_id);
   int completeAndMerge(Reconstruction& rec);

@@ -93,8 +93,7 @@ class MatchStage : public Stage {
     } else {
       pairs = selectPairs(n, mode, params.at("overlap").get<int>(), params.at("loop").get<bool>());
     }
-    const char* mode_names[] = {"auto", "exhaustive", "sequential", "retrieval"};
-    const std::string mode_used = std::string(mode_names[static_cast<int>(mode)]) + (loops ? " + loop detection" : "");
+    const std::string mode_used = std::string(pairModeName(mode)) + (loops ? " + loop detection" : "");
     std::vector<std::vector<FeatureMatch>> raw(pairs.size());
     std::vector<TwoViewGeometry> geo(pairs.size());
     std::mutex m;
