@@ -40,13 +40,5 @@ struct Camera {
   Camera asRadial() const;
 };
 
-// Templated projection of the RADIAL model for Ceres: p = [f, cx, cy, k1, k2].
-template <typename T>
-inline void radialProject(const T* p, const T& x, const T& y, T* u, T* v) {
-  const T r2 = x * x + y * y;
-  const T d = T(1) + p[3] * r2 + p[4] * r2 * r2;
-  *u = p[0] * d * x + p[1];
-  *v = p[0] * d * y + p[2];
-}
 
 }  // namespace parallax

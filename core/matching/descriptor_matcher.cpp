@@ -1,5 +1,6 @@
 #include "matching/descriptor_matcher.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -35,16 +36,38 @@ std::vector<FeatureMatch> matchDescriptors(const DescriptorMatrix& a, const Desc
     scores.noalias() = a.middleRows(r0, rows) * b.transpose();
     for (Eigen::Index i = 0; i < rows; ++i) {
       const float* row = scores.data() + i * nb;
-      // Best and second best of the row: two simple passes the compiler vectorises.
-      float s1 = -2;
-      for (Eigen::Index j = 0; j < nb; ++j) s1 = std::max(s1, row[j]);
+      // One pass per row: best and second best per lane (kLanes independent accumulators, which the
+      // compiler turns into vector max/min), and the running column maxima for the cross-check. The
+      // scan over the 8000-wide rows cost as much as the GEMM when done in four passes.
+      constexpr int kLanes = 16;
+      float l1[kLanes], l2[kLanes];
+      std::fill(l1, l1 + kLanes, -2.0f);
+      std::fill(l2, l2 + kLanes, -2.0f);
+      float* col_best = best_a_score.data();
+      Eigen::Index j = 0;
+      for (; j + kLanes <= nb; j += kLanes)
+        for (int l = 0; l < kLanes; ++l) {
+          const float v = row[j + l];
+          col_best[j + l] = std::max(col_best[j + l], v);
+          l2[l] = std::max(l2[l], std::min(l1[l], v));
+          l1[l] = std::max(l1[l], v);
+        }
+      for (; j < nb; ++j) {
+        const float v = row[j];
+        col_best[j] = std::max(col_best[j], v);
+        l2[0] = std::max(l2[0], std::min(l1[0], v));
+        l1[0] = std::max(l1[0], v);
+      }
+      // The row's best is the best lane's; its second best is that lane's second or another lane's best.
+      int win = 0;
+      for (int l = 1; l < kLanes; ++l)
+        if (l1[l] > l1[win]) win = l;
+      const float s1 = l1[win];
+      float s2 = l2[win];
+      for (int l = 0; l < kLanes; ++l)
+        if (l != win) s2 = std::max(s2, l1[l]);
       int j1 = 0;
       while (row[j1] != s1) ++j1;
-      float s2 = -2;
-      for (Eigen::Index j = 0; j < nb; ++j) s2 = std::max(s2, j == j1 ? -2.0f : row[j]);
-      // Column maxima (for the cross-check), updated row by row.
-      float* col_best = best_a_score.data();
-      for (Eigen::Index j = 0; j < nb; ++j) col_best[j] = std::max(col_best[j], row[j]);
       const float d1 = std::max(0.0f, 2 - 2 * s1), d2 = std::max(0.0f, 2 - 2 * s2);
       best_b[r0 + i] = j1;
       row_ok[r0 + i] = (s1 >= min_dot && d1 <= ratio2 * d2) ? 1 : 0;

@@ -1,7 +1,6 @@
 #include "sfm/bundle_adjustment.h"
 
 #include <ceres/ceres.h>
-#include <ceres/rotation.h>
 #include <glog/logging.h>
 
 #include <algorithm>
@@ -14,62 +13,52 @@
 
 #include "base/log.h"
 #include "base/thread_pool.h"
+#include "sfm/reprojection_cost.h"
 
 namespace parallax {
 
 namespace {
 
-// Reprojection residual of X seen by a camera at pose (angle-axis, translation) with intrinsics cam.
-template <typename T, typename P, typename C>
-void reproject(const P* pose, const T* X, const C* cam, double u, double v, T* res) {
-  T p[3];
-  const T aa[3] = {T(pose[0]), T(pose[1]), T(pose[2])};
-  ceres::AngleAxisRotatePoint(aa, X, p);
-  p[0] += T(pose[3]);
-  p[1] += T(pose[4]);
-  p[2] += T(pose[5]);
-  const T c[5] = {T(cam[0]), T(cam[1]), T(cam[2]), T(cam[3]), T(cam[4])};
-  T pu, pv;
-  radialProject(c, p[0] / p[2], p[1] / p[2], &pu, &pv);
-  res[0] = pu - T(u);
-  res[1] = pv - T(v);
-}
-
 // Everything free: pose, point and intrinsics.
-struct ReprojectionCost {
+class ReprojectionCost : public ceres::SizedCostFunction<2, 6, 3, 5> {
+ public:
   ReprojectionCost(double u, double v) : u_(u), v_(v) {}
-  template <typename T>
-  bool operator()(const T* pose, const T* X, const T* cam, T* res) const {
-    reproject(pose, X, cam, u_, v_, res);
+  bool Evaluate(double const* const* p, double* res, double** J) const override {
+    reprojectionResidual(p[0], p[1], p[2], u_, v_, res, J ? J[0] : nullptr, J ? J[1] : nullptr, J ? J[2] : nullptr);
     return true;
   }
+
+ private:
   double u_, v_;
 };
 
-// Intrinsics held (local adjustments, fixed calibrations): the camera is no parameter block, so the
-// derivatives are 9-wide instead of 14, and every Schur f-block is a 6-vector pose, the case
-// Ceres's SchurEliminator<2, 3, 6> is specialised for.
-struct FixedCameraCost {
+// Intrinsics held (local adjustments, fixed calibrations): the camera is no parameter block, so
+// every Schur f-block is a 6-vector pose, the case Ceres's SchurEliminator<2, 3, 6> is specialised for.
+class FixedCameraCost : public ceres::SizedCostFunction<2, 6, 3> {
+ public:
   FixedCameraCost(double u, double v, const double* cam) : u_(u), v_(v) { std::copy(cam, cam + 5, cam_); }
-  template <typename T>
-  bool operator()(const T* pose, const T* X, T* res) const {
-    reproject(pose, X, cam_, u_, v_, res);
+  bool Evaluate(double const* const* p, double* res, double** J) const override {
+    reprojectionResidual(p[0], p[1], cam_, u_, v_, res, J ? J[0] : nullptr, J ? J[1] : nullptr, nullptr);
     return true;
   }
+
+ private:
   double u_, v_, cam_[5];
 };
 
 // Pose and intrinsics held (images outside a local window): only the point moves.
-struct FixedViewCost {
+class FixedViewCost : public ceres::SizedCostFunction<2, 3> {
+ public:
   FixedViewCost(double u, double v, const double* pose, const double* cam) : u_(u), v_(v) {
     std::copy(pose, pose + 6, pose_);
     std::copy(cam, cam + 5, cam_);
   }
-  template <typename T>
-  bool operator()(const T* X, T* res) const {
-    reproject(pose_, X, cam_, u_, v_, res);
+  bool Evaluate(double const* const* p, double* res, double** J) const override {
+    reprojectionResidual(pose_, p[0], cam_, u_, v_, res, nullptr, J ? J[0] : nullptr, nullptr);
     return true;
   }
+
+ private:
   double u_, v_, pose_[6], cam_[5];
 };
 
@@ -142,13 +131,13 @@ BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& opt, const 
       if (cinserted) cit->second = rec.cameras.at(img.camera_id).params;
       const Eigen::Vector2d& x = img.points2d[el.point2d_idx];
       if (camera_held && !is_var)
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<FixedViewCost, 2, 3>(new FixedViewCost(x.x(), x.y(), it->second.data(), cit->second.data())),
+        problem.AddResidualBlock(new FixedViewCost(x.x(), x.y(), it->second.data(), cit->second.data()),
                                  loss, p.xyz.data());
       else if (camera_held)
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<FixedCameraCost, 2, 6, 3>(new FixedCameraCost(x.x(), x.y(), cit->second.data())),
+        problem.AddResidualBlock(new FixedCameraCost(x.x(), x.y(), cit->second.data()),
                                  loss, it->second.data(), p.xyz.data());
       else
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ReprojectionCost, 2, 6, 3, 5>(new ReprojectionCost(x.x(), x.y())),
+        problem.AddResidualBlock(new ReprojectionCost(x.x(), x.y()),
                                  loss, it->second.data(), p.xyz.data(), cit->second.data());
       ++summary.residuals;
     }

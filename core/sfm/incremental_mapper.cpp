@@ -71,15 +71,22 @@ double IncrementalMapper::pixelThresholdToNormalized(const Reconstruction& rec, 
 }
 
 void IncrementalMapper::selfCalibrate() {
+  if (!opt_.self_calibrate) return;
   std::map<int, int> image_camera;
   for (const auto& mi : in_.images) image_camera[mi.image_id] = mi.camera_id;
-  for (auto& [cam_id, cam] : in_.cameras) {
-    if (cam.has_prior_focal || !opt_.self_calibrate) continue;
+  // Cameras without a focal prior, grouped by image size: one estimate per group, from the pairs
+  // inside it, so that photos with a camera each (import.camera_mode = per-image) start from a
+  // focal length found together.
+  std::map<std::pair<int, int>, std::set<int>> groups;
+  for (const auto& [cam_id, cam] : in_.cameras)
+    if (!cam.has_prior_focal) groups[{cam.width, cam.height}].insert(cam_id);
+  for (const auto& [size, members] : groups) {
+    const Camera& cam = in_.cameras.at(*members.begin());
     // Fundamental matrices are not stored in the graph; re-estimate them from the inliers of the
-    // strongest non-planar pairs of this camera.
+    // strongest non-planar pairs of this group.
     std::vector<std::pair<int, std::pair<int, int>>> cands;
     for (const auto& [key, info] : in_.graph.pairs()) {
-      if (image_camera[key.first] != cam_id || image_camera[key.second] != cam_id) continue;
+      if (!members.count(image_camera[key.first]) || !members.count(image_camera[key.second])) continue;
       if (info.config == TwoViewConfig::PlanarOrPanoramic || info.config == TwoViewConfig::Planar ||
           info.config == TwoViewConfig::Panoramic || info.num_inliers < 40)
         continue;
@@ -114,10 +121,12 @@ void IncrementalMapper::selfCalibrate() {
     const double lo = 0.5 * maxdim, hi = 4.0 * maxdim;
     const double f = estimateFocalFromFundamentals(Fs, cam.cx(), cam.cy(), lo, hi);
     if (f > 1.05 * lo && f < 0.95 * hi) {
-      logInfo("camera ", cam_id, ": focal length self-calibrated from ", Fs.size(), " pairs: ", f, " px (prior was ",
-              cam.focalX(), ")");
-      cam.params[0] = f;
-      self_calibrated_[cam_id] = f;
+      logInfo(members.size() == 1 ? "camera " + std::to_string(*members.begin()) : std::to_string(members.size()) + " cameras",
+              ": focal length self-calibrated from ", Fs.size(), " pairs: ", f, " px (prior was ", cam.focalX(), ")");
+      for (int cam_id : members) {
+        in_.cameras.at(cam_id).params[0] = f;
+        self_calibrated_[cam_id] = f;
+      }
     }
   }
 }
@@ -467,7 +476,10 @@ void IncrementalMapper::finalAdjust(Reconstruction& rec) {
   distortionMode(trial, &bo);
   bo.refine_principal_point = true;
   bo.max_iterations = opt_.ba_max_iterations;
-  bundleAdjust(trial, bo);
+  {
+    ScopedTiming st(timing_, "principal_point");
+    bundleAdjust(trial, bo);
+  }
   filterPoints(trial, nullptr);
   const double after = trial.meanReprojectionError();
   const bool keep = after < before * (1.0 - opt_.principal_point_min_gain) && trial.points.size() >= 0.95 * rec.points.size();
@@ -533,8 +545,9 @@ std::vector<Reconstruction> IncrementalMapper::run(const Progress& progress) {
       if (!registered) break;
     }
     // Final refinement: everything free, tracks completed, principal point if asked.
+    // (A short pass first: the full one follows in finalAdjust, once the tracks are complete.)
     progress.check();
-    globalAdjust(rec, true);
+    globalAdjust(rec, false);
     completeAndMerge(rec);
     for (int rid : rec.registeredIds()) triangulateImage(rec, rid);
     finalAdjust(rec);
@@ -709,8 +722,9 @@ std::vector<Reconstruction> IncrementalMapper::globalPass(const Progress& progre
       rec.images.at(id).registered = false;
     }
   }
+  // The three passes above adjusted the model; its tracks are completed once more before the
+  // final adjustment.
   progress.check();
-  globalAdjust(rec, true);
   completeAndMerge(rec);
   for (int id : rec.registeredIds()) triangulateImage(rec, id);
   finalAdjust(rec);

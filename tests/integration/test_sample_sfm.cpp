@@ -1,6 +1,8 @@
 // The built-in synthetic sample: rendered here with known cameras, reconstructed, compared.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "base/atomic_file.h"
 #include "base/error.h"
 #include "eval/pose_eval.h"
@@ -65,6 +67,28 @@ TEST_F(SampleSfm, GlobalMapperRegistersAllWithTightErrors) {
   EXPECT_LT(ev.rotation_mean_deg, 0.1);
   EXPECT_LT(ev.centre_rms_percent, 0.1);
   EXPECT_NEAR(rec.cameras.begin()->second.focalX(), 620.0, 3.0);
+}
+
+// A camera per photo (import.camera_mode = per-image), as for a zoom lens: 24 focal lengths to find
+// instead of one. Self-calibration pools the photos of one size for the start; every view must still
+// register and each focal length land near the renderer's 620 px.
+TEST_F(SampleSfm, CameraPerImageFindsEveryFocalLength) {
+  const fs::path proj = dir_->path() / "per_image";
+  Project p = runAll(dir_->path() / "scene" / "images", proj, {{"import", {{"camera_mode", "per-image"}}}});
+  EXPECT_EQ(p.stages.at("import").summary["cameras"].get<int>(), 24);
+  EXPECT_EQ(p.stages.at("sfm").summary["registered"].get<int>(), 24);
+  const Reconstruction rec = readColmapText(proj / "sparse");
+  ASSERT_EQ(rec.cameras.size(), 24u);
+  const PoseEvaluation ev = evaluatePoses(rec, readGroundTruth(dir_->path() / "scene" / "gt", "colmap"));
+  EXPECT_EQ(ev.registered, 24);
+  EXPECT_LT(ev.rotation_mean_deg, 0.1);
+  EXPECT_LT(ev.centre_rms_percent, 0.1);
+  double worst = 0;
+  for (const auto& [id, c] : rec.cameras) worst = std::max(worst, std::abs(c.focalX() - 620.0));
+  EXPECT_LT(worst, 4.0) << "largest focal length error, px";
+  // measured 0.032 deg, 0.043 %, 0.86 px
+  std::printf("per-image cameras: rotation %.3f deg, centres %.3f %%, largest focal error %.2f px\n", ev.rotation_mean_deg,
+              ev.centre_rms_percent, worst);
 }
 
 TEST_F(SampleSfm, CancelledStageLeavesProjectAsItWas) {

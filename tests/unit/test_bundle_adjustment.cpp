@@ -2,6 +2,7 @@
 
 #include "geometry/pose_estimation.h"
 #include "sfm/bundle_adjustment.h"
+#include "sfm/reprojection_cost.h"
 #include "unit/synthetic.h"
 
 using namespace parallax;
@@ -94,4 +95,48 @@ TEST(BundleAdjustment, RobustLossResistsOutlierObservations) {
   }
   // Scale is fixed by the gauge (first two cameras), so points compare directly.
   EXPECT_LT(max_point_err, 0.05);
+}
+
+// The hand-written derivatives of the reprojection residual against central differences, at a
+// general rotation and at one too small for the closed forms; the residual against Camera::project.
+TEST(ReprojectionCost, AnalyticJacobiansMatchFiniteDifferences) {
+  const double cam[5] = {900, 310, 245, -0.12, 0.03};
+  const double X[3] = {0.3, -0.2, 4.1};
+  for (const double scale : {1.0, 1e-9}) {
+    const double pose[6] = {0.4 * scale, -0.7 * scale, 0.25 * scale, 0.1, -0.05, 0.3};
+    double res[2], Jp[12], Jx[6], Jc[10];
+    reprojectionResidual(pose, X, cam, 100, 200, res, Jp, Jx, Jc);
+    // Residual = Camera::project(normalised point) - observation.
+    Camera c = Camera::makeRadial(640, 480, cam[0]);
+    c.params.assign(cam, cam + 5);
+    const Eigen::Vector3d w(pose[0], pose[1], pose[2]);
+    const Eigen::Matrix3d R = w.norm() > 0 ? Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix() : Eigen::Matrix3d::Identity();
+    const Eigen::Vector3d p = R * Eigen::Vector3d(X[0], X[1], X[2]) + Eigen::Vector3d(pose[3], pose[4], pose[5]);
+    const Eigen::Vector2d px = c.project(p.head<2>() / p.z());
+    EXPECT_NEAR(res[0], px.x() - 100, 1e-9);
+    EXPECT_NEAR(res[1], px.y() - 200, 1e-9);
+    auto check = [&](const double* base, int n, const double* J, int which) {
+      for (int k = 0; k < n; ++k) {
+        double a[6], b[6], ra[2], rb[2];
+        std::copy(base, base + n, a);
+        std::copy(base, base + n, b);
+        const double h = 1e-6 * std::max(1.0, std::abs(base[k]));
+        a[k] += h;
+        b[k] -= h;
+        const double* Pa[3] = {pose, X, cam};
+        const double* Pb[3] = {pose, X, cam};
+        Pa[which] = a;
+        Pb[which] = b;
+        reprojectionResidual(Pa[0], Pa[1], Pa[2], 100, 200, ra, nullptr, nullptr, nullptr);
+        reprojectionResidual(Pb[0], Pb[1], Pb[2], 100, 200, rb, nullptr, nullptr, nullptr);
+        for (int r = 0; r < 2; ++r) {
+          const double fd = (ra[r] - rb[r]) / (2 * h);
+          EXPECT_NEAR(J[r * n + k], fd, 1e-4 * std::max(1.0, std::abs(fd))) << "block " << which << " param " << k << " row " << r;
+        }
+      }
+    };
+    check(pose, 6, Jp, 0);
+    check(X, 3, Jx, 1);
+    check(cam, 5, Jc, 2);
+  }
 }

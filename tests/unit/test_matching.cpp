@@ -31,6 +31,48 @@ TEST(DescriptorMatcher, FindsPermutedNoisyCopiesAndRejectsAmbiguous) {
   for (const auto& [i, j] : m) EXPECT_NE(static_cast<int>(j), perm[0]);
 }
 
+// The matcher's one-pass lane scan against a plain reference: nearest and second-nearest by full
+// search, ratio and distance tests, cross-check; sizes that are not multiples of the lane width.
+TEST(DescriptorMatcher, SameMatchesAsAPlainNearestNeighbourSearch) {
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> u(0, 40);
+  for (const auto& [na, nb] : std::vector<std::pair<int, int>>{{1003, 517}, {37, 2100}, {2, 17}}) {
+    cv::Mat a(na, 128, CV_8U), b(nb, 128, CV_8U);
+    for (int i = 0; i < na; ++i)
+      for (int k = 0; k < 128; ++k) a.at<uint8_t>(i, k) = static_cast<uint8_t>(u(rng));
+    for (int i = 0; i < nb; ++i)
+      for (int k = 0; k < 128; ++k)
+        b.at<uint8_t>(i, k) = static_cast<uint8_t>(i < na && i % 3 == 0 ? std::min(255, a.at<uint8_t>(i, k) + u(rng) / 8) : u(rng));
+    const DescriptorMatrix fa = toUnitFloat(a), fb = toUnitFloat(b);
+    MatchOptions mo;
+    mo.max_distance = 1.0;
+    const auto m = matchDescriptors(fa, fb, mo);
+    const Eigen::MatrixXf s = fa * fb.transpose();
+    std::vector<std::pair<uint32_t, uint32_t>> expected;
+    for (int i = 0; i < na; ++i) {
+      int j1 = 0;
+      for (int j = 1; j < nb; ++j)
+        if (s(i, j) > s(i, j1)) j1 = j;
+      float s2 = -2;
+      for (int j = 0; j < nb; ++j)
+        if (j != j1) s2 = std::max(s2, s(i, j));
+      const float d1 = std::max(0.0f, 2 - 2 * s(i, j1)), d2 = std::max(0.0f, 2 - 2 * s2);
+      if (s(i, j1) < 1.0f - 0.5f || d1 > 0.64f * d2) continue;
+      int back = 0;
+      for (int k = 1; k < na; ++k)
+        if (s(k, j1) > s(back, j1)) back = k;
+      if (back != i) continue;
+      expected.push_back({static_cast<uint32_t>(i), static_cast<uint32_t>(j1)});
+    }
+    ASSERT_GT(expected.size(), 0u) << na << "x" << nb;
+    ASSERT_EQ(m.size(), expected.size()) << na << "x" << nb;
+    for (size_t k = 0; k < m.size(); ++k) {
+      EXPECT_EQ(m[k].first, expected[k].first);
+      EXPECT_EQ(m[k].second, expected[k].second);
+    }
+  }
+}
+
 TEST(PairSelection, ExhaustiveAndSequential) {
   EXPECT_EQ(selectPairs(5, PairMode::Exhaustive, 0).size(), 10u);
   const auto seq = selectPairs(5, PairMode::Sequential, 2);

@@ -29,8 +29,9 @@ class ImportStage : public Stage {
         "Import photos",
         {
             {"camera_mode", "Photos share one camera", ParamLevel::Basic, ParamType::Choice, "per-model", 0, 0, "",
-             "per-model: one camera per EXIF model and image size; single: all images share one camera",
-             {"per-model", "single"}},
+             "per-model: one camera per EXIF model and image size; single: all images share one camera; "
+             "per-image: every photo its own focal length and distortion (zoom lenses, mixed phones)",
+             {"per-model", "single", "per-image"}},
             {"default_focal_factor", "Focal length guess without EXIF", ParamLevel::More, ParamType::Float, 1.2, 0.3, 5.0, "x max(w,h)",
              "focal length guess, as a multiple of the long image side, for images without EXIF focal length"},
         }};
@@ -102,8 +103,9 @@ class ImportStage : public Stage {
     if (usable < 2)
       throw Error(dir.string(), "has " + std::to_string(usable) + " usable image(s); at least 2 are needed");
 
-    // Cameras: one per (EXIF make+model, size), or a single shared one.
-    const bool single = params.at("camera_mode").get<std::string>() == "single";
+    // Cameras: one per (EXIF make+model, size), a single shared one, or one per photo.
+    const std::string camera_mode = params.at("camera_mode").get<std::string>();
+    const bool single = camera_mode == "single", per_image = camera_mode == "per-image";
     const double factor = params.at("default_focal_factor").get<double>();
     std::map<std::string, std::vector<size_t>> groups;
     for (size_t i = 0; i < images.size(); ++i) {
@@ -111,7 +113,9 @@ class ImportStage : public Stage {
       const ImageMetadata& md = meta[i];
       images[i].camera_model_name = (md.make + " " + md.model);
       if (images[i].camera_model_name == " ") images[i].camera_model_name = "unknown";
-      std::string key = single ? "single" : images[i].camera_model_name + "|" + std::to_string(md.width) + "x" + std::to_string(md.height);
+      std::string key = single      ? "single"
+                        : per_image ? images[i].name
+                                    : images[i].camera_model_name + "|" + std::to_string(md.width) + "x" + std::to_string(md.height);
       groups[key].push_back(i);
     }
     if (single) {
@@ -146,7 +150,9 @@ class ImportStage : public Stage {
         const size_t first = members.front();
         Camera cam = Camera::makeRadial(meta[first].width, meta[first].height, f[f.size() / 2]);
         cam.has_prior_focal = from_exif;
-        if (!from_exif) {
+        if (!from_exif && per_image) {
+          ++warned_focal;  // said once below, not once per photo
+        } else if (!from_exif) {
           ++warned_focal;
           logWarn("no EXIF focal length for ", members.size(), " image(s) of camera '", images[first].camera_model_name,
                   "': guessing ", cam.focalX(), " px; structure from motion will estimate it");
@@ -154,6 +160,9 @@ class ImportStage : public Stage {
         const int cam_id = db.addCamera(cam);
         for (size_t i : members) images[i].camera_id = cam_id;
       }
+      if (per_image && warned_focal > 0)
+        logWarn("no EXIF focal length for ", warned_focal, " photo(s), each its own camera: guessing ", factor,
+                " x the long side; structure from motion will estimate each");
       for (auto& im : images)
         if (im.usable()) im.image_id = db.addImage(im.name, im.camera_id);
       db.setStageStamp("import", project.stage("import").stamp);
