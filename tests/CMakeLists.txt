@@ -66,7 +66,7 @@ set_tests_properties(dense_test PROPERTIES TIMEOUT 1200)
 parallax_test(surface_test integration/test_surface.cpp)
 add_dependencies(surface_test parallax-cli)
 set_tests_properties(surface_test PROPERTIES TIMEOUT 1200)
-# DatasetDenseLong.* (a second Strecha set through dense) is a bench: tests/bench/dense_long.sh.
+# DatasetDenseLong.* (the Strecha sets from photos through dense and texture) is a bench: tests/bench/dense_long.sh.
 parallax_test(dataset_dense_test integration/test_datasets_dense.cpp FILTER -DatasetDenseLong.*)
 set_tests_properties(dataset_dense_test PROPERTIES TIMEOUT 2400)
 

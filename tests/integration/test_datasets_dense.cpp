@@ -137,8 +137,11 @@ void strechaDense(const std::string& name, size_t min_points, bool surface = fal
 }
 }  // namespace
 
-TEST(DatasetDense, StrechaFountainFromOwnSparseModelToTexturedModel) { strechaDense("strecha_fountain-P11", 1000000, true); }
-// Another 3 minutes of the same path on another Strecha set: run by tests/bench/dense_long.sh, not CI.
+// Photos to a textured model on the fountain (about 5 minutes on a fast 2-core machine, 10 on a slow
+// one) and another 3 minutes of the same path on Herz-Jesus: run by tests/bench/dense_long.sh, not
+// CI, which meets the same stages on real data in DatasetSurface.RobovisionRingEndToEnd and the
+// fountain's dense stage in StrechaFountainPmvsClustersAgreeWithOneRun.
+TEST(DatasetDenseLong, StrechaFountainFromOwnSparseModelToTexturedModel) { strechaDense("strecha_fountain-P11", 1000000, true); }
 TEST(DatasetDenseLong, StrechaHerzJesusFromOwnSparseModel) { strechaDense("strecha_Herz-Jesus-P8", 1000000); }
 
 // Issue 7's acceptance on real data: the robovision ring from its given cameras through dense, mesh,
