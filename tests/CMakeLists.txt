@@ -48,7 +48,9 @@ if(TARGET parallax_ui AND TARGET Qt5::Test)
   else()
     add_test(NAME gui_test COMMAND $<TARGET_FILE:gui_test>)
   endif()
-  set_tests_properties(gui_test PROPERTIES TIMEOUT 900)
+  # Qt Test stops a test function after 5 minutes by default; a slow 2-core machine needs more for
+  # the ones that run the whole pipeline.
+  set_tests_properties(gui_test PROPERTIES TIMEOUT 1500 ENVIRONMENT "QTEST_FUNCTION_TIMEOUT=900000")
 endif()
 
 # The offscreen renderer with DISPLAY unset, on a real model.

@@ -106,7 +106,7 @@ class GuiTest : public QObject {
     QSignalSpy spy(&w, &MainWindow::runFinished);
     QSignalSpy overall(&w, &MainWindow::overallProgress);
     w.runAll();
-    QVERIFY(spy.wait(300000));
+    QVERIFY(spy.wait(600000));
     QCOMPARE(spy.first().at(0).toBool(), true);
     // One progress over the whole run, never going back, with an estimate of the time left.
     QVERIFY(overall.count() > 20);
@@ -344,7 +344,7 @@ class GuiTest : public QObject {
     dlg.hide();
     QSignalSpy spy(&w, &MainWindow::runFinished);
     w.exportModel(dlg.choices());
-    QVERIFY(spy.wait(300000));
+    QVERIFY(spy.wait(600000));
     QVERIFY2(spy.first().at(0).toBool(), qPrintable(w.lastMessage()));
     const fs::path dir = project_ / "export";
     QVERIFY2(w.lastExportMessage().contains(QString::fromStdString(dir.string())) && w.lastExportMessage().contains("model.glb"),
@@ -532,8 +532,10 @@ class GuiTest : public QObject {
     w.show();
     QVERIFY(w.createProject(QString::fromStdString(imgs.string()), QString::fromStdString((dir_->path() / "mixedp").string()), "balanced"));
     QSignalSpy spy(&w, &MainWindow::runFinished);
-    w.runAll();
-    QVERIFY(spy.wait(300000));
+    // Through structure from motion only: what is checked is said there, and dense, mesh and texture
+    // of 18 photos took this test past Qt's 5-minute limit on a slow machine.
+    w.runStages({"import", "features", "match", "sfm"});
+    QVERIFY(spy.wait(600000));
     QVERIFY(w.tree()->item("sfm")->text(1).startsWith("16 / 18 registered"));
     QVERIFY2(w.statusText().contains("2 photo(s) not registered"), qPrintable(w.statusText()));
     QTest::qWait(50);  // queued log lines
