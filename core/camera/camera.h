@@ -40,5 +40,4 @@ struct Camera {
   Camera asRadial() const;
 };
 
-
 }  // namespace parallax

@@ -73,7 +73,11 @@ double IncrementalMapper::pixelThresholdToNormalized(const Reconstruction& rec, 
 void IncrementalMapper::selfCalibrate() {
   if (!opt_.self_calibrate) return;
   std::map<int, int> image_camera;
-  for (const auto& mi : in_.images) image_camera[mi.image_id] = mi.camera_id;
+  std::map<int, const MapperImage*> by_id;
+  for (const auto& mi : in_.images) {
+    image_camera[mi.image_id] = mi.camera_id;
+    by_id[mi.image_id] = &mi;
+  }
   // Cameras without a focal prior, grouped by image size: one estimate per group, from the pairs
   // inside it, so that photos with a camera each (import.camera_mode = per-image) start from a
   // focal length found together.
@@ -94,8 +98,6 @@ void IncrementalMapper::selfCalibrate() {
     }
     std::sort(cands.rbegin(), cands.rend());
     if (cands.size() > 40) cands.resize(40);
-    std::map<int, const MapperImage*> by_id;
-    for (const auto& mi : in_.images) by_id[mi.image_id] = &mi;
     std::vector<Eigen::Matrix3d> Fs;
     for (const auto& c : cands) {
       const auto& inl = in_.graph.pairInliers(c.second.first, c.second.second);

@@ -150,13 +150,10 @@ class ImportStage : public Stage {
         const size_t first = members.front();
         Camera cam = Camera::makeRadial(meta[first].width, meta[first].height, f[f.size() / 2]);
         cam.has_prior_focal = from_exif;
-        if (!from_exif && per_image) {
-          ++warned_focal;  // said once below, not once per photo
-        } else if (!from_exif) {
-          ++warned_focal;
+        if (!from_exif) ++warned_focal;
+        if (!from_exif && !per_image)  // per-image: said once below, not once per photo
           logWarn("no EXIF focal length for ", members.size(), " image(s) of camera '", images[first].camera_model_name,
                   "': guessing ", cam.focalX(), " px; structure from motion will estimate it");
-        }
         const int cam_id = db.addCamera(cam);
         for (size_t i : members) images[i].camera_id = cam_id;
       }
