@@ -1,5 +1,6 @@
 # libparallax_core: the pipeline. No Qt, no VTK.
 file(GLOB_RECURSE CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(REMOVE_ITEM CORE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/mesh/open3d_module.cpp)
 add_library(parallax_core STATIC ${CORE_SOURCES})
 target_include_directories(parallax_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(parallax_core PRIVATE -Wall -Wextra -Wno-unused-parameter -Wno-missing-field-initializers)
@@ -7,7 +8,19 @@ target_compile_definitions(parallax_core PUBLIC PARALLAX_VERSION="${PROJECT_VERS
 target_link_libraries(parallax_core
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json ${OpenCV_LIBS} Threads::Threads
   PRIVATE Ceres::ceres PkgConfig::SQLITE3 PkgConfig::EXIV2 PkgConfig::XXHASH
-          Open3D::Open3D CGAL::CGAL ${OPENMESH_TOOLS} ${OPENMESH_CORE} assimp::assimp)
+          ${CMAKE_DL_LIBS} CGAL::CGAL ${OPENMESH_TOOLS} ${OPENMESH_CORE} assimp::assimp)
 # Heavy templates stay in the few files that include them; CGAL wants its own warnings quiet.
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/mesh/hole_filling.cpp PROPERTIES COMPILE_OPTIONS "-Wno-unused-variable")
 target_include_directories(parallax_core PUBLIC ${OpenCV_INCLUDE_DIRS})
+
+# libparallax_open3d.so: every call into Open3D, opened with dlopen when a mesh is made (see
+# mesh/open3d_api.h), so that commands which make no mesh do not load Open3D's hundred libraries.
+# It sits in lib/parallax of the build tree and of the installation, found from the executable's
+# folder (../lib/parallax).
+add_library(parallax_open3d MODULE mesh/open3d_module.cpp)
+target_include_directories(parallax_open3d PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(parallax_open3d PRIVATE Open3D::Open3D Eigen3::Eigen)
+set_target_properties(parallax_open3d PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib/parallax
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+add_dependencies(parallax_core parallax_open3d)
+install(TARGETS parallax_open3d LIBRARY DESTINATION lib/parallax)

@@ -24,6 +24,22 @@ test -x /usr/bin/parallax-cli
 test -x /usr/bin/parallax
 test -f /usr/share/applications/parallax.desktop
 test -f /usr/share/icons/hicolor/scalable/apps/parallax.svg
+test -f /usr/lib/parallax/libparallax_open3d.so
+# The installed CLI finds its meshing module (/usr/lib/parallax) and meshes a sphere of points.
+tmp=$(mktemp -d); trap '$SUDO apt-get remove -y -qq parallax >/dev/null || true; rm -rf "$tmp"' EXIT
+python3 - "$tmp/sphere.ply" <<'PY'
+import math, sys
+pts = []
+for i in range(2000):  # a Fibonacci sphere: points and outward normals
+    z = 1 - 2 * (i + 0.5) / 2000; r = math.sqrt(1 - z * z); a = i * math.pi * (3 - math.sqrt(5))
+    pts.append((r * math.cos(a), r * math.sin(a), z))
+with open(sys.argv[1], "w") as f:
+    f.write("ply\nformat ascii 1.0\nelement vertex %d\nproperty float x\nproperty float y\nproperty float z\n"
+            "property float nx\nproperty float ny\nproperty float nz\nend_header\n" % len(pts))
+    for p in pts: f.write("%f %f %f %f %f %f\n" % (p + p))
+PY
+/usr/bin/parallax-cli mesh-cloud "$tmp/sphere.ply" --out "$tmp/sphere_mesh.ply" --mesh.depth 6 -q
+test -s "$tmp/sphere_mesh.ply"
 version=$(/usr/bin/parallax-cli --version)
 echo "installed: $version"
 case "$version" in

@@ -13,6 +13,7 @@ PKGS=(
   xvfb xauth libgl1-mesa-dri fonts-dejavu-core
   colmap
   clang libclang-rt-14-dev
+  slurm-wlm munge
 )
 
 missing=()

@@ -6,6 +6,7 @@
 #include "base/error.h"
 #include "commands.h"
 #include "io/database.h"
+#include "pipeline/executor.h"
 #include "project/project_lock.h"
 
 namespace parallax::cli {
@@ -63,8 +64,19 @@ int cmdCheck(const Pipeline& pipeline, const std::string& dir) {
       std::printf("  %-12s up to date%s\n", name.c_str(), status == "provided" ? " (provided, not run)" : "");
       continue;
     }
-    if (status == "never") std::printf("  %-12s not run yet\n", name.c_str());
-    else std::printf("  %-12s would run again: %s\n", name.c_str(), why.c_str());
+    if (status == "never") std::printf("  %-12s not run yet", name.c_str());
+    else std::printf("  %-12s would run again: %s", name.c_str(), why.c_str());
+    // Tasks a cancelled, killed or failed run finished: the next run keeps those its plan still names.
+    for (const auto& plan_name : plansOf(project, name)) {
+      try {
+        const TaskPlan plan = readTaskPlan(project, plan_name);
+        size_t kept = 0;
+        for (size_t i = 0; i < plan.count; ++i) kept += taskRecorded(project, plan, i) ? 1 : 0;
+        std::printf(" (%zu of %zu tasks of an earlier run finished, in %s)", kept, plan.count, taskDir(project, plan_name).string().c_str());
+      } catch (const Error&) {
+      }
+    }
+    std::printf("\n");
     if (first_redo.empty()) first_redo = name;
     redo.push_back(name);
   }

@@ -8,10 +8,12 @@
 #include "base/atomic_file.h"
 #include "base/error.h"
 #include "base/log.h"
+#include "base/timer.h"
 #include "eval/cloud_eval.h"
 #include "eval/pose_eval.h"
 #include "geometry/pose_estimation.h"
 #include "io/ply_cloud.h"
+#include "pipeline/executor.h"
 #include "pipeline/known_cameras_project.h"
 #include "pipeline/stereo_project.h"
 #include "eval/synthetic_scene.h"
@@ -121,7 +123,8 @@ int cmdNew(const Pipeline& pipeline, const RunRequest& req) {
   return kOk;
 }
 
-int cmdRunStages(const Pipeline& pipeline, const RunRequest& req, const std::vector<std::string>& stages_in) {
+int cmdRunStages(const Pipeline& pipeline, const RunRequest& req_in, const std::vector<std::string>& stages_in) {
+  RunRequest req = req_in;  // the executor's settings are taken out of the stage overrides
   if (!Project::exists(req.project_dir) && req.images_dir.empty())
     throw Error(req.project_dir, "no project here; give --images to create one");
   const ProjectLock lock = lockProject(req.project_dir);
@@ -141,6 +144,16 @@ int cmdRunStages(const Pipeline& pipeline, const RunRequest& req, const std::vec
     presetFromName(req.preset);
     project.preset = req.preset;
   }
+  // Where the tasks run: saved in the project, so the next run (and the GUI) uses the same.
+  if (!req.executor.empty()) {
+    if (req.executor != "local" && req.executor != "slurm") throw Error("--executor " + req.executor, "unknown (use local or slurm)");
+    project.executor["type"] = req.executor;
+  }
+  if (auto it = req.overrides.find(executorSchema().stage); it != req.overrides.end()) {
+    for (auto o = it->second.begin(); o != it->second.end(); ++o) project.executor["slurm"][o.key()] = o.value();
+    req.overrides.erase(it);
+  }
+  makeExecutor(project);  // checks the settings before any work starts
   // Check every override before any work starts.
   for (const auto& [stage, o] : req.overrides) pipeline.resolveParams(project, stage, o);
   std::vector<std::string> stages = stages_in;
@@ -283,6 +296,21 @@ int cmdEvalCloud(const std::string& cloud_in, const std::string& reference, cons
   std::printf("%12s %10s %13s %8s\n", "tau", "precision", "completeness", "F-score");
   for (const auto& sc : ev.scores) std::printf("%12.6g %10.4f %13.4f %8.4f\n", sc.tau, sc.precision, sc.completeness, sc.fscore);
   if (!json_out.empty()) writeTextAtomic(json_out, ev.toJson().dump(2) + "\n");
+  return kOk;
+}
+
+int cmdTask(const Pipeline& pipeline, const std::string& dir, const std::string& stage_name, size_t index) {
+  // A stage's plans are named STAGE or STAGE.PHASE (pipeline/executor.h).
+  const Stage* stage = pipeline.find(planStage(stage_name));
+  if (!stage) throw Error("--stage " + stage_name, "unknown stage");
+  const Project project = Project::open(dir);
+  const TaskPlan plan = readTaskPlan(project, stage_name);
+  if (index >= plan.count)
+    throw Error("--index " + std::to_string(index), "the " + stage_name + " plan has " + std::to_string(plan.count) + " tasks");
+  Timer timer;
+  stage->runTask(project, plan, index, Progress());
+  markTaskFinished(project, plan, index);
+  std::printf("%s task %zu of %zu done in %.1f s\n", stage_name.c_str(), index, plan.count, timer.seconds());
   return kOk;
 }
 

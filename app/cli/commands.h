@@ -21,6 +21,7 @@ struct RunRequest {
   std::map<std::string, nlohmann::json> overrides;
   bool force = false;
   std::string until;        // run: stop after this stage (empty: all)
+  std::string executor;     // local | slurm (empty: keep the project's)
 };
 
 struct StereoRequest {
@@ -45,6 +46,8 @@ int cmdMeshCloud(const Pipeline& pipeline, const std::string& cloud, const std::
 int cmdFillHole(const Pipeline& pipeline, const RunRequest& req, const std::vector<int>& ids, bool undo);
 // Verifies a project (read-only) and says what a rerun would redo; exit 1 when something is damaged.
 int cmdCheck(const Pipeline& pipeline, const std::string& dir);
+// Runs task `index` of the stage's current plan (what a cluster job runs); no project lock.
+int cmdTask(const Pipeline& pipeline, const std::string& dir, const std::string& stage, size_t index);
 int cmdSample(const std::string& dir, int views, int width, int height);
 int cmdRender(const std::string& source, const std::string& out, const std::string& view, int width, int height,
               double point_size, bool cameras, bool verbose = false, const std::string& mode = "auto", int turntable = 0);

@@ -9,6 +9,7 @@
 #include "base/openmp_wait.h"
 #include "base/thread_pool.h"
 #include "commands.h"
+#include "pipeline/executor.h"
 #include "progress_printer.h"
 #include "stage_flags.h"
 
@@ -43,7 +44,9 @@ int main(int argc, char** argv) {
   c_run->add_option("--preset", req.preset, "fast | balanced | high");
   c_run->add_flag("--force", req.force, "re-run stages even when up to date");
   c_run->add_option("--until", req.until, "stop after this stage (e.g. sfm for the sparse model only)");
+  c_run->add_option("--executor", req.executor, "where the tasks run: local (this computer) or slurm (a cluster's job arrays; the project folder must be shared)");
   flags["run"].add(*c_run, pipeline);
+  flags["run"].addSchema(*c_run, executorSchema());
 
   std::vector<std::pair<std::string, CLI::App*>> stage_cmds;
   for (const auto& name : pipeline.stageNames()) {
@@ -52,8 +55,17 @@ int main(int argc, char** argv) {
     c->add_flag("--force", req.force, "re-run even when up to date");
     if (name == "import") c->add_option("--images", req.images_dir, "folder of photos")->check(CLI::ExistingDirectory);
     flags[name].add(*c, pipeline, {name});
+    c->add_option("--executor", req.executor, "where the tasks run: local or slurm");
+    flags[name].addSchema(*c, executorSchema());
     stage_cmds.push_back({name, c});
   }
+
+  std::string task_stage;
+  size_t task_index = 0;
+  auto* c_task = app.add_subcommand("task", "run one task of a stage's current plan (what a Slurm array task runs)");
+  c_task->add_option("project", req.project_dir, "project folder")->required();
+  c_task->add_option("--stage", task_stage, "stage (features, match)")->required();
+  c_task->add_option("--index", task_index, "task index (SLURM_ARRAY_TASK_ID)")->required();
 
   std::string src, format, out, gt, gt_format, json_out;
   auto* c_export = app.add_subcommand("export-sparse", "write the sparse model (cameras and points) in another format");
@@ -192,6 +204,7 @@ int main(int argc, char** argv) {
       }
       return cmdFillHole(pipeline, req, hole_ids, hole_undo);
     }
+    if (c_task->parsed()) return cmdTask(pipeline, req.project_dir, task_stage, task_index);
     if (c_cams->parsed()) return cmdImportCameras(pipeline, req, cameras_path, cameras_format, intrinsics_only);
     if (c_stereo->parsed()) return cmdImportStereo(pipeline, req, stereo);
     if (c_evc->parsed()) return cmdEvalCloud(src, ref_cloud, taus, align, gt, gt_format, json_out);

@@ -16,12 +16,15 @@ class StageFlags {
  public:
   // Adds flags for the named stages (all stages when empty) to app.
   void add(CLI::App& app, const Pipeline& pipeline, const std::vector<std::string>& stages = {});
+  // Adds --<schema>.<param> flags for a schema that is not a stage's (the executor's "slurm").
+  void addSchema(CLI::App& app, const StageSchema& schema);
   // Parsed and validated overrides per stage; throws Error naming the flag and the problem.
   std::map<std::string, nlohmann::json> overrides(const Pipeline& pipeline) const;
 
  private:
   struct Entry {
-    std::string stage, param;
+    const StageSchema* schema = nullptr;
+    std::string param;
     std::shared_ptr<std::string> value;
     CLI::Option* option = nullptr;
   };

@@ -14,18 +14,18 @@
 
 namespace parallax {
 
-std::string writeFailure(const fs::path& path, int err) {
+void throwWriteFailure(const std::string& context, const fs::path& path, int err, const std::string& prefix) {
   struct statvfs vfs {};
   const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
   if (::statvfs(dir.c_str(), &vfs) == 0) {
     const double free_bytes = static_cast<double>(vfs.f_bavail) * vfs.f_frsize;
     if (err == ENOSPC || free_bytes < 1 << 20 || (vfs.f_favail == 0 && vfs.f_files > 0))
-      return "no space left on the disk holding " + dir.string() + " (" + std::to_string(static_cast<long long>(free_bytes / 1024)) +
-             " KB free): free some space and run again";
-    if (vfs.f_flag & ST_RDONLY) return "the disk holding " + dir.string() + " is read-only";
+      throw DiskFull(context, prefix + "no space left on the disk holding " + dir.string() + " (" +
+                                  std::to_string(static_cast<long long>(free_bytes / 1024)) + " KB free): free some space and run again");
+    if (vfs.f_flag & ST_RDONLY) throw Error(context, prefix + "the disk holding " + dir.string() + " is read-only");
   }
-  if (err == EACCES || err == EPERM) return "permission denied (is the folder read-only?)";
-  return err ? std::string("write failed (") + std::strerror(err) + ")" : "write failed";
+  if (err == EACCES || err == EPERM) throw Error(context, prefix + "permission denied (is the folder read-only?)");
+  throw Error(context, prefix + (err ? std::string("write failed (") + std::strerror(err) + ")" : "write failed"));
 }
 
 fs::path tempPathFor(const fs::path& path) {
@@ -50,7 +50,7 @@ void writeFileAtomic(const fs::path& path, const std::function<void(std::ostream
   {
     errno = 0;
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw Error(path.string(), "cannot open for writing: " + writeFailure(path, errno));
+    if (!out) throwWriteFailure(path.string(), path, errno, "cannot open for writing: ");
     try {
       write(out);
     } catch (...) {
@@ -67,7 +67,7 @@ void writeFileAtomic(const fs::path& path, const std::function<void(std::ostream
       const int err = flush_err ? flush_err : errno;
       std::error_code ec;
       fs::remove(tmp, ec);
-      throw Error(path.string(), writeFailure(path, err));
+      throwWriteFailure(path.string(), path, err);
     }
   }
   commitAtomic(tmp, path);

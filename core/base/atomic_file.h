@@ -16,8 +16,9 @@ void writeTextAtomic(const fs::path& path, const std::string& text);
 // For writers that need a path (OpenCV imwrite, SQLite): they write tmp, we rename.
 void commitAtomic(const fs::path& tmp, const fs::path& path);
 fs::path tempPathFor(const fs::path& path);
-// Why writing path failed, in words: "no space left on the disk holding DIR (N KB free)", read-only...
-std::string writeFailure(const fs::path& path, int err);
+// Throws why writing `path` failed, in words, after `context: prefix`: DiskFull with "no space left
+// on the disk holding DIR (N KB free)...", else Error (read-only, permission denied, errno's text).
+[[noreturn]] void throwWriteFailure(const std::string& context, const fs::path& path, int err, const std::string& prefix = "");
 // Throws a clear error when dir cannot be created or written.
 void ensureWritableDir(const fs::path& dir);
 // Replaces the folder `target` by the fully written folder `staged` (beside it): the old one is

@@ -12,6 +12,13 @@ class Error : public std::runtime_error {
       : std::runtime_error(context + ": " + problem) {}
 };
 
+// A write failed for want of space (the file system, or its inodes): the caller frees what it kept
+// for a resume so the space comes back.
+class DiskFull : public Error {
+ public:
+  using Error::Error;
+};
+
 // Thrown when the user cancels a stage; callers roll back and report "cancelled".
 class Cancelled : public std::runtime_error {
  public:

@@ -102,6 +102,9 @@ Similarity estimateSimilarity(const std::vector<Eigen::Vector3d>& src, const std
   return s;
 }
 
+// How much higher the cost must be at half and at twice the focal length than at the minimum.
+constexpr double kFocalDistinctness = 1.5;
+
 double estimateFocalFromFundamentals(const std::vector<Eigen::Matrix3d>& F, double cx, double cy, double f_min, double f_max) {
   if (F.empty()) return 0;
   auto cost = [&](double f) {
@@ -128,6 +131,11 @@ double estimateFocalFromFundamentals(const std::vector<Eigen::Matrix3d>& F, doub
     const double c = cost(f);
     if (c < best_c) { best_c = c; best_f = f; }
   }
+  // A minimum that is not distinct (the cost at half and at twice the focal length not clearly
+  // higher) is no answer: cameras on a ring looking at one point, a critical configuration for
+  // self-calibration, give a flat cost (measured: robovision 1.09x, the temple and the sample
+  // below 1.2x, with minima at a half to a quarter of the true focal length).
+  if (std::min(cost(best_f * 0.5), cost(best_f * 2.0)) < kFocalDistinctness * best_c) return 0;
   double lo = best_f / std::pow(f_max / f_min, 1.0 / n), hi = best_f * std::pow(f_max / f_min, 1.0 / n);
   const double g = 0.5 * (std::sqrt(5.0) - 1);
   for (int it = 0; it < 40; ++it) {

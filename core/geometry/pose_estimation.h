@@ -40,6 +40,7 @@ Similarity estimateSimilarity(const std::vector<Eigen::Vector3d>& src, const std
 
 // Focal length self-calibration from fundamental matrices of one shared camera (known principal
 // point, square pixels): the f for which K^T F K has two equal singular values (Mendonca-Cipolla).
+// 0 when the minimum is not distinct (the cost as low at half or twice that focal length).
 double estimateFocalFromFundamentals(const std::vector<Eigen::Matrix3d>& F, double cx, double cy, double f_min, double f_max);
 
 }  // namespace parallax

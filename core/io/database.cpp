@@ -64,7 +64,7 @@ class Stmt {
     int rc = sqlite3_step(s_);
     if (rc == SQLITE_ROW) return true;
     if (rc == SQLITE_DONE) return false;
-    if (rc == SQLITE_FULL) throw Error(ctx_, writeFailure(ctx_, ENOSPC));
+    if (rc == SQLITE_FULL) throwWriteFailure(ctx_, ctx_, ENOSPC);
     throw Error(ctx_, std::string("SQL step failed: ") + sqlite3_errmsg(sqlite3_db_handle(s_)));
   }
   int64_t colInt(int i) { return sqlite3_column_int64(s_, i); }
@@ -233,7 +233,7 @@ void Database::exec(const std::string& sql) const {
   if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
     std::string msg = err ? err : "unknown error";
     sqlite3_free(err);
-    if (sqlite3_errcode(db_) == SQLITE_FULL) throw Error(path_, writeFailure(path_, ENOSPC));
+    if (sqlite3_errcode(db_) == SQLITE_FULL) throwWriteFailure(path_, path_, ENOSPC);
     throw Error(path_, "SQL failed: " + msg);
   }
 }
@@ -273,7 +273,12 @@ std::map<int, Camera> Database::readCameras() const {
   while (st.step()) {
     Camera c;
     c.camera_id = static_cast<int>(st.colInt(0));
-    c.model = static_cast<CameraModel>(st.colInt(1));
+    // COLMAP numbers more models than Parallax has (fisheye, full OpenCV, ...): refused by number.
+    const int64_t model = st.colInt(1);
+    if (model < 0 || model > static_cast<int>(CameraModel::OpenCV))
+      throw Error(path_, "camera " + std::to_string(c.camera_id) + " uses camera model number " + std::to_string(model) +
+                             ", which Parallax does not know (it reads 0 SIMPLE_PINHOLE, 1 PINHOLE, 2 SIMPLE_RADIAL, 3 RADIAL, 4 OPENCV)");
+    c.model = static_cast<CameraModel>(model);
     c.width = static_cast<int>(st.colInt(2));
     c.height = static_cast<int>(st.colInt(3));
     c.params = st.colBlob<double>(4);
@@ -414,6 +419,21 @@ int Database::countRows(const std::string& table) const {
   Stmt st(db_, "SELECT COUNT(*) FROM " + table + ";", path_);
   st.step();
   return static_cast<int>(st.colInt(0));
+}
+
+void writeDatabaseAtomic(const std::filesystem::path& path, const std::function<void(Database&)>& fill) {
+  const std::filesystem::path tmp = tempPathFor(path);
+  try {
+    Database db(tmp);
+    db.begin();
+    fill(db);
+    db.commit();
+  } catch (...) {
+    std::error_code ec;
+    for (const char* suffix : {"", "-wal", "-shm", "-journal"}) std::filesystem::remove(tmp.string() + suffix, ec);
+    throw;
+  }
+  commitAtomic(tmp, path);
 }
 
 }  // namespace parallax

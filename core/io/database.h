@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <string>
 #include <utility>
@@ -96,5 +97,9 @@ class Database {
   sqlite3* db_ = nullptr;
   std::string path_;
 };
+
+// A new database file written whole: fill() writes into it inside one transaction under a
+// temporary name, which is renamed to `path` once closed (a task's output, pipeline/executor.h).
+void writeDatabaseAtomic(const std::filesystem::path& path, const std::function<void(Database&)>& fill);
 
 }  // namespace parallax

@@ -82,17 +82,67 @@ std::string stringValue(const Exiv2::ExifData& exif, const char* key) {
 // Exiv2's own complaints go to our debug log, not to the user's terminal.
 void exivLog(int, const char* msg) { logDebug("exiv2: ", msg); }
 
-// The size the header declares, read before decoding so that a huge picture is refused by its
-// size instead of exhausting memory. {0, 0} when Exiv2 cannot tell (the decoder then decides).
-std::pair<long, long> headerSize(const std::vector<unsigned char>& bytes) {
-  try {
-    auto image = Exiv2::ImageFactory::open(bytes.data(), static_cast<long>(bytes.size()));
-    if (!image.get()) return {0, 0};
-    image->readMetadata();
-    return {static_cast<long>(image->pixelWidth()), static_cast<long>(image->pixelHeight())};
-  } catch (const std::exception&) {
-    return {0, 0};
+enum class ImageFormat { Jpeg, Png, Tiff, Other };
+
+ImageFormat formatOf(const std::vector<unsigned char>& b) {
+  if (b.size() >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF) return ImageFormat::Jpeg;
+  if (b.size() >= 8 && b[0] == 0x89 && b[1] == 'P' && b[2] == 'N' && b[3] == 'G') return ImageFormat::Png;
+  if (b.size() >= 4 && ((b[0] == 'I' && b[1] == 'I' && b[2] == 42 && b[3] == 0) || (b[0] == 'M' && b[1] == 'M' && b[2] == 0 && b[3] == 42)))
+    return ImageFormat::Tiff;
+  return ImageFormat::Other;
+}
+
+long bigEndian(const std::vector<unsigned char>& b, size_t at, int n) {
+  long v = 0;
+  for (int i = 0; i < n; ++i) v = (v << 8) | b[at + i];
+  return v;
+}
+
+// The width and height in a JPEG's frame header (SOFn), found by walking the marker segments
+// that precede the first scan. {0, 0} when there is none.
+std::pair<long, long> jpegFrameSize(const std::vector<unsigned char>& b) {
+  size_t i = 2;
+  while (i + 1 < b.size()) {
+    if (b[i] != 0xFF) return {0, 0};
+    while (i < b.size() && b[i] == 0xFF) ++i;  // fill bytes
+    if (i >= b.size()) return {0, 0};
+    const unsigned char m = b[i++];
+    if (m == 0x01 || (m >= 0xD0 && m <= 0xD7)) continue;  // markers without a segment
+    if (m == 0xD9 || m == 0xDA || i + 2 > b.size()) return {0, 0};  // end or scan before any frame
+    const size_t len = static_cast<size_t>(bigEndian(b, i, 2));
+    const bool sof = m >= 0xC0 && m <= 0xCF && m != 0xC4 && m != 0xC8 && m != 0xCC;
+    if (sof) {
+      if (len < 7 || i + 7 > b.size()) return {0, 0};
+      return {bigEndian(b, i + 5, 2), bigEndian(b, i + 3, 2)};
+    }
+    if (len < 2) return {0, 0};
+    i += len;
   }
+  return {0, 0};
+}
+
+// The size the header declares, read before decoding so that a huge picture is refused by its
+// size instead of exhausting memory (the decoders allocate the whole picture first). Only JPEG,
+// PNG and TIFF get this far: OpenCV would decode other formats too (PPM, BMP, ...), whose headers
+// nothing here checks.
+std::pair<long, long> headerSize(const std::vector<unsigned char>& bytes, const fs::path& path) {
+  switch (formatOf(bytes)) {
+    case ImageFormat::Jpeg: return jpegFrameSize(bytes);
+    case ImageFormat::Png:
+      if (bytes.size() < 24) return {0, 0};
+      return {bigEndian(bytes, 16, 4), bigEndian(bytes, 20, 4)};
+    case ImageFormat::Tiff:
+      try {
+        auto image = Exiv2::ImageFactory::open(bytes.data(), static_cast<long>(bytes.size()));
+        if (!image.get()) return {0, 0};
+        image->readMetadata();
+        return {static_cast<long>(image->pixelWidth()), static_cast<long>(image->pixelHeight())};
+      } catch (const std::exception&) {
+        return {0, 0};
+      }
+    case ImageFormat::Other: break;
+  }
+  throw Error(path.string(), "not a readable image (its contents are not JPEG, PNG or TIFF)");
 }
 
 void readExif(const std::vector<unsigned char>& bytes, ImageMetadata& md, const fs::path& path) {
@@ -124,7 +174,8 @@ cv::Mat decode(const std::vector<unsigned char>& bytes, const fs::path& path) {
     return true;
   }();
   (void)quiet;
-  const auto [w, h] = headerSize(bytes);
+  const auto [w, h] = headerSize(bytes, path);
+  if (w <= 0 || h <= 0) throw Error(path.string(), "not a readable image (its header gives no picture size: corrupt or truncated)");
   if (static_cast<double>(w) * static_cast<double>(h) > kMaxImagePixels)
     throw Error(path.string(), "image is " + std::to_string(w) + " x " + std::to_string(h) + " pixels (" +
                                    std::to_string(static_cast<long long>(double(w) * h / 1e6)) + " megapixels); Parallax reads up to " +

@@ -247,7 +247,10 @@ PlyData readPly(const fs::path& path, bool with_faces) {
       if (fp.name == "vertex_indices" || fp.name == "vertex_index") {
         for (double x : items)
           if (!(x >= 0 && x < double(count)))
-            throw Error(path.string(), "face " + std::to_string(f) + " names vertex " + std::to_string(static_cast<long long>(x)) + " of " + std::to_string(count));
+            throw Error(path.string(), "face " + std::to_string(f) + " names vertex " +
+                                           // (a huge or NaN index must not be converted to an integer: undefined)
+                                           (std::abs(x) < 1e15 ? std::to_string(static_cast<long long>(x)) : std::string("out of range")) +
+                                           " of " + std::to_string(count));
         for (size_t k = 2; k < items.size(); ++k)
           data.faces.emplace_back(int(items[0]), int(items[k - 1]), int(items[k]));
       } else if (fp.name == "texcoord" && items.size() == 6) {

@@ -1,9 +1,6 @@
-// The only file that includes Open3D: its Poisson wrapper and normal estimation.
+// Poisson meshing and normal estimation through Open3D, which lives in a module loaded on first
+// use (mesh/open3d_api.h).
 #include "mesh/poisson.h"
-
-#include <open3d/geometry/KDTreeSearchParam.h>
-#include <open3d/geometry/PointCloud.h>
-#include <open3d/geometry/TriangleMesh.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -15,25 +12,16 @@
 #include "base/log.h"
 #include "base/timer.h"
 #include "geometry/point_index.h"
+#include "mesh/open3d_api.h"
 
 namespace parallax {
 
 namespace {
 
-std::shared_ptr<open3d::geometry::PointCloud> toOpen3d(const PointCloud& c) {
-  auto o = std::make_shared<open3d::geometry::PointCloud>();
-  o->points_.resize(c.size());
-  for (size_t i = 0; i < c.size(); ++i) o->points_[i] = c.xyz[i].cast<double>();
-  if (c.hasNormals()) {
-    o->normals_.resize(c.size());
-    for (size_t i = 0; i < c.size(); ++i) o->normals_[i] = c.normal[i].cast<double>();
-  }
-  if (c.hasColors()) {
-    o->colors_.resize(c.size());
-    for (size_t i = 0; i < c.size(); ++i)
-      o->colors_[i] = Eigen::Vector3d(c.rgb[i][0], c.rgb[i][1], c.rgb[i][2]) / 255.0;
-  }
-  return o;
+std::vector<Eigen::Vector3d> toDouble(const std::vector<Eigen::Vector3f>& v) {
+  std::vector<Eigen::Vector3d> d(v.size());
+  for (size_t i = 0; i < v.size(); ++i) d[i] = v[i].cast<double>();
+  return d;
 }
 
 }  // namespace
@@ -51,13 +39,17 @@ void ensureNormals(PointCloud& cloud, const std::vector<Eigen::Vector3d>& centre
     return;
   }
   if (cloud.size() < 3) throw Error("cloud", "too few points (" + std::to_string(cloud.size()) + ") to estimate normals");
-  auto o = toOpen3d(cloud);
-  o->EstimateNormals(open3d::geometry::KDTreeSearchParamKNN(neighbours), false);
+  const std::vector<Eigen::Vector3d> points = toDouble(cloud.xyz);
+  std::vector<Eigen::Vector3d> normals;
+  const int mst = centres.empty() ? std::min(neighbours, 12) : 0;
+  if (const std::string e = open3dApi().estimate_normals(points, neighbours, mst, normals); !e.empty())
+    throw Error("normal estimation", e);
+  if (normals.size() != points.size()) throw Error("normal estimation", "returned " + std::to_string(normals.size()) + " normals for " + std::to_string(points.size()) + " points");
   report.normals_estimated = true;
   if (!centres.empty()) {
     // Each normal faces the nearest camera that has the point in front of it (the side a camera saw).
-    for (size_t i = 0; i < o->points_.size(); ++i) {
-      const Eigen::Vector3d& p = o->points_[i];
+    for (size_t i = 0; i < points.size(); ++i) {
+      const Eigen::Vector3d& p = points[i];
       double best = 1e300;
       Eigen::Vector3d toward = Eigen::Vector3d::Zero();
       for (size_t c = 0; c < centres.size(); ++c) {
@@ -66,15 +58,14 @@ void ensureNormals(PointCloud& cloud, const std::vector<Eigen::Vector3d>& centre
         if (d.squaredNorm() < best) best = d.squaredNorm(), toward = d;
       }
       if (toward.squaredNorm() == 0) toward = centres[0] - p;
-      if (o->normals_[i].dot(toward) < 0) o->normals_[i] = -o->normals_[i];
+      if (normals[i].dot(toward) < 0) normals[i] = -normals[i];
     }
     report.normals_oriented_by = "cameras";
   } else {
-    o->OrientNormalsConsistentTangentPlane(std::min(neighbours, 12));
     report.normals_oriented_by = "tangent-plane MST";
   }
   cloud.normal.resize(cloud.size());
-  for (size_t i = 0; i < cloud.size(); ++i) cloud.normal[i] = o->normals_[i].cast<float>();
+  for (size_t i = 0; i < cloud.size(); ++i) cloud.normal[i] = normals[i].cast<float>();
 }
 
 TriangleMesh poissonReconstruct(const PointCloud& cloud, const PoissonOptions& opt, const Progress& progress,
@@ -84,18 +75,26 @@ TriangleMesh poissonReconstruct(const PointCloud& cloud, const PoissonOptions& o
   if (opt.depth < 4 || opt.depth > 14) throw Error("mesh.depth", "must be between 4 and 14");
   progress.report(0.0, "screened Poisson at depth " + std::to_string(opt.depth));
   Timer timer;
-  auto o3 = toOpen3d(cloud);
+  const Open3dApi& api = open3dApi();  // loaded here, before the solver's thread, so a missing module is said at once
+  auto points = std::make_shared<std::vector<Eigen::Vector3d>>(toDouble(cloud.xyz));
+  auto normals = std::make_shared<std::vector<Eigen::Vector3d>>(toDouble(cloud.normal));
+  auto colors = std::make_shared<std::vector<Eigen::Vector3d>>();
+  if (cloud.hasColors()) {
+    colors->resize(cloud.size());
+    for (size_t i = 0; i < cloud.size(); ++i)
+      (*colors)[i] = Eigen::Vector3d(cloud.rgb[i][0], cloud.rgb[i][1], cloud.rgb[i][2]) / 255.0;
+  }
   const int threads = opt.threads > 0 ? opt.threads : int(std::max(1u, std::thread::hardware_concurrency()));
   // The solver cannot be interrupted: it runs on its own thread, which owns its inputs, so a cancel
   // returns at once and the abandoned solve frees its memory when it ends.
   struct Result {
-    std::shared_ptr<open3d::geometry::TriangleMesh> mesh;
-    std::vector<double> density;
+    std::string error;
+    Open3dPoissonResult mesh;
   };
-  auto task = std::make_shared<std::packaged_task<Result()>>([o3, opt, threads] {
-    auto [mesh, density] = open3d::geometry::TriangleMesh::CreateFromPointCloudPoisson(
-        *o3, static_cast<size_t>(opt.depth), 0.0f, static_cast<float>(opt.scale), opt.linear_fit, threads);
-    return Result{mesh, std::move(density)};
+  auto task = std::make_shared<std::packaged_task<Result()>>([&api, points, normals, colors, opt, threads] {
+    Result r;
+    r.error = api.poisson(*points, *normals, *colors, opt.depth, static_cast<float>(opt.scale), opt.linear_fit, threads, r.mesh);
+    return r;
   });
   std::future<Result> future = task->get_future();
   std::thread([task] { (*task)(); }).detach();
@@ -105,26 +104,21 @@ TriangleMesh poissonReconstruct(const PointCloud& cloud, const PoissonOptions& o
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     progress.report(std::min(0.8, s / (s + 20.0)), "solving (" + std::to_string(int(s)) + " s)");
   }
-  Result r;
-  try {
-    r = future.get();
-  } catch (const std::exception& e) {
-    throw Error("Poisson reconstruction", e.what());
-  }
+  Result r = future.get();
+  if (!r.error.empty()) throw Error("Poisson reconstruction", r.error);
   logDebug("poisson: solve ", timer.seconds(), " s");
-  if (!r.mesh || r.mesh->triangles_.empty()) throw Error("Poisson reconstruction", "produced no surface (are the normals consistent?)");
+  if (r.mesh.triangles.empty()) throw Error("Poisson reconstruction", "produced no surface (are the normals consistent?)");
   progress.report(0.85, "trimming");
   TriangleMesh m;
-  m.vertices.resize(r.mesh->vertices_.size());
-  for (size_t i = 0; i < m.vertices.size(); ++i) m.vertices[i] = r.mesh->vertices_[i].cast<float>();
-  if (r.mesh->HasVertexColors()) {
+  m.vertices.resize(r.mesh.vertices.size());
+  for (size_t i = 0; i < m.vertices.size(); ++i) m.vertices[i] = r.mesh.vertices[i].cast<float>();
+  if (r.mesh.colors.size() == m.vertices.size() && !m.vertices.empty()) {
     m.colors.resize(m.vertices.size());
     for (size_t i = 0; i < m.vertices.size(); ++i)
       for (int a = 0; a < 3; ++a)
-        m.colors[i][a] = static_cast<uint8_t>(std::clamp(r.mesh->vertex_colors_[i][a] * 255.0 + 0.5, 0.0, 255.0));
+        m.colors[i][a] = static_cast<uint8_t>(std::clamp(r.mesh.colors[i][a] * 255.0 + 0.5, 0.0, 255.0));
   }
-  m.faces.resize(r.mesh->triangles_.size());
-  for (size_t f = 0; f < m.faces.size(); ++f) m.faces[f] = r.mesh->triangles_[f];
+  m.faces = std::move(r.mesh.triangles);
   report.raw_faces = m.faces.size();
 
   Eigen::Vector3f lo = cloud.xyz[0], hi = cloud.xyz[0];
@@ -132,12 +126,12 @@ TriangleMesh poissonReconstruct(const PointCloud& cloud, const PoissonOptions& o
   report.cell_size = (hi - lo).maxCoeff() * opt.scale / double(1 << opt.depth);
 
   std::vector<bool> drop_vertex(m.vertices.size(), false);
-  if (opt.trim_density > 0 && r.density.size() == m.vertices.size()) {
-    std::vector<double> sorted = r.density;
+  if (opt.trim_density > 0 && r.mesh.density.size() == m.vertices.size()) {
+    std::vector<double> sorted = r.mesh.density;
     const size_t k = std::min(sorted.size() - 1, static_cast<size_t>(opt.trim_density * double(sorted.size())));
     std::nth_element(sorted.begin(), sorted.begin() + long(k), sorted.end());
     const double cut = sorted[k];
-    for (size_t i = 0; i < m.vertices.size(); ++i) drop_vertex[i] = r.density[i] < cut;
+    for (size_t i = 0; i < m.vertices.size(); ++i) drop_vertex[i] = r.mesh.density[i] < cut;
   }
   if (opt.trim_distance > 0) {
     const PointIndex index(cloud.xyz);

@@ -16,6 +16,7 @@
 #include "io/model_io.h"
 #include "io/ply_cloud.h"
 #include "mvs/dense_pmvs.h"
+#include "mvs/depth_map_tasks.h"
 #include "mvs/undistort.h"
 #include "pipeline/task_record.h"
 
@@ -68,9 +69,9 @@ std::string patchMatchKey(const PatchMatchOptions& o) {
 struct Workspace {
   fs::path root;
   fs::path images() const { return root / "images"; }
-  fs::path depth(const std::string& n, const char* kind) const { return root / "stereo" / "depth_maps" / (n + "." + kind + ".bin"); }
-  fs::path normal(const std::string& n, const char* kind) const { return root / "stereo" / "normal_maps" / (n + "." + kind + ".bin"); }
-  fs::path task(const std::string& n, const char* kind) const { return root / ".tasks" / (n + "." + kind); }
+  fs::path depth(const std::string& n, const char* kind) const { return depthMapPath(root, n, kind); }
+  fs::path normal(const std::string& n, const char* kind) const { return normalMapPath(root, n, kind); }
+  fs::path task(const std::string& n, const char* kind) const { return depthTaskRecord(root, n, kind); }
 };
 
 // Filters, writes fused.ply and summary.json: the end of either method.
@@ -143,8 +144,17 @@ DenseReport reconstructDense(const Reconstruction& sparse, const fs::path& image
   report.seconds["undistort"] = step.seconds();
   progress.report(0.05, "undistorted " + std::to_string(n) + " images");
 
+  // Everything from here on reads the model back from the workspace, as a cluster's job does, so
+  // the depth maps are the same wherever they are computed.
+  const DepthMapContext ctx = loadDepthMapContext(workspace);
+  const Reconstruction& model_ws = ctx.model;
+  bool same_views = ctx.views.size() == views.size();
+  for (size_t i = 0; same_views && i < views.size(); ++i) same_views = ctx.views[i].name == views[i].name;
+  if (!same_views) throw Error((workspace / "sparse").string(), "does not hold the views just written (changed by another program?)");
+  views = ctx.views;
+
   // 2. Source views and depth ranges.
-  const std::vector<ViewPlan> plans = planViews(model, views, opt.views);
+  const std::vector<ViewPlan> plans = planViews(model_ws, views, opt.views);
   for (int i = 0; i < n; ++i)
     if (problem[i].empty() && !plans[i].problem.empty()) problem[i] = plans[i].problem;
   // A source whose photo is unusable is dropped from its references' lists.
@@ -172,7 +182,7 @@ DenseReport reconstructDense(const Reconstruction& sparse, const fs::path& image
     step = Timer();
     report.method = "pmvs";
     PatchDenseInput in;
-    in.model = &model;
+    in.model = &model_ws;
     in.views = &views;
     in.plans = &plans;
     in.image_fp = image_fp;
@@ -197,108 +207,64 @@ DenseReport reconstructDense(const Reconstruction& sparse, const fs::path& image
     return report;
   }
 
-  // Seeds: the sparse points each view sees.
-  std::vector<std::vector<Eigen::Vector3d>> seeds(n);
-  {
-    std::map<int, int> index_of;
-    for (int i = 0; i < n; ++i) index_of[views[i].image_id] = i;
-    for (const auto& [pid, p] : model.points)
-      for (const auto& el : p.track) {
-        auto it = index_of.find(el.image_id);
-        if (it != index_of.end()) seeds[it->second].push_back(p.xyz);
-      }
-  }
-
-  auto greyOf = [&](int i) { return matchingImage(readUndistortedPhoto(ws.images() / views[i].name)); };
   const std::string pm_key = patchMatchKey(opt.patch_match);
   std::vector<std::string> photo_fp(n);
   for (int i = 0; i < n; ++i) {
+    const auto seeds = ctx.seeds.find(views[i].image_id);
     std::string key = "photometric|" + pm_key + "|" + image_fp[i] + "|" + keyNumber(plans[i].depth_min) + "|" + keyNumber(plans[i].depth_max) +
-                      "|" + std::to_string(seeds[i].size());
+                      "|" + std::to_string(seeds == ctx.seeds.end() ? 0 : seeds->second.size());
     for (int s : sources[i]) key += "|" + image_fp[s];
     photo_fp[i] = hexHash(fnv1a(key));
   }
+  // One phase's tasks: a view each (memory: the view and its sources only), here one after
+  // another or on the executor the caller gave.
+  const auto runPhase = [&](const nlohmann::json& plan, const Progress& sub) {
+    const size_t count = plan.at("views").size();
+    const auto local = [&](size_t k, const Progress& p) { runDepthMapTask(ctx, plan, k, opt.patch_match, opt.geometric_iterations, p); };
+    const auto done = [&](size_t k) { return depthMapTaskDone(workspace, plan, k); };
+    if (opt.run_tasks) {
+      opt.run_tasks(plan, local, done, sub);
+    } else {
+      for (size_t k = 0; k < count; ++k) {
+        sub.check();
+        if (!done(k)) local(k, sub.sub(static_cast<double>(k) / count, static_cast<double>(k + 1) / count));
+      }
+    }
+    for (size_t k = 0; k < count; ++k)
+      if (!done(k))
+        throw Error(depthMapPath(workspace, plan["views"][k]["name"].get<std::string>(), plan["phase"].get<std::string>()).string(),
+                    "the depth map's task finished without writing it");
+  };
+  const auto viewTask = [&](int i, const std::string& fp, const std::vector<int>& srcs) {
+    return nlohmann::json{{"view", i}, {"name", views[i].name}, {"fp", fp}, {"depth_min", plans[i].depth_min},
+                          {"depth_max", plans[i].depth_max}, {"sources", srcs}};
+  };
 
-  // 3. Photometric depth maps, one view at a time (memory: the view and its sources only).
+  // 3. Photometric depth maps.
   step = Timer();
   const double pm_share = opt.geometric_iterations > 0 ? 0.5 : 0.8;
-  for (int i = 0; i < n; ++i) {
-    progress.check();
-    if (!problem[i].empty()) continue;
-    const DenseView& v = views[i];
-    const Progress sub = progress.sub(0.05 + pm_share * i / n, 0.05 + pm_share * (i + 1) / n);
-    if (taskDone(ws.task(v.name, "photometric"), photo_fp[i]) && fs::exists(ws.depth(v.name, "photometric")) &&
-        fs::exists(ws.normal(v.name, "photometric"))) {
-      ++report.reused;
-      continue;
-    }
-    Timer t;
-    const cv::Mat ref = greyOf(i);
-    std::vector<cv::Mat> greys;
-    for (int s : sources[i]) greys.push_back(greyOf(s));
-    PatchMatchProblem prob;
-    prob.ref = &v;
-    prob.ref_grey = &ref;
-    for (size_t k = 0; k < sources[i].size(); ++k) prob.sources.push_back({&views[sources[i][k]], &greys[k], nullptr});
-    prob.depth_min = plans[i].depth_min;
-    prob.depth_max = plans[i].depth_max;
-    prob.seed_points = seeds[i];
-    const PatchMatchResult r = runPatchMatch(prob, opt.patch_match, sub);
-    writeDepthMap(ws.depth(v.name, "photometric"), r.depth);
-    writeNormalMap(ws.normal(v.name, "photometric"), r.normal);
-    markTaskDone(ws.task(v.name, "photometric"), photo_fp[i]);
-    logDebug("dense: ", v.name, " photometric depth map in ", t.seconds(), " s");
-    sub.report(1.0, "depth map " + v.name);
-  }
+  nlohmann::json photometric = {{"phase", "photometric"}, {"views", nlohmann::json::array()}};
+  for (int i = 0; i < n; ++i)
+    if (problem[i].empty()) photometric["views"].push_back(viewTask(i, photo_fp[i], sources[i]));
+  for (size_t k = 0; k < photometric["views"].size(); ++k) report.reused += depthMapTaskDone(workspace, photometric, k) ? 1 : 0;
+  runPhase(photometric, progress.sub(0.05, 0.05 + pm_share));
   report.seconds["photometric"] = step.seconds();
 
   // 4. Geometric consistency against the sources' photometric maps.
   step = Timer();
   const char* final_kind = "geometric";
+  nlohmann::json geometric = {{"phase", "geometric"}, {"views", nlohmann::json::array()}};
   for (int i = 0; i < n; ++i) {
-    progress.check();
     if (!problem[i].empty()) continue;
-    const DenseView& v = views[i];
-    const Progress sub = progress.sub(0.55 + 0.3 * i / n, 0.55 + 0.3 * (i + 1) / n);
     std::string key = "geometric|" + std::to_string(opt.geometric_iterations) + "|" + photo_fp[i];
-    for (int s : sources[i]) key += "|" + photo_fp[s];
-    const std::string fp = hexHash(fnv1a(key));
-    if (taskDone(ws.task(v.name, "geometric"), fp) && fs::exists(ws.depth(v.name, final_kind)) && fs::exists(ws.normal(v.name, final_kind)))
-      continue;
-    DepthMap depth = readDepthMap(ws.depth(v.name, "photometric"));
-    NormalMap normal = readNormalMap(ws.normal(v.name, "photometric"));
-    if (opt.geometric_iterations > 0) {
-      const cv::Mat ref = greyOf(i);
-      std::vector<cv::Mat> greys;
-      std::vector<DepthMap> depths;
-      for (int s : sources[i]) {
-        greys.push_back(greyOf(s));
-        depths.push_back(problem[s].empty() ? readDepthMap(ws.depth(views[s].name, "photometric")) : DepthMap{});
-      }
-      PatchMatchProblem prob;
-      prob.ref = &v;
-      prob.ref_grey = &ref;
-      for (size_t k = 0; k < sources[i].size(); ++k) {
-        if (depths[k].depth.empty()) continue;
-        prob.sources.push_back({&views[sources[i][k]], &greys[k], &depths[k]});
-      }
-      prob.depth_min = plans[i].depth_min;
-      prob.depth_max = plans[i].depth_max;
-      prob.init_depth = &depth;
-      prob.init_normal = &normal;
-      prob.geometric = true;
-      PatchMatchOptions o = opt.patch_match;
-      o.iterations = opt.geometric_iterations;
-      if (!prob.sources.empty()) {
-        PatchMatchResult r = runPatchMatch(prob, o, sub);
-        depth = std::move(r.depth);
-        normal = std::move(r.normal);
-      }
+    std::vector<int> usable;
+    for (int s : sources[i]) {
+      key += "|" + photo_fp[s];
+      if (problem[s].empty()) usable.push_back(s);
     }
-    writeDepthMap(ws.depth(v.name, final_kind), depth);
-    writeNormalMap(ws.normal(v.name, final_kind), normal);
-    markTaskDone(ws.task(v.name, "geometric"), fp);
+    geometric["views"].push_back(viewTask(i, hexHash(fnv1a(key)), usable));
   }
+  runPhase(geometric, progress.sub(0.05 + pm_share, 0.85));
   report.seconds["geometric"] = step.seconds();
 
   // 5. Fusion.

@@ -9,8 +9,10 @@
 //   summary.json  points, views, time per step, peak memory, views that failed and why
 // Every view's undistortion and depth map is a task that reads only workspace/project files and
 // writes only its own, recorded in .tasks/ with a fingerprint of its inputs and parameters, so a
-// cancelled or killed run reuses the finished ones.
+// cancelled or killed run reuses the finished ones. The depth maps (mvs/depth_map_tasks.h) can run
+// on an executor: two phases, photometric then geometric, each a set of per-view tasks.
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -27,6 +29,12 @@ namespace parallax {
 
 enum class DenseMethod { PatchMatch, Pmvs };
 
+// Runs the tasks of one depth-map phase (mvs/depth_map_tasks.h): local(i, p) runs task i in this
+// process, done(i) says whether task i is done. An executor may run them elsewhere instead (a
+// cluster's job array) and returns once every task is done.
+using DepthMapTaskRunner = std::function<void(const nlohmann::json& plan, const std::function<void(size_t, const Progress&)>& local,
+                                              const std::function<bool(size_t)>& done, const Progress& progress)>;
+
 struct DenseOptions {
   DenseMethod method = DenseMethod::PatchMatch;
   int max_image_size = 1600;
@@ -39,6 +47,7 @@ struct DenseOptions {
   double voxel_size = 0;    // 0: no voxel downsampling (scene units)
   PmvsOptions pmvs;         // method Pmvs (its min_views is fusion.min_views)
   int max_cluster_views = 0;  // method Pmvs: views per cluster (0: one cluster)
+  DepthMapTaskRunner run_tasks;  // null: the depth maps one after another, here
 };
 
 struct DenseReport {

@@ -42,6 +42,7 @@ std::string ParamSpec::typeName() const {
     case ParamType::Float: return "number";
     case ParamType::Bool: return "true/false";
     case ParamType::Choice: return "one of a list";
+    case ParamType::Text: return "text";
   }
   return "";
 }
@@ -78,6 +79,14 @@ std::string ParamSpec::validate(const nlohmann::json& v) const {
       std::string list;
       for (const auto& c : choices) list += (list.empty() ? "" : ", ") + c;
       return "must be one of: " + list;
+    }
+    case ParamType::Text: {
+      if (!v.is_string()) return "must be text";
+      const std::string t = v.get<std::string>();
+      if (t.size() > 200) return "is longer than 200 characters";
+      for (unsigned char c : t)
+        if (c < 0x20 || c == 0x7f) return "must not contain control characters";
+      return "";
     }
   }
   return "";
@@ -116,6 +125,7 @@ nlohmann::json ParamSpec::parse(const std::string& text) const {
       else throw Error(name, "'" + text + "' is not true or false");
       break;
     case ParamType::Choice:
+    case ParamType::Text:
       v = text;
       break;
   }

@@ -9,7 +9,7 @@
 
 namespace parallax {
 
-enum class ParamType { Int, Float, Bool, Choice };
+enum class ParamType { Int, Float, Bool, Choice, Text };
 enum class Preset { Fast, Balanced, High };
 // Basic parameters are shown in the GUI panel; More ones are folded under "More".
 enum class ParamLevel { Basic, More };
@@ -30,6 +30,9 @@ struct ParamSpec {
   std::vector<std::string> choices;  // for Choice
   nlohmann::json fast;               // null = same as default
   nlohmann::json high;               // null = same as default
+  // For Choice: what the GUI shows for each choice, in words, in the order of `choices` (the CLI
+  // and project.json keep the short values).
+  std::vector<std::string> choice_labels;
 
   nlohmann::json presetValue(Preset p) const;
   // Empty when valid, else the reason ("must be between 1 and 100").

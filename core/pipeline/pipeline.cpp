@@ -6,6 +6,7 @@
 #include "base/file_digest.h"
 #include "base/timer.h"
 #include "io/database.h"
+#include "pipeline/executor.h"
 
 #include <algorithm>
 #include <new>
@@ -83,7 +84,7 @@ std::string Pipeline::fingerprint(const Project& project, const std::string& sta
     h = fnv1a(it == project.stages.end() ? std::string("none") : it->second.fingerprint, h);
   }
   h = fnv1a(params.dump(), h);
-  h = fnv1a(find(stage)->externalFingerprint(project), h);
+  h = fnv1a(find(stage)->externalFingerprint(project, params), h);
   return hexHash(h);
 }
 
@@ -200,6 +201,11 @@ Pipeline::RunResult Pipeline::runStage(Project& project, const std::string& stag
   } catch (const std::system_error& e) {
     if (e.code() == std::errc::resource_unavailable_try_again || e.code() == std::errc::not_enough_memory)
       throw Error("stage '" + stage + "'", outOfMemoryAdvice(project.preset));
+    throw;
+  } catch (const DiskFull&) {
+    // A full disk: the finished tasks kept for a resume (tasks/STAGE/) go too, so the space comes
+    // back and the project is exactly as before the stage. Other failures keep them.
+    clearTasks(next, stage);
     throw;
   }
   result.seconds = timer.seconds();

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "base/progress.h"
+#include "pipeline/executor.h"
 #include "pipeline/param_schema.h"
 #include "project/project.h"
 
@@ -21,7 +22,7 @@ class Stage {
   // Whether this project uses the stage at all (stereo-rig projects use stereo-rig instead of dense).
   virtual bool appliesTo(const Project&) const { return true; }
   // Extra inputs that are not parameters or earlier stages (the image folder listing, for import).
-  virtual std::string externalFingerprint(const Project&) const { return ""; }
+  virtual std::string externalFingerprint(const Project&, const nlohmann::json& /*params*/) const { return ""; }
   // Files the stage's success leaves behind; when one has gone, the stage is not up to date.
   virtual std::vector<std::filesystem::path> outputs(const Project&) const { return {}; }
   // Folders the stage writes whole (swapped in): every file in them is recorded and verified.
@@ -32,6 +33,9 @@ class Stage {
   // Runs the stage. Must leave the project's artifacts as they were when it throws (Cancelled or Error).
   // Returns a summary that is stored in project.json.
   virtual nlohmann::json run(Project& project, const nlohmann::json& params, const Progress& progress) const = 0;
+  // Stages that split their work into tasks (pipeline/executor.h): runs task `index` of the plan in
+  // this process and writes its output file (what a cluster job does: parallax-cli task).
+  virtual void runTask(const Project& project, const TaskPlan& plan, size_t index, const Progress& progress) const;
 };
 
 std::unique_ptr<Stage> makeImportStage();

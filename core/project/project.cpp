@@ -37,6 +37,7 @@ nlohmann::json Project::toJson() const {
   j["format_version"] = kProjectFormatVersion;
   j["image_dir"] = image_dir_;
   j["preset"] = preset;
+  if (!executor.empty()) j["executor"] = executor;
   j["images"] = nlohmann::json::array();
   for (const auto& im : images) {
     nlohmann::json ji{{"name", im.name}, {"image_id", im.image_id}, {"camera_id", im.camera_id}, {"width", im.width},
@@ -95,6 +96,7 @@ Project Project::open(const fs::path& dir) {
                                      "; this one reads up to " + std::to_string(kProjectFormatVersion) + "): update Parallax to open it");
     p.image_dir_ = j.at("image_dir").get<std::string>();
     p.preset = j.value("preset", "balanced");
+    if (j.contains("executor") && j["executor"].is_object()) p.executor = j["executor"];
     for (const auto& ji : j.value("images", nlohmann::json::array())) {
       ProjectImage im;
       im.name = ji.at("name").get<std::string>();
@@ -120,7 +122,7 @@ Project Project::open(const fs::path& dir) {
       s.stamp = it.value().value("stamp", std::string());
       p.stages[it.key()] = s;
     }
-    static const char* known[] = {"format", "format_version", "image_dir", "preset", "images", "stages"};
+    static const char* known[] = {"format", "format_version", "image_dir", "preset", "executor", "images", "stages"};
     for (auto it = j.begin(); it != j.end(); ++it)
       if (std::find(std::begin(known), std::end(known), it.key()) == std::end(known)) p.unknown_keys_[it.key()] = it.value();
     if (!p.unknown_keys_.empty()) {

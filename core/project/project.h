@@ -63,6 +63,9 @@ class Project {
   std::filesystem::path jsonPath() const { return dir_ / "project.json"; }
 
   std::string preset = "balanced";
+  // Where stages run their tasks: the user's executor settings (executorSchema() names them; empty:
+  // this computer). Never part of a fingerprint: results are the same wherever the tasks ran.
+  nlohmann::json executor = nlohmann::json::object();
   std::vector<ProjectImage> images;
   std::map<std::string, StageRecord> stages;
 

@@ -4,6 +4,7 @@
 #include <glog/logging.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <map>
@@ -19,17 +20,47 @@ namespace parallax {
 
 namespace {
 
-// Everything free: pose, point and intrinsics.
-class ReprojectionCost : public ceres::SizedCostFunction<2, 6, 3, 5> {
+// Pose, point and intrinsics. The camera block has six entries, [f, cx, cy, k1, k2, unused], and
+// the derivatives of the held ones are zero (no manifold): every Schur f-block is then 6 wide, pose
+// or camera, the case Ceres's SchurEliminator<2, 3, 6> is specialised for (a 5-wide camera beside
+// 6-wide poses, or a subset manifold, falls back to the dynamic eliminator).
+class ReprojectionCost : public ceres::SizedCostFunction<2, 6, 3, 6> {
  public:
-  ReprojectionCost(double u, double v) : u_(u), v_(v) {}
+  ReprojectionCost(double u, double v, const std::array<bool, 5>& free) : u_(u), v_(v), free_(free) {}
   bool Evaluate(double const* const* p, double* res, double** J) const override {
-    reprojectionResidual(p[0], p[1], p[2], u_, v_, res, J ? J[0] : nullptr, J ? J[1] : nullptr, J ? J[2] : nullptr);
+    double J_cam[10];
+    const bool want_cam = J && J[2];
+    reprojectionResidual(p[0], p[1], p[2], u_, v_, res, J ? J[0] : nullptr, J ? J[1] : nullptr, want_cam ? J_cam : nullptr);
+    if (want_cam)
+      for (int r = 0; r < 2; ++r) {
+        for (int k = 0; k < 5; ++k) J[2][r * 6 + k] = free_[k] ? J_cam[r * 5 + k] : 0.0;
+        J[2][r * 6 + 5] = 0.0;
+      }
     return true;
   }
 
  private:
   double u_, v_;
+  std::array<bool, 5> free_;
+};
+
+// Holds one translation coordinate of the second image where it is (the scale of the gauge) by a
+// stiff prior rather than a subset manifold, which would make that pose block 5 wide.
+class GaugeCost : public ceres::SizedCostFunction<1, 6> {
+ public:
+  GaugeCost(int coordinate, double value) : k_(coordinate), value_(value), weight_(1e6 / std::max(std::abs(value), 1e-9)) {}
+  bool Evaluate(double const* const* p, double* res, double** J) const override {
+    res[0] = weight_ * (p[0][3 + k_] - value_);
+    if (J && J[0]) {
+      std::fill(J[0], J[0] + 6, 0.0);
+      J[0][3 + k_] = weight_;
+    }
+    return true;
+  }
+
+ private:
+  int k_;
+  double value_, weight_;
 };
 
 // Intrinsics held (local adjustments, fixed calibrations): the camera is no parameter block, so
@@ -46,20 +77,23 @@ class FixedCameraCost : public ceres::SizedCostFunction<2, 6, 3> {
   double u_, v_, cam_[5];
 };
 
-// Pose and intrinsics held (images outside a local window): only the point moves.
+// Pose and intrinsics held (images outside a local window): only the point moves. The rotation
+// is computed once here rather than at every evaluation.
 class FixedViewCost : public ceres::SizedCostFunction<2, 3> {
  public:
   FixedViewCost(double u, double v, const double* pose, const double* cam) : u_(u), v_(v) {
-    std::copy(pose, pose + 6, pose_);
+    Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R_map(R_);
+    R_map = angleAxisRotation(pose);
+    std::copy(pose + 3, pose + 6, t_);
     std::copy(cam, cam + 5, cam_);
   }
   bool Evaluate(double const* const* p, double* res, double** J) const override {
-    reprojectionResidual(pose_, p[0], cam_, u_, v_, res, nullptr, J ? J[0] : nullptr, nullptr);
+    pointResidual(R_, t_, p[0], cam_, u_, v_, res, J ? J[0] : nullptr);
     return true;
   }
 
  private:
-  double u_, v_, pose_[6], cam_[5];
+  double u_, v_, R_[9], t_[3], cam_[5];
 };
 
 void toArray(const Image& img, double* pose) {
@@ -102,7 +136,7 @@ BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& opt, const 
 
   // Everything Ceres touches lives in these arrays; written back at the end.
   std::map<int, std::array<double, 6>> poses;
-  std::map<int, std::vector<double>> cams;
+  std::map<int, std::array<double, 6>> cams;  // [f, cx, cy, k1, k2, unused]
   std::unordered_set<int64_t> point_ids;
   for (int id : variable)
     for (int64_t pid : rec.images.at(id).point3d_ids)
@@ -117,6 +151,8 @@ BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& opt, const 
 
   std::set<int> used_constant;
   const bool camera_held = !opt.refine_focal && !opt.refine_principal_point && !opt.refine_distortion;
+  const std::array<bool, 5> free = {opt.refine_focal, opt.refine_principal_point, opt.refine_principal_point,
+                                    opt.refine_distortion, opt.refine_distortion && opt.refine_k2};
   for (int64_t pid : point_ids) {
     Point3D& p = rec.points.at(pid);
     for (const auto& el : p.track) {
@@ -128,7 +164,11 @@ BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& opt, const 
       auto [it, inserted] = poses.try_emplace(el.image_id);
       if (inserted) toArray(img, it->second.data());
       auto [cit, cinserted] = cams.try_emplace(img.camera_id);
-      if (cinserted) cit->second = rec.cameras.at(img.camera_id).params;
+      if (cinserted) {
+        const auto& params = rec.cameras.at(img.camera_id).params;
+        cit->second.fill(0.0);
+        std::copy(params.begin(), params.begin() + 5, cit->second.begin());
+      }
       const Eigen::Vector2d& x = img.points2d[el.point2d_idx];
       if (camera_held && !is_var)
         problem.AddResidualBlock(new FixedViewCost(x.x(), x.y(), it->second.data(), cit->second.data()),
@@ -137,7 +177,7 @@ BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& opt, const 
         problem.AddResidualBlock(new FixedCameraCost(x.x(), x.y(), cit->second.data()),
                                  loss, it->second.data(), p.xyz.data());
       else
-        problem.AddResidualBlock(new ReprojectionCost(x.x(), x.y()),
+        problem.AddResidualBlock(new ReprojectionCost(x.x(), x.y(), free),
                                  loss, it->second.data(), p.xyz.data(), cit->second.data());
       ++summary.residuals;
     }
@@ -158,20 +198,9 @@ BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& opt, const 
       int k = 3;
       for (int j = 4; j < 6; ++j)
         if (std::abs(it->second[j]) > std::abs(it->second[k])) k = j;
-      problem.SetManifold(it->second.data(), new ceres::SubsetManifold(6, {k}));
+      problem.AddResidualBlock(new GaugeCost(k - 3, it->second[k]), nullptr, it->second.data());
     }
   }
-  for (auto& [id, params] : cams) {
-    if (camera_held) continue;  // no parameter block: the costs hold a copy
-    std::vector<int> fixed;
-    if (!opt.refine_focal) fixed.push_back(0);
-    if (!opt.refine_principal_point) { fixed.push_back(1); fixed.push_back(2); }
-    if (!opt.refine_distortion) { fixed.push_back(3); fixed.push_back(4); }
-    else if (!opt.refine_k2) fixed.push_back(4);
-    if (fixed.size() == 5) problem.SetParameterBlockConstant(params.data());
-    else if (!fixed.empty()) problem.SetManifold(params.data(), new ceres::SubsetManifold(5, fixed));
-  }
-
   const size_t moving = std::count_if(poses.begin(), poses.end(), [&](const auto& kv) { return variable.count(kv.first) > 0; });
   ceres::Solver::Options so;
   so.max_num_iterations = opt.max_iterations;
@@ -180,9 +209,13 @@ BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& opt, const 
   so.function_tolerance = 1e-6;
   so.gradient_tolerance = 1e-10;
   so.parameter_tolerance = 1e-8;
+  // Dense Schur for small problems; sparse Cholesky of the reduced camera system up to
+  // iterative_above images; above, conjugate gradients on the implicit Schur complement, whose cost
+  // grows with the observations (the sparse factorisation's fill-in grew faster: 4.1 s per
+  // iteration at 643 synthetic views against 1.3 s iterative at 494, same accuracy at 150).
   if (moving <= 60) {
     so.linear_solver_type = ceres::DENSE_SCHUR;
-  } else if (ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)) {
+  } else if (static_cast<int>(moving) <= opt.iterative_above_images && ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)) {
     so.linear_solver_type = ceres::SPARSE_SCHUR;
   } else {
     so.linear_solver_type = ceres::ITERATIVE_SCHUR;
@@ -199,7 +232,7 @@ BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& opt, const 
 
   for (auto& [id, pose] : poses)
     if (variable.count(id)) fromArray(pose.data(), rec.images.at(id));
-  for (auto& [id, params] : cams) rec.cameras.at(id).params = params;
+  for (auto& [id, params] : cams) std::copy(params.begin(), params.begin() + 5, rec.cameras.at(id).params.begin());
   return summary;
 }
 

@@ -21,6 +21,7 @@ struct BundleOptions {
   // on one thread), and are then reproducible only to those last bits.
   int num_threads = 1;      // 0 = the global pool's size
   int threads_above_images = 100;
+  int iterative_above_images = 100;  // adjusted images above which the linear solver is iterative
   bool fix_gauge = true;    // hold the first image and one translation coordinate of the second
 };
 

@@ -1,4 +1,5 @@
 #include "sfm/incremental_mapper.h"
+#include "sfm/next_best_view.h"
 
 #include <algorithm>
 #include <cmath>
@@ -122,6 +123,10 @@ void IncrementalMapper::selfCalibrate() {
     // at the edge of that range is a failure of the method, not an answer.
     const double lo = 0.5 * maxdim, hi = 4.0 * maxdim;
     const double f = estimateFocalFromFundamentals(Fs, cam.cx(), cam.cy(), lo, hi);
+    if (f == 0)
+      logInfo(members.size() == 1 ? "camera " + std::to_string(*members.begin()) : std::to_string(members.size()) + " cameras",
+              ": the fundamental matrices of ", Fs.size(), " pairs do not pin the focal length down (photos taken around one point?); "
+              "starting from ", cam.focalX(), " px, refined by bundle adjustment");
     if (f > 1.05 * lo && f < 0.95 * hi) {
       logInfo(members.size() == 1 ? "camera " + std::to_string(*members.begin()) : std::to_string(members.size()) + " cameras",
               ": focal length self-calibrated from ", Fs.size(), " pairs: ", f, " px (prior was ", cam.focalX(), ")");
@@ -508,23 +513,17 @@ std::vector<Reconstruction> IncrementalMapper::run(const Progress& progress) {
     if (!initialized) break;
     int last_global = rec.numRegistered();
     std::set<int> failed;
+    NextBestView nbv(in_.graph);
     for (;;) {
       progress.report(static_cast<double>(taken.size() + rec.numRegistered()) / total,
                       "registered " + std::to_string(rec.numRegistered()) + " images in model " + std::to_string(models.size() + 1));
       // Next-best view: most features that see an existing 3D point.
       std::vector<std::pair<int, int>> cand;
-      for (const auto& [id, img] : rec.images) {
-        if (img.registered || taken.count(id) || failed.count(id)) continue;
-        int visible = 0;
-        for (int i = 0; i < static_cast<int>(img.points2d.size()); ++i)
-          for (const auto& c : in_.graph.correspondences(id, i)) {
-            const Image& o = rec.images.at(c.image_id);
-            if (o.registered && o.point3d_ids[c.point2d_idx] >= 0) { ++visible; break; }
-          }
-        if (visible >= opt_.abs_pose_min_inliers) cand.push_back({visible, id});
+      {
+        ScopedTiming st(timing_, "next_best_view");
+        cand = nbv.candidates(rec, [&](int id) { return taken.count(id) > 0 || failed.count(id) > 0; }, opt_.abs_pose_min_inliers);
       }
       if (cand.empty()) break;
-      std::sort(cand.begin(), cand.end(), [](const auto& a, const auto& b) { return a.first != b.first ? a.first > b.first : a.second < b.second; });
       bool registered = false;
       for (const auto& [visible, id] : cand) {
         progress.check();

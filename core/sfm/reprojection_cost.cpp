@@ -13,7 +13,45 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& a) {
   return s;
 }
 
+// The RADIAL projection of a camera-frame point p minus the observation (u, v), and what the
+// derivatives need of it.
+struct Projection {
+  double x, y, r2, d;  // normalised coordinates, their squared radius, the distortion factor
+};
+
+Projection projectInCamera(const Eigen::Vector3d& p, const double* cam, double u, double v, double* res) {
+  Projection q;
+  const double iz = 1.0 / p.z();
+  q.x = p.x() * iz, q.y = p.y() * iz;
+  q.r2 = q.x * q.x + q.y * q.y;
+  q.d = 1 + cam[3] * q.r2 + cam[4] * q.r2 * q.r2;
+  res[0] = cam[0] * q.d * q.x + cam[1] - u;
+  res[1] = cam[0] * q.d * q.y + cam[2] - v;
+  return q;
+}
+
+// d(res)/dp: d(u,v)/d(x,y) times d(x,y)/dp.
+Eigen::Matrix<double, 2, 3> projectionDerivative(const Eigen::Vector3d& p, const double* cam, const Projection& q) {
+  const double f = cam[0], g = 2 * (cam[3] + 2 * cam[4] * q.r2);  // d(d)/dx = g x, d(d)/dy = g y
+  const double iz = 1.0 / p.z();
+  Eigen::Matrix2d A;
+  A << f * (q.d + g * q.x * q.x), f * g * q.x * q.y, f * g * q.x * q.y, f * (q.d + g * q.y * q.y);
+  Eigen::Matrix<double, 2, 3> B;
+  B << iz, 0, -q.x * iz, 0, iz, -q.y * iz;
+  return A * B;
+}
+
 }  // namespace
+
+Eigen::Matrix3d angleAxisRotation(const double* w_in) {
+  const Eigen::Map<const Eigen::Vector3d> w(w_in);
+  const double theta2 = w.squaredNorm();
+  if (theta2 > 1e-20) {
+    const double theta = std::sqrt(theta2);
+    return Eigen::AngleAxisd(theta, w / theta).toRotationMatrix();
+  }
+  return Eigen::Matrix3d::Identity() + skew(w);
+}
 
 void reprojectionResidual(const double* pose, const double* X, const double* cam, double u, double v, double* res,
                           double* J_pose, double* J_point, double* J_cam) {
@@ -21,33 +59,19 @@ void reprojectionResidual(const double* pose, const double* X, const double* cam
   const double theta2 = w.squaredNorm();
   const double theta = std::sqrt(theta2);
   const Eigen::Matrix3d W = skew(w);
-  // Rotation, and below the left Jacobian of the exponential map (R(w + dw) = Exp(J dw) R(w)):
-  // near zero their series, as Ceres's AngleAxisRotatePoint does.
-  Eigen::Matrix3d R;
-  if (theta2 > 1e-20) R = Eigen::AngleAxisd(theta, w / theta).toRotationMatrix();
-  else R = Eigen::Matrix3d::Identity() + W;
+  // Rotation, and below the left Jacobian of the exponential map (R(w + dw) = Exp(J dw) R(w)).
+  const Eigen::Matrix3d R = angleAxisRotation(pose);
   const Eigen::Vector3d RX = R * Xw;
   const Eigen::Vector3d p = RX + t;
-  const double iz = 1.0 / p.z();
-  const double x = p.x() * iz, y = p.y() * iz;
-  const double f = cam[0], k1 = cam[3], k2 = cam[4];
-  const double r2 = x * x + y * y;
-  const double d = 1 + k1 * r2 + k2 * r2 * r2;
-  res[0] = f * d * x + cam[1] - u;
-  res[1] = f * d * y + cam[2] - v;
+  const Projection q = projectInCamera(p, cam, u, v, res);
   if (J_cam) {
+    const double f = cam[0], x = q.x, y = q.y, r2 = q.r2, d = q.d;
     Eigen::Map<Eigen::Matrix<double, 2, 5, Eigen::RowMajor>> J(J_cam);
     J << d * x, 1, 0, f * x * r2, f * x * r2 * r2,  //
         d * y, 0, 1, f * y * r2, f * y * r2 * r2;
   }
   if (!J_pose && !J_point) return;
-  // d(u,v)/d(x,y), then d(x,y)/dp.
-  const double g = 2 * (k1 + 2 * k2 * r2);  // d(d)/dx = g x, d(d)/dy = g y
-  Eigen::Matrix2d A;
-  A << f * (d + g * x * x), f * g * x * y, f * g * x * y, f * (d + g * y * y);
-  Eigen::Matrix<double, 2, 3> B;
-  B << iz, 0, -x * iz, 0, iz, -y * iz;
-  const Eigen::Matrix<double, 2, 3> Dp = A * B;
+  const Eigen::Matrix<double, 2, 3> Dp = projectionDerivative(p, cam, q);
   if (J_point) {
     Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> J(J_point);
     J = Dp * R;
@@ -62,6 +86,16 @@ void reprojectionResidual(const double* pose, const double* X, const double* cam
     J.leftCols<3>() = -Dp * skew(RX) * Jl;
     J.rightCols<3>() = Dp;
   }
+}
+
+void pointResidual(const double* Rm, const double* t, const double* X, const double* cam, double u, double v, double* res,
+                   double* J_point) {
+  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(Rm);
+  const Eigen::Vector3d p = R * Eigen::Map<const Eigen::Vector3d>(X) + Eigen::Map<const Eigen::Vector3d>(t);
+  const Projection q = projectInCamera(p, cam, u, v, res);
+  if (!J_point) return;
+  Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> J(J_point);
+  J = projectionDerivative(p, cam, q) * R;
 }
 
 }  // namespace parallax

@@ -51,8 +51,38 @@ int packRects(std::vector<Rect>& rects, int side) {
 
 }  // namespace
 
+FacesSeen facesSeenBy(const TriangleMesh& m, const DenseView& view, double min_cos) {
+  FacesSeen seen;
+  const int F = static_cast<int>(m.faces.size());
+  const FaceBuffer fb = rasterizeFaces(m, view);
+  const Eigen::Vector3d C = view.center();
+  for (int f = 0; f < F; ++f) {
+    const auto& t = m.faces[f];
+    Eigen::Vector2d p[3];
+    double z[3];
+    bool in = true;
+    for (int k = 0; k < 3 && in; ++k)
+      in = view.project(m.vertices[t[k]].cast<double>(), &p[k], &z[k]) && p[k].x() >= 0 && p[k].y() >= 0 &&
+           p[k].x() <= view.width - 1 && p[k].y() <= view.height - 1;
+    if (!in) continue;
+    const Eigen::Vector3d centroid = (m.vertices[t[0]] + m.vertices[t[1]] + m.vertices[t[2]]).cast<double>() / 3.0;
+    const Eigen::Vector3d n = m.faceNormal(f).cast<double>();
+    const double cosine = n.dot((C - centroid).normalized());
+    if (cosine < min_cos) continue;
+    Eigen::Vector2d pc;
+    double zc;
+    view.project(centroid, &pc, &zc);
+    const int x = std::clamp(int(std::lround(pc.x())), 0, view.width - 1), y = std::clamp(int(std::lround(pc.y())), 0, view.height - 1);
+    const size_t i = size_t(y) * view.width + x;
+    if (fb.face[i] != f && !(fb.depth[i] >= zc * 0.99)) continue;
+    const double area = 0.5 * std::abs((p[1] - p[0]).x() * (p[2] - p[0]).y() - (p[1] - p[0]).y() * (p[2] - p[0]).x());
+    seen.emplace_back(f, float(area));
+  }
+  return seen;
+}
+
 std::vector<cv::Mat> textureMesh(TriangleMesh& m, const std::vector<TextureInput>& views, const TextureOptions& o,
-                                 const Progress& progress, TextureReport& report) {
+                                 const Progress& progress, TextureReport& report, const std::vector<FacesSeen>* seen) {
   const int F = static_cast<int>(m.faces.size());
   const int V = static_cast<int>(views.size());
   if (F == 0) throw Error("texture", "the mesh has no faces");
@@ -60,53 +90,35 @@ std::vector<cv::Mat> textureMesh(TriangleMesh& m, const std::vector<TextureInput
   report = TextureReport();
   report.faces = F, report.views = V;
 
-  // 1. Which photos see each face, and how well: the face's area in pixels (resolution, distance and
-  // viewing angle in one number), if it is in front in the z-buffer and not seen edge-on.
-  progress.report(0.0, "visibility in " + std::to_string(V) + " photos");
-  std::vector<std::vector<std::pair<int, float>>> seen(V);
-  std::atomic<int> done{0};
-  std::atomic<bool> cancelled{false};
-  ThreadPool::global().parallelFor(size_t(V), [&](size_t vi) {
-    if (cancelled || progress.token().cancelled()) { cancelled = true; return; }
-    const DenseView& view = views[vi].view;
-    const FaceBuffer fb = rasterizeFaces(m, view);
-    const Eigen::Vector3d C = view.center();
-    for (int f = 0; f < F; ++f) {
-      const auto& t = m.faces[f];
-      Eigen::Vector2d p[3];
-      double z[3];
-      bool in = true;
-      for (int k = 0; k < 3 && in; ++k)
-        in = view.project(m.vertices[t[k]].cast<double>(), &p[k], &z[k]) && p[k].x() >= 0 && p[k].y() >= 0 &&
-             p[k].x() <= view.width - 1 && p[k].y() <= view.height - 1;
-      if (!in) continue;
-      const Eigen::Vector3d centroid = (m.vertices[t[0]] + m.vertices[t[1]] + m.vertices[t[2]]).cast<double>() / 3.0;
-      const Eigen::Vector3d n = m.faceNormal(f).cast<double>();
-      const double cosine = n.dot((C - centroid).normalized());
-      if (cosine < o.min_cos) continue;
-      Eigen::Vector2d pc;
-      double zc;
-      view.project(centroid, &pc, &zc);
-      const int x = std::clamp(int(std::lround(pc.x())), 0, view.width - 1), y = std::clamp(int(std::lround(pc.y())), 0, view.height - 1);
-      const size_t i = size_t(y) * view.width + x;
-      if (fb.face[i] != f && !(fb.depth[i] >= zc * 0.99)) continue;
-      const double area = 0.5 * std::abs((p[1] - p[0]).x() * (p[2] - p[0]).y() - (p[1] - p[0]).y() * (p[2] - p[0]).x());
-      seen[vi].emplace_back(f, float(area));
-    }
-    const int d = ++done;
-    progress.report(0.3 * d / V, "visibility: " + std::to_string(d) + " of " + std::to_string(V) + " photos");
-  });
+  // 1. Which photos see each face, and how well (given, or computed here photo by photo).
+  std::vector<FacesSeen> seen_here;
+  if (!seen) {
+    progress.report(0.0, "visibility in " + std::to_string(V) + " photos");
+    seen_here.resize(V);
+    std::atomic<int> done{0};
+    ThreadPool::global().parallelFor(size_t(V), [&](size_t vi) {
+      progress.check();
+      seen_here[vi] = facesSeenBy(m, views[vi].view, o.min_cos);
+      const int d = ++done;
+      progress.report(0.3 * d / V, "visibility: " + std::to_string(d) + " of " + std::to_string(V) + " photos");
+    });
+    seen = &seen_here;
+  }
+  if (seen->size() != size_t(V)) throw Error("texture", "the visibility given does not cover every photo");
   progress.check();
   std::vector<int> cstart(F + 1, 0);
   for (int v = 0; v < V; ++v)
-    for (const auto& s : seen[v]) ++cstart[s.first + 1];
+    for (const auto& s : (*seen)[v]) {
+      if (s.first < 0 || s.first >= F) throw Error("texture", "the visibility given names a face the mesh does not have");
+      ++cstart[s.first + 1];
+    }
   std::partial_sum(cstart.begin(), cstart.end(), cstart.begin());
   std::vector<Candidate> cand(cstart.back());
   {
     std::vector<int> fill(cstart.begin(), cstart.end() - 1);
     for (int v = 0; v < V; ++v)
-      for (const auto& s : seen[v]) cand[fill[s.first]++] = {v, s.second};
-    seen.clear();
+      for (const auto& s : (*seen)[v]) cand[fill[s.first]++] = {v, s.second};
+    seen_here.clear();
   }
 
   // 2. Face adjacency through edges.

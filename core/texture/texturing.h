@@ -40,8 +40,15 @@ struct TextureInput {
   cv::Mat image;  // BGR, view.width x view.height
 };
 
+// The data term of one photo: the faces it sees (in front in its z-buffer, inside the frame, not
+// edge-on: cosine at least min_cos) and each face's area in its pixels (resolution, distance and
+// viewing angle in one number). Needs the camera only, not the photo: a task of its own.
+using FacesSeen = std::vector<std::pair<int, float>>;
+FacesSeen facesSeenBy(const TriangleMesh& mesh, const DenseView& view, double min_cos);
+
 // Fills mesh.uvs, face_page and pages (names page_0.png ...) and vertex colours; returns the pages (BGR).
+// `seen`: each view's facesSeenBy, computed elsewhere (tasks); null: computed here.
 std::vector<cv::Mat> textureMesh(TriangleMesh& mesh, const std::vector<TextureInput>& views, const TextureOptions& options,
-                                 const Progress& progress, TextureReport& report);
+                                 const Progress& progress, TextureReport& report, const std::vector<FacesSeen>* seen = nullptr);
 
 }  // namespace parallax

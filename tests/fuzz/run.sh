@@ -5,6 +5,7 @@
 # seed (packaging/test.sh uses 1, so that CI explores the same inputs every time; 0 = random). Exit 1 on any finding; a new
 # crashing input is left in build-fuzz/findings/HARNESS/ (copy it into regressions/ with the fix).
 # Seeds come from the built-in sample (needs build/app/parallax-cli) and the data sets' small files.
+# FUZZ_HARNESSES="fuzz_ply fuzz_database" limits the run to those harnesses.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 SECONDS_EACH=${1:-300}
@@ -12,7 +13,7 @@ OUT=${FUZZ_BUILD_DIR:-build-fuzz}
 export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD} CCACHE_NOHASHDIR=${CCACHE_NOHASHDIR:-1}
 CLI=${BUILD_DIR:-build}/app/parallax-cli
 DATA=${PARALLAX_DATASETS:-$(cd .. && pwd)/shared/datasets}
-HARNESSES="fuzz_project_json fuzz_colmap_text fuzz_ply fuzz_known_cameras fuzz_database fuzz_image"
+HARNESSES=${FUZZ_HARNESSES:-"fuzz_project_json fuzz_colmap_text fuzz_ply fuzz_known_cameras fuzz_database fuzz_image"}
 
 if [ ! -f "$OUT/build.ninja" ]; then
   CC=clang CXX=clang++ cmake -S tests/fuzz -B "$OUT" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null

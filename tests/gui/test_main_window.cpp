@@ -3,10 +3,12 @@
 #include <fstream>
 #include <iostream>
 
+#include <QAction>
 #include <QApplication>
 #include <QElapsedTimer>
 #include <QImage>
 #include <QSignalSpy>
+#include <QComboBox>
 #include <QSpinBox>
 #include <QSurfaceFormat>
 #include <QMouseEvent>
@@ -481,6 +483,72 @@ class GuiTest : public QObject {
     QCOMPARE(runCommand(cliPath() + " features " + project_.string(), &out), 0);
     const auto j2 = nlohmann::json::parse(readTextFile(project_ / "project.json"));
     QCOMPARE(j2["stages"]["features"]["used_params"]["max_features"].get<int>(), 3000);
+    // A choice is listed in words; picking one writes its value ("per-folder") to project.json.
+    QVERIFY(w.openProject(QString::fromStdString(project_.string())));
+    w.parameters()->showStage(w.project(), "import");
+    auto* modes = qobject_cast<QComboBox*>(w.parameters()->editorFor("camera_mode"));
+    QVERIFY(modes);
+    QCOMPARE(modes->currentText(), QString("One per camera model"));
+    const int folder = modes->findData(QString("per-folder"));
+    QVERIFY(folder >= 0);
+    QCOMPARE(modes->itemText(folder), QString("One per subfolder"));
+    QCoreApplication::processEvents();  // lay the new rows out before the picture
+    saveShot(w.parameters()->grab().toImage(), "import_panel.png");
+    modes->setCurrentIndex(folder);
+    const auto j3 = nlohmann::json::parse(readTextFile(project_ / "project.json"));
+    QCOMPARE(j3["stages"]["import"]["params"]["camera_mode"].get<std::string>(), std::string("per-folder"));
+    QCOMPARE(w.parameters()->setValueText("camera_mode", "per-model"), QString());  // back as it was
+    QVERIFY(w.closeProject());
+  }
+
+  // Where the work runs: this computer or a Slurm cluster, in words, saved where the CLI reads it.
+  void executorSettingsAreSavedInTheProject() {
+    // A cluster run left its job's record (the window that submitted it was closed): reopening says so.
+    fs::create_directories(project_ / "tasks" / "features");
+    writeTextAtomic(project_ / "tasks" / "features" / "slurm_job", "4242 0123456789abcdef\n");
+    MainWindow w;
+    w.resize(1200, 800);
+    w.show();
+    QVERIFY(w.openProject(QString::fromStdString(project_.string())));
+    QVERIFY2(w.statusText().contains("features (Slurm job 4242)") && w.statusText().contains("Run follows those jobs"),
+             qPrintable(w.statusText()));
+    fs::remove_all(project_ / "tasks");
+    auto* act = w.findChild<QAction*>("executorSettings");
+    QVERIFY(act);
+    act->trigger();
+    ui::ParameterPanel* panel = w.parameters();
+    QVERIFY(panel->showingExecutor());
+    auto* where = qobject_cast<QComboBox*>(panel->editorFor("type"));
+    QVERIFY(where);
+    QCOMPARE(where->currentText(), QString("This computer"));
+    QCOMPARE(panel->labelFor("cpus"), QString("Cores per job"));
+    QVERIFY(!panel->editorFor("cpus")->isEnabled());  // the cluster's settings wait until it is chosen
+    QVERIFY(panel->editorFor("cpus")->toolTip().contains("slurm.cpus"));
+    QCOMPARE(panel->setExecutorType("slurm"), QString());
+    QVERIFY(panel->editorFor("cpus")->isEnabled());
+    // This machine may or may not have Slurm's client: either way the note says what happens.
+    const QString note = panel->executorNote();
+    QVERIFY2(note.contains("sbatch was not found") || note.contains("job arrays"), qPrintable(note));
+    const QString why = panel->setValueText("cpus", "0");
+    QVERIFY2(why.contains("between"), qPrintable(why));
+    QCOMPARE(panel->setValueText("cpus", "4"), QString());
+    QCOMPARE(panel->setValueText("partition", "long"), QString());
+    QCoreApplication::processEvents();
+    saveShot(panel->grab().toImage(), "executor_panel.png");
+    auto j = nlohmann::json::parse(readTextFile(project_ / "project.json"));
+    QCOMPARE(j["executor"]["type"].get<std::string>(), std::string("slurm"));
+    QCOMPARE(j["executor"]["slurm"]["cpus"].get<int>(), 4);
+    QCOMPARE(j["executor"]["slurm"]["partition"].get<std::string>(), std::string("long"));
+    // Back to this computer: the cluster's settings are kept for next time, not used.
+    QCOMPARE(panel->setExecutorType("local"), QString());
+    j = nlohmann::json::parse(readTextFile(project_ / "project.json"));
+    QVERIFY(j["executor"].value("type", "local") == "local");
+    QCOMPARE(j["executor"]["slurm"]["cpus"].get<int>(), 4);
+    // Selecting a stage shows its parameters again.
+    w.parameters()->showStage(w.project(), "features");
+    QVERIFY(!panel->showingExecutor());
+    QVERIFY(panel->editorFor("max_features"));
+    QVERIFY(w.closeProject());
   }
 
   void offscreenRenderMatchesViewport() {

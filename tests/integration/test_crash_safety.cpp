@@ -29,30 +29,6 @@ using namespace parallax::test;
 
 namespace {
 
-// Rows of one table in key order, hashed: the database's content, whatever its page layout.
-std::string tableDigest(const fs::path& db_path, const std::string& table) {
-  sqlite3* db = nullptr;
-  if (sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
-    sqlite3_close(db);
-    return "<cannot open>";
-  }
-  sqlite3_stmt* st = nullptr;
-  std::string all;
-  if (sqlite3_prepare_v2(db, ("SELECT * FROM " + table + " ORDER BY 1;").c_str(), -1, &st, nullptr) == SQLITE_OK) {
-    while (sqlite3_step(st) == SQLITE_ROW)
-      for (int c = 0; c < sqlite3_column_count(st); ++c) {
-        const void* p = sqlite3_column_blob(st, c);
-        all.append(static_cast<const char*>(p ? p : ""), static_cast<size_t>(sqlite3_column_bytes(st, c)));
-        all += '\x1f';
-      }
-  } else {
-    all = "<no table>";
-  }
-  sqlite3_finalize(st);
-  sqlite3_close(db);
-  return hexHash(fnv1a(all));
-}
-
 // Every file of a stage's folder (recursively), hashed; summary.json is left out (it holds the
 // run's times) and so are hidden caches.
 std::map<std::string, std::string> folderDigest(const fs::path& dir) {
@@ -259,16 +235,19 @@ class CrashSafety : public ::testing::Test {
         p.save();
       }
     };
-    // How long an uninterrupted forced run takes, start-up and project save included.
-    prepare(true);
-    const auto t0 = std::chrono::steady_clock::now();
+    // How long an uninterrupted forced run takes, start-up and project save included: the fastest
+    // of three (the first is often slowed by a cold cache, and a window set by it lets most
+    // short runs finish before their kill moment).
     std::string out;
-    ASSERT_EQ(runCommand(force, &out), 0) << out;
-    const double full_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    double full_ms = 1e30;
+    for (int i = 0; i < 3; ++i) {
+      prepare(true);
+      const auto t0 = std::chrono::steady_clock::now();
+      ASSERT_EQ(runCommand(force, &out), 0) << out;
+      full_ms = std::min(full_ms, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    }
+    const double measured_ms = full_ms;
     std::mt19937 rng(seed);
-    // Half the kills anywhere in the run, half in its last quarter, where the results are written,
-    // renamed into place and recorded (the moments a kill does the most harm).
-    std::uniform_real_distribution<double> anywhere(0.0, full_ms), late(0.75 * full_ms, full_ms);
     int killed = 0, finished_first = 0, reruns_that_redid = 0, identical = 0;
     const Project reference = Project::open(ref.dir);
     Pipeline pipeline;
@@ -277,6 +256,9 @@ class CrashSafety : public ::testing::Test {
       // Both kinds of start meet both kinds of kill moment: trials 0, 1, 2, 3 are first run early,
       // first run late, rerun early, rerun late, and so on.
       const bool fresh = trial % 4 < 2;
+      // Half the kills anywhere in the run, half in its last quarter, where the results are
+      // written, renamed into place and recorded (the moments a kill does the most harm).
+      std::uniform_real_distribution<double> anywhere(0.0, full_ms), late(0.75 * full_ms, full_ms);
       const int delay_ms = static_cast<int>(trial % 2 ? late(rng) : anywhere(rng));
       prepare(fresh);
       const pid_t pid = spawn(force);
@@ -285,6 +267,7 @@ class CrashSafety : public ::testing::Test {
       int status = 0;
       if (waitpid(pid, &status, WNOHANG) == pid) {
         ++finished_first;
+        full_ms *= 0.9;  // this machine runs it faster now: aim the next kills earlier
       } else {
         kill(pid, SIGKILL);
         waitpid(pid, &status, 0);
@@ -327,7 +310,8 @@ class CrashSafety : public ::testing::Test {
     }
     EXPECT_GE(killed, kills) << stage << ": most runs ended before their kill moment; the harness did not test much";
     std::cout << "[ MEASURED ] " << stage << ": " << trial << " trials (seed " << seed << ", kill moments uniform in the "
-              << static_cast<int>(full_ms) << " ms of an uninterrupted run, every other one in its last quarter): killed part way " << killed << ", finished first "
+              << static_cast<int>(measured_ms) << " ms of the fastest of 3 uninterrupted runs, narrowed to " << static_cast<int>(full_ms)
+              << " ms by runs that finished first; every other one in the window's last quarter): killed part way " << killed << ", finished first "
               << finished_first << ", reruns that had to redo work " << reruns_that_redid << "; reruns identical to the uninterrupted run: "
               << identical << " of " << trial << "\n";
   }
@@ -355,8 +339,7 @@ TEST_F(CrashSafety, StereoRigKilledAtRandomMoments) {
     if (inCI()) FAIL() << "kitti_odometry_06_stereo missing (required in CI)";
     GTEST_SKIP() << "kitti_odometry_06_stereo not found (set PARALLAX_DATASETS)";
   }
-  // Half the trials (CI's time): its kill moments spread over 1.6 s, every step gets hit anyway.
-  killHarness(stereo(), "stereo-rig", std::max(1, trialsPerStage() / 2), 555);
+  killHarness(stereo(), "stereo-rig", trialsPerStage(), 555);
 }
 TEST_F(CrashSafety, MeshKilledAtRandomMoments) { killHarness(surface(), "mesh", trialsPerStage(), 606); }
 TEST_F(CrashSafety, HolesKilledAtRandomMoments) { killHarness(surface(), "holes", trialsPerStage(), 707); }

@@ -51,9 +51,10 @@ TEST(DatasetSparse, MiddleburyTempleSparseRing) {
   EXPECT_LE(ev.centre_rms_percent, 0.3);
 }
 
-// The global mapper: the focal length self-calibrated from fundamental matrices is far off here
-// (343 px for about 1520), so the relative poses are redone from the adjusted focal length until it
-// settles (three passes). Less accurate than the incremental mapper on this set (0.18 deg, 0.20 %).
+// The global mapper: the focal length from fundamental matrices is not determined here (a ring
+// around the temple: its minimum, 343 px for about 1520, is refused as not distinct), so it starts
+// from the guess and the relative poses are redone from the adjusted focal length until it settles.
+// Measured 0.22 deg, 0.33 % (the incremental mapper: 0.18 deg, 0.19 %).
 TEST(DatasetSparse, MiddleburyTempleGlobalMapper) {
   PARALLAX_REQUIRE_DATASET(d, "middlebury_temple_sparse_ring");
   TempDir dir("temple_global");
@@ -167,8 +168,7 @@ TEST(DatasetSparse, MixedImageSizesGetTheirOwnCameraAndRegister) {
   EXPECT_EQ(rec.cameras.size(), 2u);
 }
 
-// The robovision ring from its 12 calibrated cameras' intrinsics, kept fixed (issue 12: without
-// them 9 of 12 register).
+// The robovision ring from its 12 calibrated cameras' intrinsics, kept fixed.
 TEST(DatasetSparse, RobovisionRingWithKnownIntrinsics) {
   PARALLAX_REQUIRE_DATASET(d, "robovision_ring12");
   TempDir dir("robovision_known_k");
@@ -183,6 +183,27 @@ TEST(DatasetSparse, RobovisionRingWithKnownIntrinsics) {
   EXPECT_EQ(ev.registered, 12);
   EXPECT_LE(ev.rotation_mean_deg, 0.5);   // measured 0.26 deg
   EXPECT_LE(ev.centre_rms_percent, 1.0);  // measured 0.44 %
+}
+
+// The same ring without its intrinsics (PNGs, no EXIF): a ring of cameras around one point is a
+// critical configuration for focal length from fundamental matrices (their cost is flat, minimum
+// at 739 px), so the mapper starts from the guess (1.2 x 1280 px) and bundle adjustment finds the
+// focal length (measured 3302 px; the calibrations say about 3300 to 3330): 12 of 12 (was 9 with the F focal).
+TEST(DatasetSparse, RobovisionRingWithoutIntrinsicsFindsTheFocalLength) {
+  PARALLAX_REQUIRE_DATASET(d, "robovision_ring12");
+  TempDir dir("robovision_no_k");
+  Project p = runAll(d / "images", dir / "p");
+  const Reconstruction rec = readColmapText(p.sparseDir());
+  EXPECT_EQ(rec.numRegistered(), 12);
+  ASSERT_EQ(rec.cameras.size(), 1u);
+  const double f = rec.cameras.begin()->second.focalX();
+  std::printf("robovision without intrinsics: focal %.1f px\n", f);
+  EXPECT_NEAR(f, 3323.0, 70.0);
+  const PoseEvaluation ev = evaluatePoses(rec, readGroundTruth(d / "images", "robovision"));
+  report("robovision, no intrinsics", ev);
+  EXPECT_EQ(ev.registered, 12);
+  EXPECT_LE(ev.rotation_mean_deg, 1.0);   // measured 0.56 deg
+  EXPECT_LE(ev.centre_rms_percent, 1.0);  // measured 0.50 %
 }
 
 // KITTI 06's 51 left frames as a video: sequential matching with loop detection (retrieval),

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <map>
 
 #include "base/atomic_file.h"
 #include "base/error.h"
@@ -89,6 +90,50 @@ TEST_F(SampleSfm, CameraPerImageFindsEveryFocalLength) {
   // measured 0.032 deg, 0.043 %, 0.86 px
   std::printf("per-image cameras: rotation %.3f deg, centres %.3f %%, largest focal error %.2f px\n", ev.rotation_mean_deg,
               ev.centre_rms_percent, worst);
+}
+
+// Photos in two folders from two cameras (two phones, or a zoom at two settings), different focal
+// lengths and viewpoints: import.camera_mode per-folder gives each folder its camera, reads the
+// subfolders, and self-calibration finds both focal lengths.
+TEST(SampleSfmFolders, CameraPerFolderFindsBothFocalLengths) {
+  TempDir dir("folders");
+  SampleOptions wide, tele;
+  wide.views = tele.views = 12;
+  tele.focal = 820, tele.radius = 3.6, tele.height_z = 1.0;
+  writeSyntheticSample(dir.path() / "wide", wide, Progress());
+  writeSyntheticSample(dir.path() / "tele", tele, Progress());
+  // One folder per camera; the tele photos renamed so that the two truths merge by file name.
+  const fs::path photos = dir.path() / "photos";
+  GroundTruth truth = readGroundTruth(dir.path() / "wide" / "gt", "colmap");
+  std::map<std::string, double> true_focal;
+  for (const char* which : {"wide", "tele"}) {
+    fs::create_directories(photos / which);
+    for (const auto& e : fs::directory_iterator(dir.path() / which / "images")) {
+      const std::string name = std::string(which) == "tele" ? "t_" + e.path().filename().string() : e.path().filename().string();
+      fs::rename(e.path(), photos / which / name);
+      true_focal[std::string(which) + "/" + name] = std::string(which) == "tele" ? tele.focal : wide.focal;
+    }
+  }
+  for (const auto& [name, pose] : readGroundTruth(dir.path() / "tele" / "gt", "colmap")) truth["t_" + name] = pose;
+  ASSERT_EQ(truth.size(), 24u);
+  const fs::path proj = dir.path() / "project";
+  Project p = runAll(photos, proj, {{"import", {{"camera_mode", "per-folder"}}}});
+  EXPECT_EQ(p.stages.at("import").summary["cameras"].get<int>(), 2);
+  EXPECT_EQ(p.stages.at("sfm").summary["registered"].get<int>(), 24);
+  const Reconstruction rec = readColmapText(proj / "sparse");
+  ASSERT_EQ(rec.cameras.size(), 2u);
+  const PoseEvaluation ev = evaluatePoses(rec, truth);
+  EXPECT_EQ(ev.registered, 24);
+  EXPECT_LT(ev.rotation_mean_deg, 0.1);
+  EXPECT_LT(ev.centre_rms_percent, 0.1);
+  double worst = 0;
+  for (const auto& [id, img] : rec.images) {
+    ASSERT_TRUE(true_focal.count(img.name)) << img.name;
+    worst = std::max(worst, std::abs(rec.cameras.at(img.camera_id).focalX() - true_focal.at(img.name)) / true_focal.at(img.name));
+  }
+  EXPECT_LT(worst, 0.01) << "largest relative focal length error";
+  std::printf("per-folder cameras: rotation %.3f deg, centres %.3f %%, largest focal error %.3f %%\n", ev.rotation_mean_deg,
+              ev.centre_rms_percent, 100 * worst);
 }
 
 TEST_F(SampleSfm, CancelledStageLeavesProjectAsItWas) {

@@ -2,6 +2,8 @@
 
 #include <fstream>
 
+#include <sqlite3.h>
+
 #include "eval/synthetic_scene.h"
 #include "mesh/holes.h"
 #include "mesh/mesh_cleanup.h"
@@ -142,6 +144,32 @@ std::vector<Eigen::Vector3f> cutRoundHoles(TriangleMesh& mesh, size_t count, flo
   CleanupReport cr;
   cleanMesh(mesh, co, Progress(), cr);
   return centres;
+}
+
+std::string tableDigest(const fs::path& db_path, const std::string& table) {
+  sqlite3* db = nullptr;
+  if (sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    sqlite3_close(db);
+    return "<cannot open>";
+  }
+  sqlite3_stmt* st = nullptr;
+  std::string all;
+  size_t rows = 0;
+  if (sqlite3_prepare_v2(db, ("SELECT * FROM " + table + " ORDER BY 1;").c_str(), -1, &st, nullptr) == SQLITE_OK) {
+    while (sqlite3_step(st) == SQLITE_ROW) {
+      ++rows;
+      for (int c = 0; c < sqlite3_column_count(st); ++c) {
+        const void* p = sqlite3_column_blob(st, c);
+        all.append(static_cast<const char*>(p ? p : ""), static_cast<size_t>(sqlite3_column_bytes(st, c)));
+        all += '\x1f';
+      }
+    }
+  } else {
+    all = "<no table>";
+  }
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+  return std::to_string(rows) + " rows, " + std::to_string(std::hash<std::string>{}(all));
 }
 
 bool haveClient(const std::string& name) { return runCommand("command -v " + name + " >/dev/null") == 0; }

@@ -61,6 +61,10 @@ nlohmann::json blenderCounts(const fs::path& file);
 // meshlabserver loads `in` and saves it as PLY into scratch; the counts of what it saved.
 bool meshlabCounts(const fs::path& in, const fs::path& scratch, size_t* vertices, size_t* faces, std::string* log);
 
+// A table of a project's database.db as "N rows, <hash of every row in key order>": equal for equal
+// contents whatever order the rows were written in.
+std::string tableDigest(const fs::path& db, const std::string& table);
+
 // Runs a shell command, returns its exit code; stdout+stderr go to *output when given.
 int runCommand(const std::string& cmd, std::string* output = nullptr);
 std::string cliPath();

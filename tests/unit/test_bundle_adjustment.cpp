@@ -138,5 +138,12 @@ TEST(ReprojectionCost, AnalyticJacobiansMatchFiniteDifferences) {
     check(pose, 6, Jp, 0);
     check(X, 3, Jx, 1);
     check(cam, 5, Jc, 2);
+    // The held-view form (rotation computed once) gives the same residual and point Jacobian.
+    double Rm[9], res_fixed[2], Jx_fixed[6];
+    Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R_map(Rm);
+    R_map = R;
+    pointResidual(Rm, pose + 3, X, cam, 100, 200, res_fixed, Jx_fixed);
+    for (int r = 0; r < 2; ++r) EXPECT_NEAR(res_fixed[r], res[r], 1e-9);
+    for (int k = 0; k < 6; ++k) EXPECT_NEAR(Jx_fixed[k], Jx[k], 1e-9 * std::max(1.0, std::abs(Jx[k])));
   }
 }

@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <sqlite3.h>
+
+#include "base/error.h"
 #include "io/database.h"
 #include "support/test_support.h"
 
@@ -63,4 +66,27 @@ TEST(Database, RollbackLeavesDataUntouched) {
   db.writeKeypoints(a, {});
   db.rollback();
   EXPECT_EQ(db.readKeypoints(a).size(), 1u);
+}
+
+// A camera model number Parallax does not have (COLMAP's fisheye models, or a damaged row) is
+// refused by number before its parameters are touched (fuzz_database: model 99 with no parameters).
+TEST(Database, UnknownCameraModelIsRefusedByNumber) {
+  TempDir dir("db_model");
+  {
+    Database db(dir / "database.db");
+    db.begin();
+    db.addCamera(Camera::makeRadial(640, 480, 700));
+    db.commit();
+  }
+  sqlite3* raw = nullptr;
+  ASSERT_EQ(sqlite3_open((dir / "database.db").c_str(), &raw), SQLITE_OK);
+  EXPECT_EQ(sqlite3_exec(raw, "UPDATE cameras SET model = 99, params = x'';", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(raw);
+  Database db(dir / "database.db");
+  try {
+    db.readCameras();
+    FAIL() << "a camera of model 99 was read";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("camera 1 uses camera model number 99, which Parallax does not know"), std::string::npos) << e.what();
+  }
 }

@@ -62,8 +62,31 @@ TEST(ImageMetadata, BrokenFilesNameTheProblem) {
   TempDir dir("broken");
   std::ofstream(dir / "empty.jpg").close();
   std::ofstream(dir / "text.png") << "hello";
+  // A PPM named .jpg: OpenCV would decode it, allocating its declared 2.7 GB before reading a pixel
+  // (found by fuzz_image). Only JPEG, PNG and TIFF contents are decoded.
+  std::ofstream(dir / "portable.jpg", std::ios::binary) << "P6\n30000 30000\n255\n" << std::string(1000, 'x');
+  // A JPEG whose frame header declares 30000 x 20000 pixels: refused by the declared size.
+  {
+    std::ofstream f(dir / "bigframe.jpg", std::ios::binary);
+    const unsigned char head[] = {0xFF, 0xD8, 0xFF, 0xE0, 0x00, 0x04, 0x00, 0x00,  // SOI, a short APP0
+                                  0xFF, 0xC0, 0x00, 0x11, 0x08, 0x4E, 0x20, 0x75, 0x30, 0x03};  // SOF0: h 20000, w 30000
+    f.write(reinterpret_cast<const char*>(head), sizeof head);
+    f << std::string(100, '\0');
+    f.put(char(0xFF)).put(char(0xD9));
+  }
+  // A JPEG with no frame header before its end.
+  {
+    std::ofstream f(dir / "noframe.jpg", std::ios::binary);
+    const unsigned char b[] = {0xFF, 0xD8, 0xFF, 0xFE, 0x00, 0x05, 'a', 'b', 'c', 0xFF, 0xD9};
+    f.write(reinterpret_cast<const char*>(b), sizeof b);
+  }
   for (const auto& [name, problem] : std::vector<std::pair<std::string, std::string>>{
-           {"empty.jpg", "file is empty"}, {"text.png", "not a readable image"}, {"missing.jpg", "does not exist"}}) {
+           {"empty.jpg", "file is empty"},
+           {"text.png", "not a readable image"},
+           {"missing.jpg", "does not exist"},
+           {"portable.jpg", "its contents are not JPEG, PNG or TIFF"},
+           {"bigframe.jpg", "image is 30000 x 20000 pixels (600 megapixels)"},
+           {"noframe.jpg", "its header gives no picture size"}}) {
     try {
       readImageMetadata(dir / name);
       FAIL() << name;

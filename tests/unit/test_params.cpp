@@ -34,6 +34,10 @@ TEST(ParamSchema, EveryStageDeclaresValidDefaultsAndPresets) {
       EXPECT_EQ(p.label.find('_'), std::string::npos) << s->name() << "." << p.name << ": " << p.label;
       EXPECT_NE(p.label, p.name) << s->name() << "." << p.name;
       EXPECT_TRUE(std::isupper(static_cast<unsigned char>(p.label[0]))) << p.label;
+      if (p.type == ParamType::Choice) {  // and so is each choice the GUI lists
+        EXPECT_EQ(p.choice_labels.size(), p.choices.size()) << s->name() << "." << p.name;
+        for (const auto& l : p.choice_labels) EXPECT_TRUE(!l.empty() && std::isupper(static_cast<unsigned char>(l[0]))) << l;
+      }
       for (Preset pr : {Preset::Fast, Preset::Balanced, Preset::High})
         EXPECT_EQ(p.validate(p.presetValue(pr)), "") << s->name() << "." << p.name << " preset " << presetName(pr);
     }

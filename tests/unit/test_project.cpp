@@ -4,6 +4,10 @@
 #include <sys/stat.h>
 
 #include "base/atomic_file.h"
+#include <atomic>
+
+#include "base/error.h"
+#include "pipeline/executor.h"
 #include "project/project.h"
 #include "support/test_support.h"
 
@@ -28,6 +32,60 @@ TEST(Project, SaveOpenRoundTrip) {
   EXPECT_EQ(q.images[0].width, 640);
   EXPECT_EQ(q.stages.at("features").params["max_features"].get<int>(), 1234);
   EXPECT_EQ(q.imageDir(), fs::absolute(dir / "imgs").lexically_normal());
+  EXPECT_TRUE(q.executor.empty());
+  EXPECT_EQ(makeExecutor(q)->name(), "local");
+}
+
+TEST(Project, ExecutorSettingsAreKeptAndChecked) {
+  TempDir dir("projexec");
+  fs::create_directories(dir / "imgs");
+  Project p = Project::create(dir / "p", dir / "imgs");
+  p.executor = {{"type", "slurm"}, {"slurm", {{"partition", "short"}, {"cpus", 4}, {"images_per_task", 1}}}};
+  p.save();
+  const Project q = Project::open(dir / "p");
+  EXPECT_TRUE(q.unknownKeys().empty());
+  EXPECT_EQ(q.executor.value("type", ""), "slurm");
+  EXPECT_EQ(q.executor["slurm"].value("cpus", 0), 4);
+  const auto slurm = makeExecutor(q);
+  EXPECT_EQ(slurm->name(), "slurm");
+  EXPECT_EQ(slurm->itemsPerTask(5000, "images"), 5u) << "at most 1000 array tasks";
+  Project bad = q;
+  bad.executor["slurm"]["cpus"] = 0;
+  EXPECT_THROW(makeExecutor(bad), Error);
+  bad.executor = {{"type", "cloud"}};
+  EXPECT_THROW(makeExecutor(bad), Error);
+}
+
+TEST(Executor, LocalRunsEveryUnfinishedTaskOnceAndKeepsFinishedOnes) {
+  TempDir dir("tasks");
+  fs::create_directories(dir / "imgs");
+  const Project p = Project::create(dir / "p", dir / "imgs");
+  TaskPlan plan{"features", 10, {{"what", "test"}}};
+  std::atomic<int> runs{0};
+  const auto output = [&](size_t i) { return taskOutput(p, "features", i, ".txt"); };
+  const TaskFunction write = [&](size_t i, const Progress&) {
+    ++runs;
+    writeTextAtomic(output(i), std::to_string(i * i));
+  };
+  // A first run that fails at task 7 (its record is not written), as a kill would leave it.
+  const TaskFunction failing = [&](size_t i, const Progress& pr) {
+    if (i == 7) throw Error("task 7", "failed");
+    write(i, pr);
+  };
+  EXPECT_THROW(runTasks(p, plan, failing, output, Progress()), Error);
+  const int first = runs.load();
+  EXPECT_GE(first, 1);
+  runs = 0;
+  runTasks(p, plan, write, output, Progress());
+  EXPECT_EQ(runs.load(), 10 - first) << "finished tasks are kept";
+  for (size_t i = 0; i < 10; ++i) EXPECT_EQ(readTextFile(output(i)), std::to_string(i * i));
+  // Another plan (other inputs): every task runs again.
+  runs = 0;
+  plan.data["what"] = "changed";
+  runTasks(p, plan, write, output, Progress());
+  EXPECT_EQ(runs.load(), 10);
+  clearTasks(p, "features");
+  EXPECT_FALSE(fs::exists(p.dir() / "tasks"));
 }
 
 TEST(Project, DamagedFileGivesClearError) {

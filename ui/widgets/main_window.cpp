@@ -25,6 +25,7 @@
 #include "base/atomic_file.h"
 #include "base/error.h"
 #include "base/log.h"
+#include "pipeline/executor.h"
 #include "io/model_io.h"
 #include "scene/scene_builder.h"
 #include "pipeline/hole_edits.h"
@@ -255,6 +256,20 @@ void MainWindow::buildMenus() {
     undo_act_->setText(undo_->canUndo() ? tr("Undo %1").arg(undo_->undoText()) : tr("Undo"));
     redo_act_->setText(undo_->canRedo() ? tr("Redo %1").arg(undo_->redoText()) : tr("Redo"));
   };
+  edit->addSeparator();
+  QAction* where = edit->addAction(tr("Where the work runs..."), this, [this] {
+    if (!project_) {
+      statusBar()->showMessage(tr("Open or create a project first: where its work runs is saved in it"), 5000);
+      return;
+    }
+    params_->showExecutor(project_.get());
+    if (auto* dock = findChild<QDockWidget*>("parameterDock")) {
+      dock->show();
+      dock->raise();
+    }
+  });
+  where->setObjectName("executorSettings");
+  where->setToolTip(tr("This computer, or a Slurm cluster's job arrays (its partition, cores, memory and time per job)"));
   connect(undo_, &QUndoStack::indexChanged, this, updateUndo);
   connect(undo_, &QUndoStack::cleanChanged, this, updateUndo);
   updateUndo();
@@ -345,6 +360,14 @@ bool MainWindow::openProject(const QString& dir) {
   rebuildUndoStack();
   refresh();
   showSparse();
+  // A cluster run whose window was closed: its jobs may still be queued or running.
+  QStringList jobs;
+  for (const auto& [plan, job] : recordedClusterJobs(*project_)) jobs << tr("%1 (Slurm job %2)").arg(QString::fromStdString(plan), QString::fromStdString(job));
+  if (!jobs.isEmpty()) {
+    status_->setText(tr("An earlier cluster run did not finish here: %1. Run follows those jobs if they are still in the queue.")
+                         .arg(jobs.join(", ")));
+    logInfo(status_->text().toStdString());
+  }
   return true;
 }
 

@@ -39,9 +39,11 @@ NewProjectDialog::NewProjectDialog(QWidget* parent) : QDialog(parent) {
   form->addRow(tr("Project folder:"), project_);
   preset_ = new QComboBox(this);
   preset_->setObjectName("preset");
-  preset_->addItems({"fast", "balanced", "high"});
-  preset_->setCurrentText("balanced");
-  preset_->setToolTip(tr("fast: quick preview; balanced: good for most; high: most detail, slowest"));
+  preset_->addItem(tr("Fast"), "fast");
+  preset_->addItem(tr("Balanced"), "balanced");
+  preset_->addItem(tr("High quality"), "high");
+  preset_->setCurrentIndex(1);
+  preset_->setToolTip(tr("Fast: a quick preview; Balanced: good for most photos; High quality: most detail, slowest"));
   form->addRow(tr("Quality:"), preset_);
   auto* buttons = new QDialogButtonBox(this);
   buttons->addButton(tr("Create and run"), QDialogButtonBox::AcceptRole);
@@ -58,7 +60,7 @@ NewProjectDialog::NewProjectDialog(QWidget* parent) : QDialog(parent) {
 
 QString NewProjectDialog::imagesDir() const { return images_->text(); }
 QString NewProjectDialog::projectDir() const { return project_->text(); }
-QString NewProjectDialog::preset() const { return preset_->currentText(); }
+QString NewProjectDialog::preset() const { return preset_->currentData().toString(); }
 
 void NewProjectDialog::setImagesDir(const QString& dir) {
   images_->setText(dir);

@@ -13,6 +13,8 @@
 #include <cmath>
 
 #include "base/error.h"
+#include "base/subprocess.h"
+#include "pipeline/executor.h"
 
 namespace parallax::ui {
 
@@ -24,15 +26,25 @@ ParameterPanel::ParameterPanel(const Pipeline& pipeline, QWidget* parent) : QWid
   f.setBold(true);
   title_->setFont(f);
   layout->addWidget(title_);
-  auto* presetRow = new QHBoxLayout;
-  presetRow->addWidget(new QLabel(tr("Preset:"), this));
-  preset_ = new QComboBox(this);
-  preset_->addItems({"fast", "balanced", "high"});
+  preset_row_ = new QWidget(this);
+  auto* presetRow = new QHBoxLayout(preset_row_);
+  presetRow->setContentsMargins(0, 0, 0, 0);
+  presetRow->addWidget(new QLabel(tr("Preset:"), preset_row_));
+  preset_ = new QComboBox(preset_row_);
+  // In words; the value project.json and the command line use is the item's data.
+  preset_->addItem(tr("Fast"), "fast");
+  preset_->addItem(tr("Balanced"), "balanced");
+  preset_->addItem(tr("High quality"), "high");
   preset_->setToolTip(tr("Fast / Balanced / High quality, for every stage of the project"));
   presetRow->addWidget(preset_, 1);
-  layout->addLayout(presetRow);
+  layout->addWidget(preset_row_);
   form_ = new QFormLayout;
   layout->addLayout(form_);
+  note_ = new QLabel(this);
+  note_->setObjectName("panelNote");
+  note_->setWordWrap(true);
+  note_->setVisible(false);
+  layout->addWidget(note_);
   // Parameters most people never need, folded away.
   more_ = new QToolButton(this);
   more_->setObjectName("moreParameters");
@@ -56,16 +68,17 @@ ParameterPanel::ParameterPanel(const Pipeline& pipeline, QWidget* parent) : QWid
   reset->setObjectName("resetDefaults");
   layout->addWidget(reset);
   layout->addStretch(1);
-  connect(preset_, &QComboBox::currentTextChanged, this, [this](const QString& p) {
-    if (building_ || !project_) return;
-    project_->preset = p.toStdString();
+  connect(preset_, QOverload<int>::of(&QComboBox::currentIndexChanged), this, [this](int i) {
+    if (building_ || !project_ || i < 0) return;
+    project_->preset = preset_->itemData(i).toString().toStdString();
     project_->save();
     rebuild();
     emit parametersChanged(QString::fromStdString(stage_));
   });
   connect(reset, &QPushButton::clicked, this, [this] {
-    if (!project_ || stage_.empty()) return;
-    project_->stage(stage_).params = nlohmann::json::object();
+    if (!project_ || (stage_.empty() && !executor_)) return;
+    if (executor_) project_->executor.erase("slurm");
+    else project_->stage(stage_).params = nlohmann::json::object();
     project_->save();
     rebuild();
     emit parametersChanged(QString::fromStdString(stage_));
@@ -74,8 +87,75 @@ ParameterPanel::ParameterPanel(const Pipeline& pipeline, QWidget* parent) : QWid
 
 void ParameterPanel::showStage(Project* project, const std::string& stage) {
   project_ = project;
+  executor_ = false;
   stage_ = pipeline_.find(stage) ? stage : "";
   rebuild();
+}
+
+void ParameterPanel::showExecutor(Project* project) {
+  project_ = project;
+  executor_ = project != nullptr;
+  stage_.clear();
+  rebuild();
+}
+
+const StageSchema* ParameterPanel::schema() const {
+  if (executor_) return &executorSchema();
+  const Stage* s = pipeline_.find(stage_);
+  return s ? &s->schema() : nullptr;
+}
+
+QString ParameterPanel::setExecutorType(const std::string& type) {
+  auto* box = qobject_cast<QComboBox*>(editorFor("type"));
+  if (!executor_ || !box) return tr("not showing where the work runs");
+  const int i = box->findData(QString::fromStdString(type));
+  if (i < 0) return tr("unknown: use local or slurm");
+  box->setCurrentIndex(i);
+  return {};
+}
+
+QString ParameterPanel::executorNote() const { return note_->isVisible() ? note_->text() : QString(); }
+
+// The first row of the executor's settings: this computer or the cluster. The cluster's settings
+// below it are editable only when the cluster is chosen.
+void ParameterPanel::addExecutorChoice() {
+  const std::string type = project_->executor.value("type", "local");
+  auto* box = new QComboBox(this);
+  box->addItem(tr("This computer"), "local");
+  box->addItem(tr("A Slurm cluster"), "slurm");
+  box->setCurrentIndex(std::max(0, box->findData(QString::fromStdString(type))));
+  const QString tip = tr("This computer: every task on this computer's cores.\nA Slurm cluster: each stage's tasks (photos, photo pairs, "
+                         "depth maps) go to the cluster as one job array, and this window follows them. The project folder must be on a "
+                         "disk the cluster's nodes share.\nOn the command line: --executor local | slurm");
+  box->setToolTip(tip);
+  box->setObjectName("param_type");
+  auto* label = new QLabel(tr("Run the work on"), this);
+  label->setToolTip(tip);
+  form_->addRow(label, box);
+  editors_["type"] = box;
+  labels_["type"] = label->text();
+  connect(box, QOverload<int>::of(&QComboBox::currentIndexChanged), this, [this, box](int i) {
+    if (building_ || i < 0 || !project_) return;
+    const std::string t = box->itemData(i).toString().toStdString();
+    if (t == "local") project_->executor.erase("type");
+    else project_->executor["type"] = t;
+    project_->save();
+    updateExecutorRows();  // not rebuild(): that would delete this list inside its own signal
+    emit parametersChanged("executor");
+  });
+}
+
+void ParameterPanel::updateExecutorRows() {
+  const bool slurm = project_->executor.value("type", "local") == "slurm";
+  for (const auto& [name, editor] : editors_)
+    if (name != "type") editor->setEnabled(slurm);
+  if (slurm && findOnPath("sbatch").empty())
+    note_->setText(tr("Slurm's sbatch was not found on this computer: install Slurm's client tools (Debian: slurm-client) on a "
+                      "machine of the cluster and open the project there, or run on this computer."));
+  else if (slurm)
+    note_->setText(tr("Each stage's tasks go to the cluster as job arrays; progress shows tasks done, running and pending. "
+                      "Closing the window leaves queued jobs running: reopening the project follows them."));
+  note_->setVisible(slurm);
 }
 
 QWidget* ParameterPanel::editorFor(const std::string& param) const {
@@ -108,18 +188,21 @@ QString ParameterPanel::apply(const ParamSpec& spec, const nlohmann::json& value
   }
   error_->clear();
   if (!project_) return {};
-  const nlohmann::json def = spec.presetValue(presetFromName(project_->preset));
-  auto& params = project_->stage(stage_).params;
+  // The executor's settings do not follow the quality preset.
+  const nlohmann::json def = spec.presetValue(executor_ ? Preset::Balanced : presetFromName(project_->preset));
+  if (executor_ && !project_->executor.contains("slurm")) project_->executor["slurm"] = nlohmann::json::object();
+  auto& params = executor_ ? project_->executor["slurm"] : project_->stage(stage_).params;
   if (value == def) params.erase(spec.name);
   else params[spec.name] = value;
   project_->save();
-  emit parametersChanged(QString::fromStdString(stage_));
+  emit parametersChanged(executor_ ? QString("executor") : QString::fromStdString(stage_));
   return {};
 }
 
 QString ParameterPanel::setValueText(const std::string& param, const QString& text) {
-  const Stage* s = pipeline_.find(stage_);
-  const ParamSpec* spec = s ? s->schema().find(param) : nullptr;
+  if (executor_ && param == "type") return setExecutorType(text.toStdString());
+  const StageSchema* sc = schema();
+  const ParamSpec* spec = sc ? sc->find(param) : nullptr;
   if (!spec) return tr("unknown parameter");
   nlohmann::json v;
   try {
@@ -140,27 +223,31 @@ void ParameterPanel::rebuild() {
   editors_.clear();
   labels_.clear();
   error_->clear();
-  const Stage* s = pipeline_.find(stage_);
-  if (!project_ || !s) {
+  note_->setVisible(false);
+  const StageSchema* sc = schema();
+  preset_row_->setVisible(!executor_);
+  if (!project_ || !sc) {
     title_->setText(tr("Select a stage in the project tree"));
     building_ = false;
     return;
   }
-  preset_->setCurrentText(QString::fromStdString(project_->preset));
-  title_->setText(QString::fromStdString(s->schema().title) + tr(" — parameters"));
+  preset_->setCurrentIndex(std::max(0, preset_->findData(QString::fromStdString(project_->preset))));
+  title_->setText(QString::fromStdString(sc->title) + (executor_ ? tr(" — settings") : tr(" — parameters")));
   nlohmann::json values;
   try {
-    values = pipeline_.resolveParams(*project_, stage_);
+    values = executor_ ? sc->resolve(Preset::Balanced, project_->executor.value("slurm", nlohmann::json::object()))
+                       : pipeline_.resolveParams(*project_, stage_);
   } catch (const Error& e) {
     error_->setText(QString::fromStdString(e.what()));
-    values = s->schema().resolve(presetFromName(project_->preset), {});
+    values = sc->resolve(executor_ ? Preset::Balanced : presetFromName(project_->preset), {});
   }
-  for (const auto& spec : s->schema().params) {
+  if (executor_) addExecutorChoice();
+  for (const auto& spec : sc->params) {
     QWidget* editor = nullptr;
     const nlohmann::json v = values[spec.name];
     const QString tip = QString::fromStdString(spec.helpSentence() + (spec.unit.empty() ? "" : " (" + spec.unit + ")") +
                                                ".\nDefault: " + valueToText(spec.def) + ". In project.json and the command line: " +
-                                               s->schema().stage + "." + spec.name);
+                                               sc->stage + "." + spec.name);
     QWidget* parent = spec.level == ParamLevel::More ? more_box_ : static_cast<QWidget*>(this);
     const ParamSpec* sp = &spec;
     switch (spec.type) {
@@ -192,11 +279,25 @@ void ParameterPanel::rebuild() {
         break;
       }
       case ParamType::Choice: {
+        // Each choice in words, its value (what the CLI and project.json say) as the item's data.
         auto* box = new QComboBox(parent);
-        for (const auto& c : spec.choices) box->addItem(QString::fromStdString(c));
-        box->setCurrentText(QString::fromStdString(v.get<std::string>()));
-        connect(box, &QComboBox::currentTextChanged, this, [this, sp](const QString& t) { if (!building_) apply(*sp, t.toStdString()); });
+        for (size_t c = 0; c < spec.choices.size(); ++c)
+          box->addItem(QString::fromStdString(c < spec.choice_labels.size() ? spec.choice_labels[c] : spec.choices[c]),
+                       QString::fromStdString(spec.choices[c]));
+        box->setCurrentIndex(std::max(0, box->findData(QString::fromStdString(v.get<std::string>()))));
+        // Long choices must not push the label out of a narrow panel.
+        box->setSizeAdjustPolicy(QComboBox::AdjustToMinimumContentsLengthWithIcon);
+        box->setMinimumContentsLength(10);
+        connect(box, QOverload<int>::of(&QComboBox::currentIndexChanged), this, [this, sp, box](int i) {
+          if (!building_ && i >= 0) apply(*sp, box->itemData(i).toString().toStdString());
+        });
         editor = box;
+        break;
+      }
+      case ParamType::Text: {
+        auto* line = new QLineEdit(QString::fromStdString(v.get<std::string>()), parent);
+        connect(line, &QLineEdit::editingFinished, this, [this, line, sp] { if (!building_) apply(*sp, line->text().toStdString()); });
+        editor = line;
         break;
       }
     }
@@ -211,6 +312,7 @@ void ParameterPanel::rebuild() {
     labels_[spec.name] = text;
   }
   more_->setVisible(more_form_->rowCount() > 0);
+  if (executor_) updateExecutorRows();
   building_ = false;
 }
 

@@ -21,6 +21,13 @@ class ParameterPanel : public QWidget {
   ParameterPanel(const Pipeline& pipeline, QWidget* parent = nullptr);
   // Shows the stage's parameters with the project's current values.
   void showStage(Project* project, const std::string& stage);
+  // Shows where the work runs (pipeline/executor.h): this computer, or a Slurm cluster with its
+  // settings (partition, cores, memory, time per job...), saved in project.json's "executor".
+  void showExecutor(Project* project);
+  bool showingExecutor() const { return executor_; }
+  // Picks "local" or "slurm" as if chosen in the list; returns the refusal reason ("" when accepted).
+  QString setExecutorType(const std::string& type);
+  QString executorNote() const;
   const std::string& stage() const { return stage_; }
   // Sets a parameter as if typed by the user; returns the refusal reason ("" when accepted).
   QString setValueText(const std::string& param, const QString& text);
@@ -35,6 +42,9 @@ class ParameterPanel : public QWidget {
 
  private:
   void rebuild();
+  void addExecutorChoice();
+  void updateExecutorRows();  // the cluster's rows editable only when it is chosen, and the note
+  const StageSchema* schema() const;  // the stage's, or the executor's settings
   QString apply(const ParamSpec& spec, const nlohmann::json& value);
   const Pipeline& pipeline_;
   Project* project_ = nullptr;
@@ -49,6 +59,9 @@ class ParameterPanel : public QWidget {
   QComboBox* preset_ = nullptr;
   std::map<std::string, QWidget*> editors_;
   bool building_ = false;
+  bool executor_ = false;
+  QWidget* preset_row_ = nullptr;
+  QLabel* note_ = nullptr;
 };
 
 }  // namespace parallax::ui

@@ -6,11 +6,15 @@
 #include "base/log.h"
 #include "io/model_io.h"
 #include "mvs/dense_reconstructor.h"
+#include "mvs/depth_map_tasks.h"
+#include "pipeline/executor.h"
 #include "pipeline/stage.h"
 
 namespace parallax {
 
 namespace {
+
+namespace fs = std::filesystem;
 
 class DenseStage : public Stage {
  public:
@@ -21,7 +25,7 @@ class DenseStage : public Stage {
         {
             {"method", "Dense method", ParamLevel::Basic, ParamType::Choice, "patchmatch", 0, 0, "",
              "patchmatch: a depth map per photo, fused (denser, the default); pmvs: patches grown from matched features (PMVS)",
-             {"patchmatch", "pmvs"}},
+             {"patchmatch", "pmvs"}, nullptr, nullptr, {"Depth maps (PatchMatch, densest)", "Grown patches (PMVS, quicker)"}},
             {"max_image_size", "Largest photo size for dense points", ParamLevel::Basic, ParamType::Int, 1600, 200, 8000, "px", "photos are scaled so their long side is at most this for dense matching (larger: more points, slower)", {}, 1000, 2400},
             {"max_sources", "Photos compared with each photo", ParamLevel::Basic, ParamType::Int, 5, 1, 16, "views", "other photos each depth map is matched against"},
             {"iterations", "Refinement rounds", ParamLevel::Basic, ParamType::Int, 3, 1, 12, "", "PatchMatch propagation and refinement rounds", {}, 2, 4},
@@ -42,7 +46,7 @@ class DenseStage : public Stage {
             {"pmvs_rounds", "Grow and filter rounds (PMVS)", ParamLevel::More, ParamType::Int, 3, 1, 8, "", "PMVS: rounds of growing patches into empty cells, then filtering"},
             {"pmvs_seed_order", "Seed candidates tried by (PMVS)", ParamLevel::More, ParamType::Choice, "depth", 0, 0, "",
              "PMVS: depth: along the photo's viewing axis (PMVS); distance: straight-line distance from the camera (the garden paper)",
-             {"depth", "distance"}},
+             {"depth", "distance"}, nullptr, nullptr, {"Depth along the view", "Distance from the camera"}},
             {"pmvs_sparse_seeds", "Seed from sparse points too (PMVS)", ParamLevel::More, ParamType::Bool, false, {}, {}, "",
              "PMVS: also start patches at the sparse model's points, where few corners are found (weak texture)"},
             {"pmvs_normal_correction", "Correct patch normals (PMVS)", ParamLevel::More, ParamType::Bool, true, {}, {}, "",
@@ -60,7 +64,77 @@ class DenseStage : public Stage {
     return {project.denseDir() / "fused.ply"};
   }
 
+  // Task i of a depth-map phase (plan "dense.photometric" or "dense.geometric"): the maps of its
+  // block of views, from the dense workspace's files only.
+  void runTask(const Project& project, const TaskPlan& plan, size_t index, const Progress& progress) const override {
+    const DenseOptions o = options(plan.data.at("params"));
+    const DepthMapContext context = loadDepthMapContext(project.denseDir());
+    const nlohmann::json& maps = plan.data.at("depth_maps");
+    runBlock(plan, index, [&](size_t v) { return depthMapTaskDone(project.denseDir(), maps, v); },
+             [&](size_t v, const Progress& p) { runDepthMapTask(context, maps, v, o.patch_match, o.geometric_iterations, p); }, progress);
+  }
+
   nlohmann::json run(Project& project, const nlohmann::json& params, const Progress& progress) const override {
+    DenseOptions o = options(params);
+    // The depth maps as tasks on the project's executor (this computer, or a cluster's job arrays:
+    // the photometric phase, then the geometric one).
+    o.run_tasks = [&](const nlohmann::json& maps, const std::function<void(size_t, const Progress&)>& local,
+                      const std::function<bool(size_t)>& done, const Progress& p) {
+      TaskPlan plan;
+      plan.stage = "dense." + maps.at("phase").get<std::string>();
+      const size_t views = maps.at("views").size();
+      const size_t per = makeExecutor(project)->itemsPerTask(views, "views");
+      plan.count = (views + per - 1) / per;
+      plan.data = {{"params", params}, {"per_task", per}, {"depth_maps", maps}};
+      plan.one_at_a_time = true;
+      // A block whose maps an earlier run left (recorded in the workspace) is not a task again.
+      for (size_t i = 0; i < plan.count; ++i) {
+        const auto [first, last] = blockOf(plan, i);
+        bool all = true;
+        for (size_t v = first; v < last && all; ++v) all = done(v);
+        if (all && !taskRecorded(project, plan, i)) {
+          fs::create_directories(taskDir(project, plan.stage));
+          markTaskFinished(project, plan, i);
+        }
+      }
+      // Here the block's views one after another (the same function as a job's).
+      const auto inProcess = [&](size_t i, const Progress& tp) { runBlock(plan, i, done, local, tp); };
+      // The block's last map is written last.
+      const auto output = [&](size_t i) {
+        return depthMapPath(project.denseDir(), maps["views"][blockOf(plan, i).second - 1]["name"].get<std::string>(),
+                            maps["phase"].get<std::string>());
+      };
+      runTasks(project, plan, inProcess, output, p);
+      clearTasks(project, plan.stage);
+    };
+    if (!std::filesystem::exists(project.sparseDir() / "images.txt"))
+      throw Error(project.sparseDir().string(), "no sparse model (run sfm first, or import known cameras)");
+    const Reconstruction sparse = readColmapText(project.sparseDir());
+    const DenseReport r = reconstructDense(sparse, project.imageDir(), project.denseDir(), o, progress);
+    if (o.method == DenseMethod::Pmvs)
+      logInfo("dense: ", r.points, " PMVS patches from ", r.depth_maps, " views (", r.reused, " view clusters reused), peak memory ",
+              static_cast<int>(r.peak_memory_mb), " MB");
+    else
+      logInfo("dense: ", r.points, " points from ", r.depth_maps, " depth maps (", r.reused, " reused), peak memory ",
+              static_cast<int>(r.peak_memory_mb), " MB");
+    return r.toJson();
+  }
+
+ private:
+  // The views [first, last) of a depth-map plan's task i.
+  static std::pair<size_t, size_t> blockOf(const TaskPlan& plan, size_t i) {
+    return taskItems(plan.data.at("per_task").get<size_t>(), plan.data.at("depth_maps").at("views").size(), i);
+  }
+  // The views of task i not yet done, one after another, each its share of the progress.
+  static void runBlock(const TaskPlan& plan, size_t i, const std::function<bool(size_t)>& done,
+                       const std::function<void(size_t, const Progress&)>& compute, const Progress& progress) {
+    const auto [first, last] = blockOf(plan, i);
+    for (size_t v = first; v < last; ++v)
+      if (!done(v))
+        compute(v, progress.sub(static_cast<double>(v - first) / (last - first), static_cast<double>(v + 1 - first) / (last - first)));
+  }
+
+  static DenseOptions options(const nlohmann::json& params) {
     DenseOptions o;
     o.method = params.at("method").get<std::string>() == "pmvs" ? DenseMethod::Pmvs : DenseMethod::PatchMatch;
     o.pmvs.cell_size = params.at("pmvs_cell_size").get<int>();
@@ -89,17 +163,7 @@ class DenseStage : public Stage {
     o.fusion.max_reproj_px = params.at("max_reproj_px").get<double>();
     o.outlier_std = params.at("outlier_std").get<double>();
     o.voxel_size = params.at("voxel_size").get<double>();
-    if (!std::filesystem::exists(project.sparseDir() / "images.txt"))
-      throw Error(project.sparseDir().string(), "no sparse model (run sfm first, or import known cameras)");
-    const Reconstruction sparse = readColmapText(project.sparseDir());
-    const DenseReport r = reconstructDense(sparse, project.imageDir(), project.denseDir(), o, progress);
-    if (o.method == DenseMethod::Pmvs)
-      logInfo("dense: ", r.points, " PMVS patches from ", r.depth_maps, " views (", r.reused, " view clusters reused), peak memory ",
-              static_cast<int>(r.peak_memory_mb), " MB");
-    else
-      logInfo("dense: ", r.points, " points from ", r.depth_maps, " depth maps (", r.reused, " reused), peak memory ",
-              static_cast<int>(r.peak_memory_mb), " MB");
-    return r.toJson();
+    return o;
   }
 };
 

@@ -1,14 +1,16 @@
-// features: detects and describes local features in every usable image, in parallel; writes
-// keypoints and descriptors into database.db inside one transaction (rolled back on cancel).
-#include <mutex>
+// features: detects and describes local features in every usable image, as tasks of a few
+// photos each (on this computer's cores or a cluster's jobs); then writes every task's keypoints
+// and descriptors into database.db inside one transaction (rolled back on cancel).
+#include <algorithm>
 
+#include "base/atomic_file.h"
 #include "base/error.h"
 #include "base/log.h"
-#include "base/thread_pool.h"
 #include "features/feature_extractor.h"
 #include "io/database.h"
 #include "io/image_metadata.h"
 #include "pipeline/stage.h"
+#include "pipeline/task_record.h"
 
 namespace parallax {
 
@@ -23,7 +25,7 @@ class FeaturesStage : public Stage {
         "Detect features",
         {
             {"type", "Feature detector", ParamLevel::Basic, ParamType::Choice, "sift", 0, 0, "", "detector: sift, asift (affine-simulated SIFT, for strong viewpoint changes) or akaze",
-             {"sift", "asift", "akaze"}},
+             {"sift", "asift", "akaze"}, nullptr, nullptr, {"SIFT (the usual choice)", "ASIFT (strong changes of viewpoint)", "AKAZE (fast)"}},
             {"max_features", "Most features per photo", ParamLevel::Basic, ParamType::Int, 8000, 100, 100000, "features", "most features kept per image (strongest first)", {}, 4000, 16000},
             {"max_image_size", "Largest photo size for features", ParamLevel::Basic, ParamType::Int, 1800, 200, 20000, "px", "images with a longer side are downscaled for detection (memory grows with its square)", {}, 1400, 3200},
             {"root_sift", "RootSIFT descriptors", ParamLevel::More, ParamType::Bool, true, 0, 0, "", "RootSIFT descriptors (Hellinger kernel), better matching"},
@@ -33,7 +35,88 @@ class FeaturesStage : public Stage {
     return s;
   }
 
+  // Task i: the features of its block of photos, into a database file of its own.
+  void runTask(const Project& project, const TaskPlan& plan, size_t index, const Progress& progress) const override {
+    const nlohmann::json& d = plan.data;
+    const FeatureOptions opt = options(d.at("params"));
+    const size_t per = d.at("per_task").get<size_t>();
+    const auto& images = d.at("images");
+    writeDatabaseAtomic(taskOutput(project, "features", index, ".db"), [&](Database& tdb) {
+      for (size_t k = index * per; k < std::min(images.size(), (index + 1) * per); ++k) {
+        progress.check();
+        const std::string name = images[k].at(0).get<std::string>();
+        const int id = images[k].at(1).get<int>();
+        cv::Mat img;
+        try {
+          img = loadImageColor(project.imageDir() / name);
+        } catch (const Error& e) {
+          logWarn("features: ", e.what());
+          tdb.writeKeypoints(id, {});
+          tdb.writeDescriptors(id, cv::Mat(0, 128, CV_8U));
+          continue;
+        }
+        const ImageFeatures f = extractFeatures(img, opt);
+        tdb.writeKeypoints(id, f.keypoints);
+        tdb.writeDescriptors(id, f.descriptors);
+      }
+    });
+  }
+
   nlohmann::json run(Project& project, const nlohmann::json& params, const Progress& progress) const override {
+    std::vector<const ProjectImage*> todo;
+    for (const auto& im : project.images)
+      if (im.usable()) todo.push_back(&im);
+    // The tasks: blocks of photos (pipeline/executor.h), the same wherever they run.
+    TaskPlan plan;
+    plan.stage = "features";
+    const size_t per = makeExecutor(project)->itemsPerTask(todo.size(), "images");
+    plan.count = (todo.size() + per - 1) / per;
+    // The plan names what the tasks read, so a task kept from an earlier run is reused only when
+    // its photos and the import are still the same.
+    plan.data = {{"params", params}, {"per_task", per}, {"import", project.stage("import").stamp}, {"images", nlohmann::json::array()}};
+    for (const auto* im : todo) plan.data["images"].push_back({im->name, im->image_id, fileStamp(project.imageDir() / im->name)});
+    const auto output = [&](size_t i) { return taskOutput(project, "features", i, ".db"); };
+    runTasks(project, plan, [&](size_t i, const Progress& p) { runTask(project, plan, i, p); }, output, progress.sub(0, 0.95));
+
+    // Merge: every task's rows into database.db, in one transaction, in photo order.
+    progress.report(0.95, "gathering the features of " + std::to_string(plan.count) + " tasks");
+    Database db(project.databasePath());
+    db.begin();
+    size_t total = 0;
+    std::vector<std::string> empty;
+    try {
+      db.clearFeatures();  // the matches go with them
+      db.clearStageStamps({"match"});
+      db.setStageStamp("features", project.stage("features").stamp);
+      for (size_t t = 0; t < plan.count; ++t) {
+        progress.check();
+        const Database tdb(output(t));
+        for (size_t k = t * per; k < std::min(todo.size(), (t + 1) * per); ++k) {
+          const int id = todo[k]->image_id;
+          const auto kps = tdb.readKeypoints(id);
+          const cv::Mat desc = tdb.readDescriptors(id);
+          if (kps.size() != static_cast<size_t>(desc.rows))
+            throw Error(output(t).string(), "keypoints and descriptors of " + todo[k]->name + " disagree");
+          db.writeKeypoints(id, kps);
+          db.writeDescriptors(id, desc);
+          total += kps.size();
+          if (kps.size() < 50) empty.push_back(todo[k]->name);
+        }
+      }
+      db.commit();
+    } catch (...) {
+      db.rollback();
+      throw;
+    }
+    clearTasks(project, "features");
+    for (const auto& n : empty) logWarn("features: ", n, " has almost no features (blurred, flat or dark?)");
+    const double mean = todo.empty() ? 0 : static_cast<double>(total) / todo.size();
+    logInfo("features: ", todo.size(), " images, ", mean, " features per image");
+    return {{"images", todo.size()}, {"features_total", total}, {"features_per_image", mean}, {"few_features", empty}};
+  }
+
+ private:
+  static FeatureOptions options(const nlohmann::json& params) {
     FeatureOptions opt;
     opt.type = featureTypeFromName(params.at("type").get<std::string>());
     opt.max_features = params.at("max_features").get<int>();
@@ -41,52 +124,7 @@ class FeaturesStage : public Stage {
     opt.root_sift = params.at("root_sift").get<bool>();
     opt.contrast_threshold = params.at("contrast_threshold").get<double>();
     opt.normalize_contrast = params.at("normalize_contrast").get<bool>();
-
-    std::vector<const ProjectImage*> todo;
-    for (const auto& im : project.images)
-      if (im.usable()) todo.push_back(&im);
-    Database db(project.databasePath());
-    db.begin();
-    std::mutex db_mutex;
-    size_t total = 0, done = 0;
-    std::vector<std::string> empty;
-    try {
-      db.clearFeatures();  // the matches go with them
-      db.clearStageStamps({"match"});
-      db.setStageStamp("features", project.stage("features").stamp);
-      ThreadPool::global().parallelFor(todo.size(), [&](size_t k) {
-        progress.check();
-        const ProjectImage& im = *todo[k];
-        cv::Mat img;
-        try {
-          img = loadImageColor(project.imageDir() / im.name);
-        } catch (const Error& e) {
-          logWarn("features: ", e.what());
-          std::lock_guard<std::mutex> lock(db_mutex);
-          empty.push_back(im.name);
-          db.writeKeypoints(im.image_id, {});
-          db.writeDescriptors(im.image_id, cv::Mat(0, 128, CV_8U));
-          return;
-        }
-        ImageFeatures f = extractFeatures(img, opt);
-        std::lock_guard<std::mutex> lock(db_mutex);
-        db.writeKeypoints(im.image_id, f.keypoints);
-        db.writeDescriptors(im.image_id, f.descriptors);
-        total += f.keypoints.size();
-        if (f.keypoints.size() < 50) empty.push_back(im.name);
-        ++done;
-        progress.report(static_cast<double>(done) / todo.size(),
-                        im.name + ": " + std::to_string(f.keypoints.size()) + " features");
-      });
-      db.commit();
-    } catch (...) {
-      db.rollback();
-      throw;
-    }
-    for (const auto& n : empty) logWarn("features: ", n, " has almost no features (blurred, flat or dark?)");
-    const double mean = todo.empty() ? 0 : static_cast<double>(total) / todo.size();
-    logInfo("features: ", todo.size(), " images, ", mean, " features per image");
-    return {{"images", todo.size()}, {"features_total", total}, {"features_per_image", mean}, {"few_features", empty}};
+    return opt;
   }
 };
 

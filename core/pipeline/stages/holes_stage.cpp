@@ -32,7 +32,7 @@ class HolesStage : public Stage {
     return s;
   }
 
-  std::string externalFingerprint(const Project& project) const override { return holeEditsFingerprint(project); }
+  std::string externalFingerprint(const Project& project, const nlohmann::json&) const override { return holeEditsFingerprint(project); }
 
   std::vector<std::filesystem::path> outputs(const Project& project) const override {
     return {project.meshDir() / "mesh_filled.ply", project.meshDir() / "holes.json"};

@@ -20,6 +20,50 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// The photos of the image folder, sorted; with camera_mode per-folder also those in its subfolders
+// (hidden folders, the project's own folder and links to folders are not entered: no loops).
+// Entries that cannot be read are said by name (unless quiet) and skipped.
+std::vector<fs::path> listPhotos(const Project& project, const nlohmann::json& params, bool quiet) {
+  const fs::path dir = project.imageDir();
+  const bool recurse = params.value("camera_mode", std::string()) == "per-folder";
+  std::error_code ec;
+  const fs::path project_dir = fs::weakly_canonical(project.dir(), ec);
+  std::vector<fs::path> files;
+  std::error_code list_ec;
+  auto visit = [&](const fs::directory_entry& e) {
+    std::error_code entry_ec;
+    const bool regular = e.is_regular_file(entry_ec);
+    if (entry_ec) {
+      // A link that loops or points nowhere: said by name, and the rest of the folder goes on.
+      if (!quiet)
+        logWarn(e.path().string(), ": skipped (", entry_ec.value() == ELOOP ? "a symbolic link that loops" : entry_ec.message(), ")");
+      return;
+    }
+    if (regular && isImageExtension(e.path())) files.push_back(e.path());
+    else if (regular && !quiet) logDebug("import: not an image, ignored: ", e.path().string());
+  };
+  if (!recurse) {
+    for (auto it = fs::directory_iterator(dir, list_ec); !list_ec && it != fs::directory_iterator(); it.increment(list_ec)) visit(*it);
+  } else {
+    auto it = fs::recursive_directory_iterator(dir, fs::directory_options::skip_permission_denied, list_ec);
+    for (; !list_ec && it != fs::recursive_directory_iterator(); it.increment(list_ec)) {
+      std::error_code d_ec;
+      if (it->is_directory(d_ec) && !it->is_symlink(d_ec)) {
+        const bool hidden = it->path().filename().string().rfind('.', 0) == 0;
+        if (hidden || fs::weakly_canonical(it->path(), d_ec) == project_dir) it.disable_recursion_pending();
+        continue;
+      }
+      visit(*it);
+    }
+  }
+  if (list_ec) {
+    if (quiet) return {};
+    throw Error(dir.string(), "cannot list folder (" + list_ec.message() + ")");
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
 class ImportStage : public Stage {
  public:
   bool writesDatabase() const override { return true; }
@@ -28,25 +72,27 @@ class ImportStage : public Stage {
         "import",
         "Import photos",
         {
-            {"camera_mode", "Photos share one camera", ParamLevel::Basic, ParamType::Choice, "per-model", 0, 0, "",
+            {"camera_mode", "Which photos share a camera", ParamLevel::Basic, ParamType::Choice, "per-model", 0, 0, "",
              "per-model: one camera per EXIF model and image size; single: all images share one camera; "
-             "per-image: every photo its own focal length and distortion (zoom lenses, mixed phones)",
-             {"per-model", "single", "per-image"}},
+             "per-image: every photo its own focal length and distortion (zoom lenses, mixed phones); "
+             "per-folder: one camera per subfolder of the photo folder (one folder per camera or zoom setting), "
+             "photos in subfolders included",
+             {"per-model", "single", "per-image", "per-folder"}, nullptr, nullptr,
+             {"One per camera model", "All photos one camera", "One per photo (zoom lens)", "One per subfolder"}},
             {"default_focal_factor", "Focal length guess without EXIF", ParamLevel::More, ParamType::Float, 1.2, 0.3, 5.0, "x max(w,h)",
              "focal length guess, as a multiple of the long image side, for images without EXIF focal length"},
         }};
     return s;
   }
 
-  std::string externalFingerprint(const Project& project) const override {
-    // The folder listing with sizes and modification times: new or changed photos re-run import.
+  std::string externalFingerprint(const Project& project, const nlohmann::json& params) const override {
+    // The photo listing with sizes and modification times: new or changed photos re-run import.
     std::string listing = project.imageDir().string();
     std::error_code ec;
     std::vector<std::string> rows;
-    for (const auto& e : fs::directory_iterator(project.imageDir(), ec)) {
-      if (!e.is_regular_file(ec) || !isImageExtension(e.path())) continue;
-      rows.push_back(e.path().filename().string() + ":" + std::to_string(e.file_size(ec)) + ":" +
-                     std::to_string(e.last_write_time(ec).time_since_epoch().count()));
+    for (const fs::path& f : listPhotos(project, params, /*quiet=*/true)) {
+      rows.push_back(f.lexically_relative(project.imageDir()).generic_string() + ":" + std::to_string(fs::file_size(f, ec)) + ":" +
+                     std::to_string(fs::last_write_time(f, ec).time_since_epoch().count()));
     }
     std::sort(rows.begin(), rows.end());
     for (const auto& r : rows) listing += "|" + r;
@@ -60,21 +106,7 @@ class ImportStage : public Stage {
       if (ec && ec.value() == ELOOP) throw Error(dir.string(), "image folder is a symbolic link that loops back on itself");
       throw Error(dir.string(), "image folder does not exist");
     }
-    std::vector<fs::path> files;
-    std::error_code list_ec;
-    for (auto it = fs::directory_iterator(dir, list_ec); !list_ec && it != fs::directory_iterator(); it.increment(list_ec)) {
-      std::error_code entry_ec;
-      const bool regular = it->is_regular_file(entry_ec);
-      if (entry_ec) {
-        // A link that loops or points nowhere: said by name, and the rest of the folder goes on.
-        logWarn(it->path().string(), ": skipped (", entry_ec.value() == ELOOP ? "a symbolic link that loops" : entry_ec.message(), ")");
-        continue;
-      }
-      if (regular && isImageExtension(it->path())) files.push_back(it->path());
-      else if (regular) logDebug("import: not an image, ignored: ", it->path().string());
-    }
-    if (list_ec) throw Error(dir.string(), "cannot list folder (" + list_ec.message() + ")");
-    std::sort(files.begin(), files.end());
+    std::vector<fs::path> files = listPhotos(project, params, /*quiet=*/false);
     if (files.empty()) throw Error(dir.string(), "contains no JPEG, PNG or TIFF images");
 
     std::vector<ProjectImage> images(files.size());
@@ -84,7 +116,7 @@ class ImportStage : public Stage {
     ThreadPool::global().parallelFor(files.size(), [&](size_t i) {
       progress.check();
       ProjectImage& im = images[i];
-      im.name = files[i].filename().string();
+      im.name = files[i].lexically_relative(dir).generic_string();  // "a/b.jpg" for a photo in subfolder a
       try {
         meta[i] = readImageMetadata(files[i]);
         im.width = meta[i].width;
@@ -105,7 +137,7 @@ class ImportStage : public Stage {
 
     // Cameras: one per (EXIF make+model, size), a single shared one, or one per photo.
     const std::string camera_mode = params.at("camera_mode").get<std::string>();
-    const bool single = camera_mode == "single", per_image = camera_mode == "per-image";
+    const bool single = camera_mode == "single", per_image = camera_mode == "per-image", per_folder = camera_mode == "per-folder";
     const double factor = params.at("default_focal_factor").get<double>();
     std::map<std::string, std::vector<size_t>> groups;
     for (size_t i = 0; i < images.size(); ++i) {
@@ -113,9 +145,11 @@ class ImportStage : public Stage {
       const ImageMetadata& md = meta[i];
       images[i].camera_model_name = (md.make + " " + md.model);
       if (images[i].camera_model_name == " ") images[i].camera_model_name = "unknown";
-      std::string key = single      ? "single"
-                        : per_image ? images[i].name
-                                    : images[i].camera_model_name + "|" + std::to_string(md.width) + "x" + std::to_string(md.height);
+      const std::string size = std::to_string(md.width) + "x" + std::to_string(md.height);
+      std::string key = single       ? "single"
+                        : per_image  ? images[i].name
+                        : per_folder ? fs::path(images[i].name).parent_path().generic_string() + "|" + size
+                                     : images[i].camera_model_name + "|" + size;
       groups[key].push_back(i);
     }
     if (single) {

@@ -1,10 +1,12 @@
 // match: nearest-neighbour matching of descriptors for the selected image pairs (exhaustive,
 // sequential, or by image retrieval; auto chooses by the number of photos), then geometric
 // verification (F / E / H). Writes matches and two-view geometries.
-#include <mutex>
+#include <algorithm>
+#include <map>
 
+#include "base/atomic_file.h"
+#include "base/error.h"
 #include "base/log.h"
-#include "base/thread_pool.h"
 #include "io/database.h"
 #include "matching/descriptor_matcher.h"
 #include "matching/image_retrieval.h"
@@ -27,7 +29,8 @@ class MatchStage : public Stage {
             {"mode", "Which photos to compare", ParamLevel::Basic, ParamType::Choice, "auto", 0, 0, "",
              "auto: every pair up to 'exhaustive_up_to' photos, retrieval above; exhaustive: every pair; sequential: each image with the next 'overlap' by name; "
              "retrieval: each image with its most similar ones (a vocabulary tree of its own features)",
-             {"auto", "exhaustive", "sequential", "retrieval"}},
+             {"auto", "exhaustive", "sequential", "retrieval"}, nullptr, nullptr,
+             {"Automatic (by photo count)", "Every pair", "In name order (video, drive)", "Most similar photos"}},
             {"exhaustive_up_to", "Compare every pair up to", ParamLevel::More, ParamType::Int, 40, 2, 100000, "photos",
              "auto mode: up to this many photos every pair is compared, above it only retrieved ones (every pair grows with the square of the count; measured crossover on the sample: 30 photos 0.9 s vs 1.1 s, 50 photos 2.2 s vs 1.7 s)"},
             {"retrieval_images", "Similar photos to compare", ParamLevel::More, ParamType::Int, 20, 1, 1000, "images",
@@ -47,27 +50,36 @@ class MatchStage : public Stage {
     return s;
   }
 
-  nlohmann::json run(Project& project, const nlohmann::json& params, const Progress& progress) const override {
-    MatchOptions mo;
-    mo.ratio = params.at("ratio").get<double>();
-    mo.max_distance = params.at("max_distance").get<double>();
-    mo.cross_check = params.at("cross_check").get<bool>();
-    VerifyOptions vo;
-    vo.max_error = params.at("max_error").get<double>();
-    vo.min_inliers = params.at("min_inliers").get<int>();
+  // Task t: matches and verified geometries of its block of pairs, into a database file of its own.
+  void runTask(const Project& project, const TaskPlan& plan, size_t t, const Progress& progress) const override {
+    const auto& d = plan.data;
+    MatchInputs in;
+    for (const auto& im : d.at("images")) in.images.push_back({im.at(1).get<int>(), im.at(0).get<std::string>(), im.at(2).get<int>()});
+    const Database db(project.databasePath());
+    in.cameras = db.readCameras();
+    const size_t n = in.images.size(), per = d.at("per_task").get<size_t>();
+    in.desc.resize(n);
+    in.kps.resize(n);
+    std::vector<bool> loaded(n, false);
+    const auto& pairs = d.at("pairs");
+    for (size_t k = t * per; k < std::min(pairs.size(), (t + 1) * per); ++k)
+      for (int side = 0; side < 2; ++side) {
+        const size_t i = pairs[k].at(side).get<size_t>();
+        if (i >= n) throw Error(project.dir().string(), "match task plan names photo " + std::to_string(i) + " of " + std::to_string(n));
+        if (loaded[i]) continue;
+        in.kps[i] = db.readKeypoints(in.images[i].image_id);
+        in.desc[i] = toUnitFloat(db.readDescriptors(in.images[i].image_id));
+        loaded[i] = true;
+      }
+    matchBlock(project, plan, t, in, progress);
+  }
 
+  nlohmann::json run(Project& project, const nlohmann::json& params, const Progress& progress) const override {
     Database db(project.databasePath());
     const auto cameras = db.readCameras();
     std::vector<DbImage> images = db.readImages();
     std::sort(images.begin(), images.end(), [](const DbImage& a, const DbImage& b) { return a.name < b.name; });
     const int n = static_cast<int>(images.size());
-    std::vector<DescriptorMatrix> desc(n);
-    std::vector<std::vector<Keypoint>> kps(n);
-    progress.report(0.0, "loading features");
-    for (int i = 0; i < n; ++i) {
-      kps[i] = db.readKeypoints(images[i].image_id);
-      desc[i] = toUnitFloat(db.readDescriptors(images[i].image_id));
-    }
     PairMode mode = pairModeFromName(params.at("mode").get<std::string>());
     if (mode == PairMode::Auto) mode = n <= params.at("exhaustive_up_to").get<int>() ? PairMode::Exhaustive : PairMode::Retrieval;
     const bool loops = mode == PairMode::Sequential && params.at("loop_detection").get<bool>();
@@ -82,6 +94,18 @@ class MatchStage : public Stage {
         gaps.push_back(g);
       }
     }
+    // Every photo's features in memory: for retrieval, and for tasks run here (a cluster's tasks
+    // read the ones they need themselves).
+    const auto executor = makeExecutor(project);
+    std::vector<DescriptorMatrix> desc(n);
+    std::vector<std::vector<Keypoint>> kps(n);
+    if (mode == PairMode::Retrieval || loops || executor->name() == "local") {
+      progress.report(0.0, "loading features");
+      for (int i = 0; i < n; ++i) {
+        kps[i] = db.readKeypoints(images[i].image_id);
+        desc[i] = toUnitFloat(db.readDescriptors(images[i].image_id));
+      }
+    }
     std::vector<std::pair<int, int>> pairs;
     if (mode == PairMode::Retrieval || loops) {
       progress.report(0.0, "finding similar photos");
@@ -94,36 +118,41 @@ class MatchStage : public Stage {
       pairs = selectPairs(n, mode, params.at("overlap").get<int>(), params.at("loop").get<bool>());
     }
     const std::string mode_used = std::string(pairModeName(mode)) + (loops ? " + loop detection" : "");
-    std::vector<std::vector<FeatureMatch>> raw(pairs.size());
-    std::vector<TwoViewGeometry> geo(pairs.size());
-    std::mutex m;
-    size_t done = 0;
-    ThreadPool::global().parallelFor(pairs.size(), [&](size_t k) {
-      progress.check();
-      const auto [i, j] = pairs[k];
-      raw[k] = matchDescriptors(desc[i], desc[j], mo);
-      VerifyOptions v = vo;
-      v.seed = static_cast<unsigned>(k + 1);
-      geo[k] = verifyPair(kps[i], kps[j], cameras.at(images[i].camera_id), cameras.at(images[j].camera_id), raw[k], v);
-      std::lock_guard<std::mutex> lock(m);
-      ++done;
-      progress.report(static_cast<double>(done) / pairs.size(), images[i].name + " - " + images[j].name + ": " +
-                      std::to_string(geo[k].inliers.size()) + " verified matches");
-    });
+
+    // The tasks: blocks of pairs (pipeline/executor.h), the same wherever they run.
+    TaskPlan plan;
+    plan.stage = "match";
+    const size_t per = executor->itemsPerTask(pairs.size(), "pairs");
+    plan.count = (pairs.size() + per - 1) / per;
+    plan.data = {{"params", params}, {"per_task", per}, {"features", project.stage("features").stamp},
+                 {"images", nlohmann::json::array()}, {"pairs", nlohmann::json::array()}};
+    for (const auto& im : images) plan.data["images"].push_back({im.name, im.image_id, im.camera_id});
+    for (const auto& [i, j] : pairs) plan.data["pairs"].push_back({i, j});
+    MatchInputs in{images, cameras, std::move(desc), std::move(kps)};
+    const auto output = [&](size_t t) { return taskOutput(project, "match", t, ".db"); };
+    runTasks(project, plan, [&](size_t t, const Progress& p) { matchBlock(project, plan, t, in, p); }, output, progress.sub(0.05, 0.95));
+
+    // Merge: every task's matches and geometries into database.db, in one transaction.
+    progress.report(0.95, "gathering the matches of " + std::to_string(plan.count) + " tasks");
     int verified = 0;
     size_t total_inliers = 0;
+    std::vector<int> links(n, 0);
+    std::map<int, int> index_of;
+    for (int i = 0; i < n; ++i) index_of[images[i].image_id] = i;
     db.begin();
     try {
       db.clearMatches();
       db.setStageStamp("match", project.stage("match").stamp);
-      for (size_t k = 0; k < pairs.size(); ++k) {
-        const auto [i, j] = pairs[k];
-        if (raw[k].empty()) continue;
-        db.writeMatches(images[i].image_id, images[j].image_id, raw[k]);
-        if (static_cast<int>(geo[k].inliers.size()) >= vo.min_inliers) {
-          db.writeTwoViewGeometry(images[i].image_id, images[j].image_id, geo[k]);
+      for (size_t t = 0; t < plan.count; ++t) {
+        progress.check();
+        const Database tdb(output(t));
+        for (const auto& [ids, m] : tdb.readAllMatches()) db.writeMatches(ids.first, ids.second, m);
+        for (const auto& [ids, g] : tdb.readAllTwoViewGeometries()) {
+          db.writeTwoViewGeometry(ids.first, ids.second, g);
           ++verified;
-          total_inliers += geo[k].inliers.size();
+          total_inliers += g.inliers.size();
+          ++links[index_of.at(ids.first)];
+          ++links[index_of.at(ids.second)];
         }
       }
       db.commit();
@@ -131,10 +160,8 @@ class MatchStage : public Stage {
       db.rollback();
       throw;
     }
+    clearTasks(project, "match");
     // Images that share no verified pair with anything cannot be registered.
-    std::vector<int> links(n, 0);
-    for (size_t k = 0; k < pairs.size(); ++k)
-      if (static_cast<int>(geo[k].inliers.size()) >= vo.min_inliers) { ++links[pairs[k].first]; ++links[pairs[k].second]; }
     nlohmann::json isolated = nlohmann::json::array();
     for (int i = 0; i < n; ++i)
       if (links[i] == 0) {
@@ -143,6 +170,42 @@ class MatchStage : public Stage {
       }
     logInfo("match: ", pairs.size(), " pairs (", mode_used, "), ", verified, " verified");
     return {{"mode", mode_used}, {"pairs", pairs.size()}, {"verified_pairs", verified}, {"verified_matches", total_inliers}, {"isolated_images", isolated}, {"sequence_gaps", gaps}};
+  }
+
+ private:
+  struct MatchInputs {
+    std::vector<DbImage> images;  // sorted by name, as the plan's pair indices count them
+    std::map<int, Camera> cameras;
+    std::vector<DescriptorMatrix> desc;
+    std::vector<std::vector<Keypoint>> kps;
+  };
+
+  static void matchBlock(const Project& project, const TaskPlan& plan, size_t t, const MatchInputs& in, const Progress& progress) {
+    const nlohmann::json& params = plan.data.at("params");
+    MatchOptions mo;
+    mo.ratio = params.at("ratio").get<double>();
+    mo.max_distance = params.at("max_distance").get<double>();
+    mo.cross_check = params.at("cross_check").get<bool>();
+    VerifyOptions vo;
+    vo.max_error = params.at("max_error").get<double>();
+    vo.min_inliers = params.at("min_inliers").get<int>();
+    const auto& pairs = plan.data.at("pairs");
+    const size_t per = plan.data.at("per_task").get<size_t>();
+    writeDatabaseAtomic(taskOutput(project, "match", t, ".db"), [&](Database& tdb) {
+      for (size_t k = t * per; k < std::min(pairs.size(), (t + 1) * per); ++k) {
+        progress.check();
+        const size_t i = pairs[k].at(0).get<size_t>(), j = pairs[k].at(1).get<size_t>();
+        const auto raw = matchDescriptors(in.desc[i], in.desc[j], mo);
+        if (raw.empty()) continue;
+        VerifyOptions v = vo;
+        v.seed = static_cast<unsigned>(k + 1);  // the pair's own seed: the same result in any task split
+        const TwoViewGeometry geo = verifyPair(in.kps[i], in.kps[j], in.cameras.at(in.images[i].camera_id),
+                                               in.cameras.at(in.images[j].camera_id), raw, v);
+        tdb.writeMatches(in.images[i].image_id, in.images[j].image_id, raw);
+        if (static_cast<int>(geo.inliers.size()) >= vo.min_inliers)
+          tdb.writeTwoViewGeometry(in.images[i].image_id, in.images[j].image_id, geo);
+      }
+    });
   }
 };
 

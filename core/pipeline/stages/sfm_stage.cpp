@@ -49,12 +49,13 @@ class SfmStage : public Stage {
             {"mapper", "How cameras are found", ParamLevel::More, ParamType::Choice, "incremental", 0, 0, "",
              "incremental: photo by photo from the best pair (the most robust); global: all at once from the pairs' relative poses "
              "(rotation averaging, then positions), one model",
-             {"incremental", "global"}},
+             {"incremental", "global"}, nullptr, nullptr, {"Photo by photo (most robust)", "All at once (global)"}},
             {"max_reproj_error", "Largest reprojection error", ParamLevel::More, ParamType::Float, 4.0, 0.5, 20.0, "px", "observations farther than this from their projection are outliers"},
             {"min_tri_angle", "Smallest triangulation angle", ParamLevel::More, ParamType::Float, 1.5, 0.1, 20.0, "deg", "points seen under a smaller angle are too uncertain and dropped"},
             {"refine_focal", "Refine focal lengths", ParamLevel::Basic, ParamType::Bool, true, 0, 0, "", "refine focal lengths in bundle adjustment"},
             {"refine_distortion", "Refine lens distortion", ParamLevel::Basic, ParamType::Choice, "auto", 0, 0, "",
-             "radial distortion to refine: auto (by field of view), none, k1 or k1k2", {"auto", "none", "k1", "k1k2"}},
+             "radial distortion to refine: auto (by field of view), none, k1 or k1k2", {"auto", "none", "k1", "k1k2"}, nullptr, nullptr,
+             {"Automatic (by field of view)", "None", "One coefficient (k1)", "Two coefficients (k1, k2)"}},
             {"refine_principal_point", "Refine the image centre", ParamLevel::More, ParamType::Bool, true, 0, 0, "", "refine the principal point in the final adjustments", {}, false, true},
             {"self_calibrate", "Estimate unknown focal lengths", ParamLevel::More, ParamType::Bool, true, 0, 0, "", "estimate the focal length of cameras without EXIF from the fundamental matrices"},
             {"multiple_models", "Allow several separate models", ParamLevel::More, ParamType::Bool, true, 0, 0, "", "start new models for images that do not connect to the first"},
@@ -72,7 +73,7 @@ class SfmStage : public Stage {
   }
   std::vector<std::filesystem::path> outputFolders(const Project& project) const override { return {project.sparseDir()}; }
 
-  std::string externalFingerprint(const Project& project) const override {
+  std::string externalFingerprint(const Project& project, const nlohmann::json&) const override {
     // The known intrinsics, when the project has them, are an input.
     std::error_code ec;
     if (!std::filesystem::exists(project.knownIntrinsicsPath(), ec)) return "";

@@ -5,7 +5,6 @@
 // dense/images) plus dense/summary.json with the per-step table, swapped in whole.
 #include <algorithm>
 #include <filesystem>
-#include <random>
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -103,7 +102,7 @@ class StereoRigStage : public Stage {
 
   bool appliesTo(const Project& project) const override { return project.isStereo(); }
 
-  std::string externalFingerprint(const Project& project) const override {
+  std::string externalFingerprint(const Project& project, const nlohmann::json&) const override {
     if (!project.isStereo()) return "";
     std::string key = readTextFile(project.stereoRigPath());
     try {
@@ -171,8 +170,11 @@ class StereoRigStage : public Stage {
     const nlohmann::json report_json = report.toJson();
 
     // The dense workspace, staged and swapped in whole: the cloud, the keyframes' cameras and photos.
-    const fs::path staged = project.dir() / (".dense.staged-" + std::to_string(std::random_device{}()));
+    // A fixed name ending in ".staged": the project has one writer, and a run killed while staging
+    // leaves a folder the next run's recovery knows to remove (recoverInterruptedWrites).
+    const fs::path staged = project.dir() / ".dense.staged";
     try {
+      fs::remove_all(staged);
       fs::create_directories(staged / "images");
       std::map<std::string, const Image*> by_name;
       for (const auto& [id, img] : rec.images)

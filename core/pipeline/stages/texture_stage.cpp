@@ -1,6 +1,7 @@
 // texture: colours the hole-filled mesh (mesh/mesh_filled.ply) from the undistorted photos of the
 // dense workspace (dense/images, dense/sparse): texture/model.ply (MeshLab's texture layout, vertex
 // colours too) and texture/texture_N.png. The folder is written beside and swapped in whole.
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
 #include "base/atomic_file.h"
@@ -8,7 +9,9 @@
 #include "base/log.h"
 #include "io/model_io.h"
 #include "io/ply_mesh.h"
+#include "pipeline/executor.h"
 #include "pipeline/stage.h"
+#include "pipeline/task_record.h"
 #include "texture/texturing.h"
 
 namespace parallax {
@@ -36,6 +39,14 @@ class TextureStage : public Stage {
   }
   std::vector<std::filesystem::path> outputFolders(const Project& project) const override { return {project.textureDir()}; }
 
+  // Task i: which faces each photo of its block sees, and how well (the data term), from the mesh
+  // and the cameras alone; into tasks/texture/task_i.bin.
+  void runTask(const Project& project, const TaskPlan& plan, size_t index, const Progress& progress) const override {
+    const TriangleMesh mesh = readMeshPly(project.meshDir() / "mesh_filled.ply");
+    const std::vector<DenseView> views = denseViewsOf(readColmapText(project.denseDir() / "sparse"));
+    writeSeen(project, plan, index, views, mesh, progress);
+  }
+
   nlohmann::json run(Project& project, const nlohmann::json& params, const Progress& progress) const override {
     const auto in = project.meshDir() / "mesh_filled.ply";
     if (!std::filesystem::exists(in)) throw Error(in.string(), "no mesh (run mesh and holes first)");
@@ -44,8 +55,27 @@ class TextureStage : public Stage {
       throw Error(model.string(), "no undistorted cameras (run dense first): texturing needs registered photos");
     TriangleMesh mesh = readMeshPly(in);
     const Reconstruction rec = readColmapText(model);
+    const std::vector<DenseView> cameras = denseViewsOf(rec);
+    // The data term as tasks of a block of photos each (pipeline/executor.h): the part that grows
+    // with photos x faces; choosing a photo per face, the charts and the atlas stay here.
+    TaskPlan plan;
+    plan.stage = "texture";
+    const size_t per = makeExecutor(project)->itemsPerTask(cameras.size(), "views");
+    plan.count = (cameras.size() + per - 1) / per;
+    plan.data = {{"per_task", per},
+                 {"views", cameras.size()},
+                 {"min_cos", TextureOptions().min_cos},
+                 {"mesh", fileStamp(in)},
+                 {"cameras", fileStamp(model / "images.txt") + "|" + fileStamp(model / "cameras.txt")},
+                 {"holes", project.stage("holes").stamp},
+                 {"dense", project.stage("dense").stamp}};
+    const auto output = [&](size_t i) { return taskOutput(project, "texture", i, ".bin"); };
+    runTasks(project, plan, [&](size_t i, const Progress& p) { writeSeen(project, plan, i, cameras, mesh, p); }, output,
+             progress.sub(0.0, 0.25));
+    std::vector<FacesSeen> seen(cameras.size());
+    for (size_t t = 0; t < plan.count; ++t) readSeen(output(t), plan, t, mesh, seen);
     std::vector<TextureInput> views;
-    for (const auto& v : denseViewsOf(rec)) {
+    for (const auto& v : cameras) {
       const auto path = project.denseDir() / "images" / v.name;
       cv::Mat image = cv::imread(path.string(), cv::IMREAD_COLOR);
       if (image.empty()) throw Error(path.string(), "cannot read this undistorted photo");
@@ -62,7 +92,7 @@ class TextureStage : public Stage {
     o.padding = params.at("padding").get<int>();
     o.level_seams = params.at("level_seams").get<bool>();
     TextureReport report;
-    const std::vector<cv::Mat> pages = textureMesh(mesh, views, o, progress.sub(0.0, 0.95), report);
+    const std::vector<cv::Mat> pages = textureMesh(mesh, views, o, progress.sub(0.25, 0.95), report, &seen);
     // Everything goes into a folder beside texture/, swapped in whole when complete.
     const auto staged = project.dir() / ".texture.staged";
     std::filesystem::remove_all(staged);
@@ -72,9 +102,59 @@ class TextureStage : public Stage {
         throw Error((staged / mesh.pages[p]).string(), "cannot write the texture page");
     writeMeshPly(mesh, staged / "model.ply");
     swapInDirectory(staged, project.textureDir());
+    clearTasks(project, "texture");
     logInfo("texture: ", report.charts, " charts on ", report.pages, " page(s) of ", report.page_width, " px, ",
             report.unseen_faces, " faces no photo sees");
     return report.toJson();
+  }
+
+ private:
+  static std::pair<size_t, size_t> blockOf(const TaskPlan& plan, size_t i) {
+    return taskItems(plan.data.at("per_task").get<size_t>(), plan.data.at("views").get<size_t>(), i);
+  }
+
+  // task_i.bin: for each photo of the block, its count of faces seen, then (face, area) pairs.
+  static void writeSeen(const Project& project, const TaskPlan& plan, size_t index, const std::vector<DenseView>& views,
+                        const TriangleMesh& mesh, const Progress& progress) {
+    const auto [first, last] = blockOf(plan, index);
+    if (last > views.size()) throw Error((project.denseDir() / "sparse").string(), "has fewer cameras than the texture plan");
+    const double min_cos = plan.data.at("min_cos").get<double>();
+    std::vector<FacesSeen> seen;
+    for (size_t v = first; v < last; ++v) {
+      progress.check();
+      seen.push_back(facesSeenBy(mesh, views[v], min_cos));
+    }
+    writeFileAtomic(taskOutput(project, "texture", index, ".bin"), [&](std::ostream& os) {
+      for (const auto& s : seen) {
+        const uint64_t n = s.size();
+        os.write(reinterpret_cast<const char*>(&n), sizeof n);
+        for (const auto& [f, area] : s) {
+          const int32_t face = f;
+          os.write(reinterpret_cast<const char*>(&face), sizeof face);
+          os.write(reinterpret_cast<const char*>(&area), sizeof area);
+        }
+      }
+    });
+  }
+
+  static void readSeen(const std::filesystem::path& path, const TaskPlan& plan, size_t index, const TriangleMesh& mesh,
+                       std::vector<FacesSeen>& seen) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw Error(path.string(), "cannot read this texture task's output");
+    const auto [first, last] = blockOf(plan, index);
+    for (size_t v = first; v < last; ++v) {
+      uint64_t n = 0;
+      if (!in.read(reinterpret_cast<char*>(&n), sizeof n) || n > mesh.faces.size())
+        throw Error(path.string(), "is cut short or damaged (run texture again)");
+      seen[v].resize(n);
+      for (auto& [f, area] : seen[v]) {
+        int32_t face = 0;
+        if (!in.read(reinterpret_cast<char*>(&face), sizeof face) || !in.read(reinterpret_cast<char*>(&area), sizeof area) || face < 0 ||
+            static_cast<size_t>(face) >= mesh.faces.size())
+          throw Error(path.string(), "is cut short or damaged (run texture again)");
+        f = face;
+      }
+    }
   }
 };
 

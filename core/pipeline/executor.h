@@ -1,0 +1,87 @@
+#pragma once
+// Where a stage's tasks run (ARCHITECTURE: tasks, not threads). A stage that does the same work many
+// times splits it into tasks that read only project files and the task plan, and write only their
+// own output file under tasks/STAGE/ (atomically, then a done record). The local executor runs them
+// on the thread pool; the Slurm executor submits them as one job array whose array tasks run
+// `parallax-cli task PROJECT --stage STAGE --index I` on the cluster's nodes. Finished tasks are
+// kept: a killed or cancelled run resumes at the unfinished ones. The stage then merges the
+// outputs (and removes tasks/STAGE/).
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "base/progress.h"
+#include "pipeline/param_schema.h"
+#include "project/project.h"
+
+namespace parallax {
+
+// The executor's settings, in the same schema as a stage's parameters ("executor.type",
+// "executor.slurm_partition", ...). Kept in project.json; they never change a result, so they are
+// not part of any stage's fingerprint.
+const StageSchema& executorSchema();
+
+struct TaskPlan {
+  std::string stage;
+  size_t count = 0;
+  // What every task needs besides project files (the stage's parameters, the items of each task);
+  // written to tasks/STAGE/plan.json, where `parallax-cli task` reads it.
+  nlohmann::json data;
+  // The local executor runs the tasks in turn, each using every core itself (dense depth maps:
+  // two at once would need twice the memory for no gain). Not part of the plan's content.
+  bool one_at_a_time = false;
+};
+
+std::filesystem::path taskDir(const Project& project, const std::string& stage);
+std::filesystem::path taskOutput(const Project& project, const std::string& stage, size_t index, const std::string& ext);
+// The fingerprint a finished task records: the plan's content and the task's index.
+std::string taskFingerprint(const TaskPlan& plan, size_t index);
+bool taskFinished(const Project& project, const TaskPlan& plan, size_t index, const std::filesystem::path& output);
+// Task `index` left its record (written after its output; what `check` counts).
+bool taskRecorded(const Project& project, const TaskPlan& plan, size_t index);
+void markTaskFinished(const Project& project, const TaskPlan& plan, size_t index);
+TaskPlan readTaskPlan(const Project& project, const std::string& stage);  // throws Error naming the file
+
+// Runs one task in this process (what the local executor does per task, and a cluster job once).
+using TaskFunction = std::function<void(size_t index, const Progress&)>;
+
+class Executor {
+ public:
+  virtual ~Executor() = default;
+  virtual std::string name() const = 0;
+  // How many work items of a kind ("images", "pairs") each task should get, for n items in all.
+  virtual size_t itemsPerTask(size_t items, const std::string& kind) const = 0;
+  // Runs every unfinished task of the plan; returns when all are finished. Throws Cancelled (after
+  // stopping what runs elsewhere) or Error naming the failed task.
+  virtual void run(const Project& project, const TaskPlan& plan, const TaskFunction& local,
+                   const std::function<bool(size_t)>& finished, const Progress& progress) const = 0;
+};
+
+// The executor the project's settings name (project.executor, resolved against executorSchema()).
+std::unique_ptr<Executor> makeExecutor(const Project& project);
+std::unique_ptr<Executor> makeLocalExecutor();
+std::unique_ptr<Executor> makeSlurmExecutor(const nlohmann::json& settings);
+
+// The items [first, last) of task `index` when each task gets `per` of `items` (the last fewer).
+std::pair<size_t, size_t> taskItems(size_t per, size_t items, size_t index);
+
+// Writes the plan, runs its unfinished tasks on the project's executor. `local` runs task i here.
+// output(i) is the file task i writes; a task counts as finished when it and its record are there.
+void runTasks(const Project& project, const TaskPlan& plan, const TaskFunction& local,
+              const std::function<std::filesystem::path(size_t)>& output, const Progress& progress);
+// The stage a plan belongs to: a stage's plans are named STAGE or STAGE.PHASE (dense.photometric).
+std::string planStage(const std::string& plan_name);
+// The plans under tasks/ that belong to `stage`.
+std::vector<std::string> plansOf(const Project& project, const std::string& stage);
+// Cluster jobs an earlier run submitted and did not see finish (the program was closed or killed):
+// (plan name, Slurm job id) from tasks/*/slurm_job. Running the stage again follows them when they
+// are still queued.
+std::vector<std::pair<std::string, std::string>> recordedClusterJobs(const Project& project);
+// Removes tasks/STAGE/ after the stage merged its outputs.
+void clearTasks(const Project& project, const std::string& stage);
+
+}  // namespace parallax
