@@ -216,42 +216,30 @@ DenseReport reconstructDense(const Reconstruction& sparse, const fs::path& image
     for (int s : sources[i]) key += "|" + image_fp[s];
     photo_fp[i] = hexHash(fnv1a(key));
   }
-  // One phase's tasks: a view each (memory: the view and its sources only), here one after
-  // another or on the executor the caller gave.
-  const auto runPhase = [&](const nlohmann::json& plan, const Progress& sub) {
-    const size_t count = plan.at("views").size();
-    const auto local = [&](size_t k, const Progress& p) { runDepthMapTask(ctx, plan, k, opt.patch_match, opt.geometric_iterations, p); };
-    const auto done = [&](size_t k) { return depthMapTaskDone(workspace, plan, k); };
-    if (opt.run_tasks) {
-      opt.run_tasks(plan, local, done, sub);
-    } else {
-      for (size_t k = 0; k < count; ++k) {
-        sub.check();
-        if (!done(k)) local(k, sub.sub(static_cast<double>(k) / count, static_cast<double>(k + 1) / count));
-      }
-    }
-    for (size_t k = 0; k < count; ++k)
-      if (!done(k))
-        throw Error(depthMapPath(workspace, plan["views"][k]["name"].get<std::string>(), plan["phase"].get<std::string>()).string(),
-                    "the depth map's task finished without writing it");
+  // A phase's tasks: a view each (memory: the view and its sources only).
+  const auto phaseOf = [&](const nlohmann::json& plan, double weight) {
+    DepthMapPhase phase;
+    phase.plan = plan;
+    phase.local = [&ctx, &opt, plan](size_t k, const Progress& pr) {
+      runDepthMapTask(ctx, plan, k, opt.patch_match, opt.geometric_iterations, pr);
+    };
+    phase.done = [&workspace, plan](size_t k) { return depthMapTaskDone(workspace, plan, k); };
+    phase.weight = weight;
+    return phase;
   };
   const auto viewTask = [&](int i, const std::string& fp, const std::vector<int>& srcs) {
     return nlohmann::json{{"view", i}, {"name", views[i].name}, {"fp", fp}, {"depth_min", plans[i].depth_min},
                           {"depth_max", plans[i].depth_max}, {"sources", srcs}};
   };
 
-  // 3. Photometric depth maps.
+  // 3. Photometric depth maps, and 4. their geometric consistency against the sources'
+  // photometric maps: both phases planned now (the second reads only files the first writes).
   step = Timer();
   const double pm_share = opt.geometric_iterations > 0 ? 0.5 : 0.8;
   nlohmann::json photometric = {{"phase", "photometric"}, {"views", nlohmann::json::array()}};
   for (int i = 0; i < n; ++i)
     if (problem[i].empty()) photometric["views"].push_back(viewTask(i, photo_fp[i], sources[i]));
   for (size_t k = 0; k < photometric["views"].size(); ++k) report.reused += depthMapTaskDone(workspace, photometric, k) ? 1 : 0;
-  runPhase(photometric, progress.sub(0.05, 0.05 + pm_share));
-  report.seconds["photometric"] = step.seconds();
-
-  // 4. Geometric consistency against the sources' photometric maps.
-  step = Timer();
   const char* final_kind = "geometric";
   nlohmann::json geometric = {{"phase", "geometric"}, {"views", nlohmann::json::array()}};
   for (int i = 0; i < n; ++i) {
@@ -264,8 +252,26 @@ DenseReport reconstructDense(const Reconstruction& sparse, const fs::path& image
     }
     geometric["views"].push_back(viewTask(i, hexHash(fnv1a(key)), usable));
   }
-  runPhase(geometric, progress.sub(0.05 + pm_share, 0.85));
-  report.seconds["geometric"] = step.seconds();
+  const std::vector<DepthMapPhase> phases = {phaseOf(photometric, pm_share), phaseOf(geometric, 0.8 - pm_share)};
+  const Progress maps_progress = progress.sub(0.05, 0.85);
+  if (opt.run_tasks) {
+    opt.run_tasks(phases, maps_progress);
+  } else {
+    for (size_t f = 0; f < phases.size(); ++f) {
+      const Progress sub = maps_progress.sub(f == 0 ? 0.0 : pm_share / 0.8, f == 0 ? pm_share / 0.8 : 1.0);
+      const size_t count = phases[f].plan.at("views").size();
+      for (size_t k = 0; k < count; ++k) {
+        sub.check();
+        if (!phases[f].done(k)) phases[f].local(k, sub.sub(static_cast<double>(k) / count, static_cast<double>(k + 1) / count));
+      }
+    }
+  }
+  for (const DepthMapPhase& phase : phases)
+    for (size_t k = 0; k < phase.plan.at("views").size(); ++k)
+      if (!phase.done(k))
+        throw Error(depthMapPath(workspace, phase.plan["views"][k]["name"].get<std::string>(), phase.plan["phase"].get<std::string>()).string(),
+                    "the depth map's task finished without writing it");
+  report.seconds["depth_maps"] = step.seconds();
 
   // 5. Fusion.
   step = Timer();

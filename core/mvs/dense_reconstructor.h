@@ -29,11 +29,18 @@ namespace parallax {
 
 enum class DenseMethod { PatchMatch, Pmvs };
 
-// Runs the tasks of one depth-map phase (mvs/depth_map_tasks.h): local(i, p) runs task i in this
-// process, done(i) says whether task i is done. An executor may run them elsewhere instead (a
-// cluster's job array) and returns once every task is done.
-using DepthMapTaskRunner = std::function<void(const nlohmann::json& plan, const std::function<void(size_t, const Progress&)>& local,
-                                              const std::function<bool(size_t)>& done, const Progress& progress)>;
+// The tasks of one depth-map phase (mvs/depth_map_tasks.h): local(i, p) runs task i in this
+// process, done(i) says whether task i is done.
+struct DepthMapPhase {
+  nlohmann::json plan;
+  std::function<void(size_t, const Progress&)> local;
+  std::function<bool(size_t)> done;
+  double weight = 1.0;  // its share of the progress, relative to the other phases
+};
+// Runs the phases in order, each only once every task of the one before is done. An executor may
+// run them elsewhere instead (a cluster's job arrays, queued together) and returns once every task
+// of every phase is done.
+using DepthMapTaskRunner = std::function<void(const std::vector<DepthMapPhase>& phases, const Progress& progress)>;
 
 struct DenseOptions {
   DenseMethod method = DenseMethod::PatchMatch;

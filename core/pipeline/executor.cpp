@@ -100,8 +100,17 @@ class LocalExecutor : public Executor {
     const size_t tasks = 8 * static_cast<size_t>(std::max(1, ThreadPool::global().size()));
     return std::max<size_t>(1, (items + tasks - 1) / tasks);
   }
-  void run(const Project&, const TaskPlan& plan, const TaskFunction& local, const std::function<bool(size_t)>& finished,
-           const Progress& progress) const override {
+  void runChain(const Project&, const std::vector<ChainLink>& chain, const Progress& progress) const override {
+    for (size_t k = 0; k < chain.size(); ++k) {
+      const auto [from, to] = chainRange(chain, k);
+      runPlan(*chain[k].plan, chain[k].local, chain[k].finished, progress.sub(from, to));
+      if (chain[k].on_finished) chain[k].on_finished();
+    }
+  }
+
+ private:
+  static void runPlan(const TaskPlan& plan, const TaskFunction& local, const std::function<bool(size_t)>& finished,
+                      const Progress& progress) {
     std::vector<size_t> todo;
     for (size_t i = 0; i < plan.count; ++i)
       if (!finished(i)) todo.push_back(i);
@@ -138,25 +147,55 @@ std::unique_ptr<Executor> makeExecutor(const Project& project) {
   throw Error(project.jsonPath().string(), "executor '" + type + "' is unknown (local or slurm)");
 }
 
+std::pair<double, double> chainRange(const std::vector<ChainLink>& chain, size_t k) {
+  double total = 0, before = 0;
+  for (size_t i = 0; i < chain.size(); ++i) {
+    total += chain[i].weight;
+    if (i < k) before += chain[i].weight;
+  }
+  if (total <= 0) return {0.0, 1.0};
+  return {before / total, (before + chain[k].weight) / total};
+}
+
 void runTasks(const Project& project, const TaskPlan& plan, const TaskFunction& local,
               const std::function<fs::path(size_t)>& output, const Progress& progress) {
+  ChainedPlan c;
+  c.plan = plan;
+  c.local = local;
+  c.output = output;
+  runTaskChain(project, {c}, progress);
+}
+
+void runTaskChain(const Project& project, const std::vector<ChainedPlan>& chain, const Progress& progress) {
   const auto executor = makeExecutor(project);
-  fs::create_directories(taskDir(project, plan.stage));
-  const fs::path plan_file = planPath(project, plan.stage);
-  const std::string text = nlohmann::json{{"stage", plan.stage}, {"count", plan.count}, {"data", plan.data}}.dump() + "\n";
-  // Rewritten only when it changed, so a run that follows jobs still in the queue sees the same plan.
-  if (!fs::exists(plan_file) || readTextFile(plan_file) != text) writeTextAtomic(plan_file, text);
-  const auto finished = [&](size_t i) { return taskFinished(project, plan, i, output(i)); };
-  size_t kept = 0;
-  for (size_t i = 0; i < plan.count; ++i) kept += finished(i) ? 1 : 0;
-  if (kept > 0) logInfo(plan.stage, ": ", kept, " of ", plan.count, " tasks already done, kept");
-  const TaskFunction run_and_record = [&](size_t i, const Progress& p) {
-    local(i, p);
-    markTaskFinished(project, plan, i);
-  };
-  executor->run(project, plan, run_and_record, finished, progress);
-  for (size_t i = 0; i < plan.count; ++i)
-    if (!finished(i)) throw Error(plan.stage, "task " + std::to_string(i) + " did not leave its output " + output(i).string());
+  // Every plan is on disk before any task runs: a cluster holds the later plans' tasks in its
+  // queue until the earlier ones finish, then they read their plan.
+  std::vector<ChainLink> links;
+  for (const ChainedPlan& c : chain) {
+    const TaskPlan& plan = c.plan;
+    fs::create_directories(taskDir(project, plan.stage));
+    const fs::path plan_file = planPath(project, plan.stage);
+    const std::string text = nlohmann::json{{"stage", plan.stage}, {"count", plan.count}, {"data", plan.data}}.dump() + "\n";
+    // Rewritten only when it changed, so a run that follows jobs still in the queue sees the same plan.
+    if (!fs::exists(plan_file) || readTextFile(plan_file) != text) writeTextAtomic(plan_file, text);
+    const auto finished = [&project, &c](size_t i) { return taskFinished(project, c.plan, i, c.output(i)); };
+    size_t kept = 0;
+    for (size_t i = 0; i < plan.count; ++i) kept += finished(i) ? 1 : 0;
+    if (kept > 0) logInfo(plan.stage, ": ", kept, " of ", plan.count, " tasks already done, kept");
+    const TaskFunction run_and_record = [&project, &c](size_t i, const Progress& p) {
+      c.local(i, p);
+      markTaskFinished(project, c.plan, i);
+    };
+    // The executor calls on_finished when the plan's tasks are done; that they all left their
+    // output is checked first, whichever executor ran them.
+    const auto on_finished = [&c, finished] {
+      for (size_t i = 0; i < c.plan.count; ++i)
+        if (!finished(i)) throw Error(c.plan.stage, "task " + std::to_string(i) + " did not leave its output " + c.output(i).string());
+      if (c.on_finished) c.on_finished();
+    };
+    links.push_back(ChainLink{&c.plan, run_and_record, finished, c.weight, on_finished});
+  }
+  executor->runChain(project, links, progress);
 }
 
 void Stage::runTask(const Project&, const TaskPlan& plan, size_t, const Progress&) const {

@@ -49,17 +49,38 @@ TaskPlan readTaskPlan(const Project& project, const std::string& stage);  // thr
 // Runs one task in this process (what the local executor does per task, and a cluster job once).
 using TaskFunction = std::function<void(size_t index, const Progress&)>;
 
+// One plan of a chain handed to an executor: its tasks may start only when every task of the plans
+// before it has finished (dense: the geometric maps read the photometric maps of other views).
+struct ChainLink {
+  const TaskPlan* plan = nullptr;
+  TaskFunction local;                   // runs task i here (and records it)
+  std::function<bool(size_t)> finished; // task i's output and record are there
+  double weight = 1.0;                  // its share of the chain's progress, relative to the others
+  std::function<void()> on_finished;    // optional: called once every task of the plan is finished
+};
+
 class Executor {
  public:
   virtual ~Executor() = default;
   virtual std::string name() const = 0;
   // How many work items of a kind ("images", "pairs") each task should get, for n items in all.
   virtual size_t itemsPerTask(size_t items, const std::string& kind) const = 0;
-  // Runs every unfinished task of the plan; returns when all are finished. Throws Cancelled (after
-  // stopping what runs elsewhere) or Error naming the failed task.
-  virtual void run(const Project& project, const TaskPlan& plan, const TaskFunction& local,
-                   const std::function<bool(size_t)>& finished, const Progress& progress) const = 0;
+  // Runs every unfinished task of the chain's plans, plan by plan in order; returns when all are
+  // finished. Throws Cancelled (after stopping what runs elsewhere) or Error naming the failed task.
+  virtual void runChain(const Project& project, const std::vector<ChainLink>& chain, const Progress& progress) const = 0;
+  // A chain of one plan.
+  void run(const Project& project, const TaskPlan& plan, const TaskFunction& local, const std::function<bool(size_t)>& finished,
+           const Progress& progress) const {
+    ChainLink link;
+    link.plan = &plan;
+    link.local = local;
+    link.finished = finished;
+    runChain(project, {link}, progress);
+  }
 };
+
+// The part [from, to) of a chain's progress that its plan k covers (by the links' weights).
+std::pair<double, double> chainRange(const std::vector<ChainLink>& chain, size_t k);
 
 // The executor the project's settings name (project.executor, resolved against executorSchema()).
 std::unique_ptr<Executor> makeExecutor(const Project& project);
@@ -73,6 +94,17 @@ std::pair<size_t, size_t> taskItems(size_t per, size_t items, size_t index);
 // output(i) is the file task i writes; a task counts as finished when it and its record are there.
 void runTasks(const Project& project, const TaskPlan& plan, const TaskFunction& local,
               const std::function<std::filesystem::path(size_t)>& output, const Progress& progress);
+// Plans that follow one another (each waits for every task of the one before), as runTasks does
+// for one. A cluster gets them all at once, each array depending on the one before (afterok), so
+// the next plan's tasks start the moment the last of the previous finishes.
+struct ChainedPlan {
+  TaskPlan plan;
+  TaskFunction local;
+  std::function<std::filesystem::path(size_t)> output;
+  double weight = 1.0;                 // share of the progress, relative to the other plans
+  std::function<void()> on_finished;   // optional: called once every task of the plan is finished
+};
+void runTaskChain(const Project& project, const std::vector<ChainedPlan>& chain, const Progress& progress);
 // The stage a plan belongs to: a stage's plans are named STAGE or STAGE.PHASE (dense.photometric).
 std::string planStage(const std::string& plan_name);
 // The plans under tasks/ that belong to `stage`.

@@ -1,7 +1,8 @@
 // The Slurm executor: one batch script per stage, the unfinished tasks submitted as one job array
-// (sbatch --array, throttled with %N), followed with squeue, failed tasks submitted again up to a
-// limit, everything cancelled with scancel when the user cancels. The project folder must be on a
-// file system every node shares: each array task first checks it can read project.json.
+// (sbatch --array, throttled with %N; a plan that must wait for another with --dependency=afterok),
+// followed with squeue, failed tasks submitted again up to a limit, everything cancelled with
+// scancel when the user cancels. The project folder must be on a file system every node shares:
+// each array task first checks it can read project.json.
 #include <chrono>
 #include <fstream>
 #include <map>
@@ -85,40 +86,106 @@ class SlurmExecutor : public Executor {
     return std::max<size_t>(per, (items + 999) / 1000);
   }
 
-  void run(const Project& project, const TaskPlan& plan, const TaskFunction&, const std::function<bool(size_t)>& finished,
-           const Progress& progress) const override {
+  void runChain(const Project& project, const std::vector<ChainLink>& chain, const Progress& progress) const override {
     for (const char* tool : {"sbatch", "squeue", "scancel"})
       if (findOnPath(tool).empty())
         throw Error("executor slurm", std::string(tool) + " not found on PATH: install Slurm's client tools (Debian: slurm-client), "
                                       "or run on this computer with --executor local");
+    // Every plan's array goes into the queue now, each after the one before (afterok), so the
+    // next plan's tasks start the moment the last of the previous finishes, not when this process
+    // next looks at the queue. A plan whose tasks were all finished before is not submitted.
+    std::vector<std::string> jobs(chain.size());
+    std::string previous;
+    for (size_t k = 0; k < chain.size(); ++k) {
+      const TaskPlan& plan = *chain[k].plan;
+      const fs::path script = writeScript(project, plan);
+      jobs[k] = followable(project, plan);
+      std::vector<size_t> todo;
+      for (size_t i = 0; i < plan.count; ++i)
+        if (!chain[k].finished(i)) todo.push_back(i);
+      if (jobs[k].empty() && !todo.empty()) {
+        try {
+          jobs[k] = submit(plan, script, todo, previous);
+        } catch (const Error& e) {
+          // The dependency may name a job the controller no longer knows: this plan is then
+          // submitted on its own once the plans before it are finished.
+          if (previous.empty()) throw;
+          logInfo(plan.stage, ": not queued after job ", previous, " (", e.what(), "); it is submitted when that job is done");
+          for (size_t j = k; j < chain.size(); ++j) jobs[j].clear();
+          break;
+        }
+        recordJob(project, plan, jobs[k]);
+        logInfo(plan.stage, ": submitted ", todo.size(), " task(s) as Slurm job array ", jobs[k],
+                previous.empty() ? std::string() : " (to start when job " + previous + " is done)");
+      }
+      if (!jobs[k].empty()) previous = jobs[k];
+    }
+    for (size_t k = 0; k < chain.size(); ++k) {
+      const auto [from, to] = chainRange(chain, k);
+      try {
+        follow(project, *chain[k].plan, chain[k].finished, jobs[k], progress.sub(from, to), [&] {
+          // A task of this plan failed and goes again: the later arrays wait on a job that can no
+          // longer succeed; they are submitted afresh when this plan is done.
+          for (size_t j = k + 1; j < chain.size(); ++j)
+            if (!jobs[j].empty()) {
+              runProgram({"scancel", jobs[j]});
+              jobs[j].clear();
+            }
+        });
+      } catch (const Cancelled&) {
+        for (size_t j = k + 1; j < chain.size(); ++j)
+          if (!jobs[j].empty()) runProgram({"scancel", jobs[j]});
+        throw;
+      }
+      if (chain[k].on_finished) chain[k].on_finished();
+    }
+  }
+
+ private:
+  fs::path writeScript(const Project& project, const TaskPlan& plan) const {
     const fs::path dir = taskDir(project, plan.stage);
     fs::create_directories(dir / "logs");
     const fs::path script = dir / "slurm.sh";
     writeTextAtomic(script, jobScript(project, plan));
     fs::permissions(script, fs::perms::owner_all | fs::perms::group_read | fs::perms::others_read, fs::perm_options::replace);
-    const fs::path job_file = dir / "slurm_job";
+    return script;
+  }
+
+  static void recordJob(const Project& project, const TaskPlan& plan, const std::string& job) {
+    writeTextAtomic(taskDir(project, plan.stage) / "slurm_job", job + " " + taskFingerprint(plan, plan.count) + "\n");
+  }
+
+  // A run of this same plan whose jobs are still in the queue (the project was closed, or the
+  // program that submitted them was killed): its job, to follow instead of submitting again.
+  static std::string followable(const Project& project, const TaskPlan& plan) {
+    const fs::path job_file = taskDir(project, plan.stage) / "slurm_job";
+    if (!fs::exists(job_file)) return "";
+    std::istringstream in(readTextFile(job_file));
+    std::string id, fp;
+    in >> id >> fp;
+    if (id.empty() || activeTasks(id).empty()) return "";
+    if (fp == taskFingerprint(plan, plan.count)) {
+      logInfo(plan.stage, ": following Slurm job ", id, ", still in the queue from an earlier run");
+      return id;
+    }
+    // Jobs of an earlier plan (other parameters or photos) would read this plan's file.
+    runProgram({"scancel", id});
+    logInfo(plan.stage, ": cancelled Slurm job ", id, " of an earlier run with other settings");
+    return "";
+  }
+
+  // Follows the plan's job (when one is queued) until every task is finished, submitting the
+  // unfinished ones again up to the retry limit; before each resubmission calls `resubmitting`.
+  void follow(const Project& project, const TaskPlan& plan, const std::function<bool(size_t)>& finished, std::string job,
+              const Progress& progress, const std::function<void()>& resubmitting) const {
+    const fs::path dir = taskDir(project, plan.stage);
+    const fs::path script = dir / "slurm.sh";
     const int retries = s_.at("retries").get<int>();
     const auto poll = std::chrono::milliseconds(static_cast<long>(1000 * s_.at("poll_seconds").get<double>()));
-
     std::map<size_t, int> tries;
-    std::string job;
-    // A run of this same plan whose jobs are still in the queue (the project was closed, or the
-    // program that submitted them was killed): follow it instead of submitting again.
-    if (fs::exists(job_file)) {
-      std::istringstream in(readTextFile(job_file));
-      std::string id, fp;
-      in >> id >> fp;
-      if (!id.empty() && !activeTasks(id).empty()) {
-        if (fp == taskFingerprint(plan, plan.count)) {
-          job = id;
-          logInfo(plan.stage, ": following Slurm job ", job, ", still in the queue from an earlier run");
-        } else {
-          // Jobs of an earlier plan (other parameters or photos) would read this plan's file.
-          runProgram({"scancel", id});
-          logInfo(plan.stage, ": cancelled Slurm job ", id, " of an earlier run with other settings");
-        }
-      }
-    }
+    if (!job.empty())
+      for (size_t i = 0; i < plan.count; ++i)
+        if (!finished(i)) tries[i] = 1;
     while (true) {
       std::vector<size_t> todo;
       for (size_t i = 0; i < plan.count; ++i)
@@ -146,12 +213,17 @@ class SlurmExecutor : public Executor {
                                         (why.empty() ? std::string() : "; its log " + log.string() + " ends: " + why) + advice +
                                         ". The project is as it was; finished tasks are kept for the next run");
           }
+        bool again = false;
         for (size_t i : todo) {
-          if (tries[i] > 0) logWarn(plan.stage, ": task ", i, " did not finish on the cluster; submitting it again (try ", tries[i] + 1, ")");
+          if (tries[i] > 0) {
+            logWarn(plan.stage, ": task ", i, " did not finish on the cluster; submitting it again (try ", tries[i] + 1, ")");
+            again = true;
+          }
           ++tries[i];
         }
-        job = submit(plan, script, todo);
-        writeTextAtomic(job_file, job + " " + taskFingerprint(plan, plan.count) + "\n");
+        if (again) resubmitting();
+        job = submit(plan, script, todo, "");
+        recordJob(project, plan, job);
         logInfo(plan.stage, ": submitted ", todo.size(), " task(s) as Slurm job array ", job);
       }
       // Follow the array until none of its tasks is pending or running.
@@ -182,10 +254,9 @@ class SlurmExecutor : public Executor {
       job.clear();
     }
     std::error_code ec;
-    fs::remove(job_file, ec);
+    fs::remove(dir / "slurm_job", ec);
   }
 
- private:
   std::string jobScript(const Project& project, const TaskPlan& plan) const {
     const std::string proj = shellQuote(project.dir().string());
     std::ostringstream sh;
@@ -201,7 +272,9 @@ class SlurmExecutor : public Executor {
     return sh.str();
   }
 
-  std::string submit(const TaskPlan& plan, const fs::path& script, const std::vector<size_t>& todo) const {
+  // Submits the tasks `todo` of the plan as one array; with `after`, to start only once every task
+  // of that job has succeeded (and to be cancelled by Slurm when one of them failed).
+  std::string submit(const TaskPlan& plan, const fs::path& script, const std::vector<size_t>& todo, const std::string& after) const {
     std::string array = arrayRanges(todo);
     if (const int k = s_.at("max_running").get<int>(); k > 0) array += "%" + std::to_string(k);
     std::vector<std::string> argv = {"sbatch",
@@ -215,6 +288,10 @@ class SlurmExecutor : public Executor {
                                      "--output=" + (script.parent_path() / "logs" / "task_%a.log").string()};
     const std::string partition = s_.at("partition").get<std::string>();
     if (!partition.empty()) argv.push_back("--partition=" + partition);
+    if (!after.empty()) {
+      argv.push_back("--dependency=afterok:" + after);
+      argv.push_back("--kill-on-invalid-dep=yes");
+    }
     argv.push_back(script.string());
     const ProgramResult r = runProgram(argv);
     const std::string id = firstLine(r.out).substr(0, firstLine(r.out).find(';'));

@@ -41,6 +41,23 @@ int arrayTasksLogged(const fs::path& jobcomp, const std::string& name) {
   return n;
 }
 
+// The earliest and the latest value of a time field ("SubmitTime", "StartTime", "EndTime", as
+// 2026-12-18T06:01:02, which sorts as text) over the completed array tasks of a job name.
+std::pair<std::string, std::string> timeSpan(const fs::path& jobcomp, const std::string& name, const std::string& field) {
+  std::ifstream in(jobcomp);
+  std::string line, first, last;
+  while (std::getline(in, line)) {
+    if (line.find("Name=" + name + " ") == std::string::npos || line.find("JobState=COMPLETED") == std::string::npos) continue;
+    const size_t at = line.find(" " + field + "=");
+    if (at == std::string::npos) continue;
+    const size_t from = at + field.size() + 2;
+    const std::string value = line.substr(from, line.find(' ', from) - from);
+    if (first.empty() || value < first) first = value;
+    if (last.empty() || value > last) last = value;
+  }
+  return {first, last};
+}
+
 pid_t spawn(const std::string& cmd, const fs::path& log) {
   const pid_t pid = fork();
   if (pid == 0) {
@@ -292,9 +309,19 @@ TEST_F(Slurm, DenseDepthMapsAndTextureRunAsArraysWithTheLocalResults) {
   ASSERT_EQ(runCommand(slurmRun(there, "dense", small + blocks), &out), 0) << out;
   EXPECT_NE(out.find("dense.photometric: submitted 6 task(s) as Slurm job array"), std::string::npos) << out;
   EXPECT_NE(out.find("dense.geometric: submitted 6 task(s) as Slurm job array"), std::string::npos) << out;
+  EXPECT_NE(out.find(" (to start when job "), std::string::npos) << "the geometric array queued after the photometric one:\n" << out;
   // Every block of 3 views was an array task of its phase, on the cluster's node.
-  EXPECT_EQ(arrayTasksLogged(cluster_ / "jobcomp.log", "parallax-dense.photometric"), 6);
-  EXPECT_EQ(arrayTasksLogged(cluster_ / "jobcomp.log", "parallax-dense.geometric"), 6);
+  const fs::path jobcomp = cluster_ / "jobcomp.log";
+  EXPECT_EQ(arrayTasksLogged(jobcomp, "parallax-dense.photometric"), 6);
+  EXPECT_EQ(arrayTasksLogged(jobcomp, "parallax-dense.geometric"), 6);
+  // The geometric array was in the queue before the photometric one was done (--dependency=afterok),
+  // and none of its tasks started before the last photometric task ended.
+  const auto photometric_end = timeSpan(jobcomp, "parallax-dense.photometric", "EndTime");
+  const auto geometric_submit = timeSpan(jobcomp, "parallax-dense.geometric", "SubmitTime");
+  const auto geometric_start = timeSpan(jobcomp, "parallax-dense.geometric", "StartTime");
+  ASSERT_FALSE(photometric_end.second.empty() || geometric_submit.first.empty() || geometric_start.first.empty()) << contentOf(jobcomp);
+  EXPECT_LT(geometric_submit.first, photometric_end.second) << "submitted when the photometric array ended";
+  EXPECT_GE(geometric_start.first, photometric_end.second) << "a geometric task started before the photometric maps were all there";
   // The same maps, to the bit, and so the same fused cloud.
   size_t maps = 0;
   for (const auto& e : fs::directory_iterator(here / "dense" / "stereo" / "depth_maps")) {
@@ -323,6 +350,37 @@ TEST_F(Slurm, DenseDepthMapsAndTextureRunAsArraysWithTheLocalResults) {
   }
   EXPECT_GE(files, 2u) << "model.ply and at least one texture page";
   EXPECT_FALSE(fs::exists(textured / "tasks"));
+}
+
+TEST_F(Slurm, AFailedPhotometricTaskIsSubmittedAgainBeforeTheGeometricPhase) {
+  const fs::path here = dir_->path() / "chain-local", there = dir_->path() / "chain-slurm";
+  const fs::path log = dir_->path() / "chain.log";
+  fs::copy(local_, here, fs::copy_options::recursive);
+  fs::copy(local_, there, fs::copy_options::recursive);
+  const std::string small = " --dense.max_image_size 200 --dense.iterations 1";
+  std::string out;
+  ASSERT_EQ(runCommand(cliPath() + " -q run --project " + q(here) + " --until dense" + small, &out), 0) << out;
+  // One array task at a time, so that later photometric tasks wait in the queue where scancel
+  // finds them, with the geometric array queued behind them.
+  const pid_t pid = spawn(slurmRun(there, "dense", small + " --slurm.views_per_task 4 --slurm.max_running 1"), log);
+  std::string victim;
+  ASSERT_TRUE(waitFor([&] { return !(victim = pendingTask("parallax-dense.photometric")).empty(); }, 60)) << contentOf(log);
+  ASSERT_EQ(runCommand("scancel " + victim, &out), 0) << out;
+  ASSERT_EQ(waitExit(pid, 300), 0) << contentOf(log);
+  const std::string printed = contentOf(log);
+  if (std::getenv("SHOW_CHAIN_LOG")) std::cout << printed;
+  EXPECT_NE(printed.find("dense.photometric: task"), std::string::npos) << "cancelled " << victim << "\n" << printed;
+  EXPECT_NE(printed.find("did not finish on the cluster; submitting it again"), std::string::npos) << printed;
+  // The geometric array queued at the start could never run (its dependency failed); it was
+  // submitted again once every photometric map was there, and not counted as a failure.
+  EXPECT_NE(printed.find(" (to start when job "), std::string::npos) << printed;
+  EXPECT_EQ(printed.find("dense.geometric: task"), std::string::npos) << printed;
+  size_t geometric_submissions = 0;
+  for (size_t at = 0; (at = printed.find("dense.geometric: submitted 4 task(s)", at)) != std::string::npos; ++at) ++geometric_submissions;
+  EXPECT_EQ(geometric_submissions, 2u) << printed;
+  EXPECT_GE(arrayTasksLogged(cluster_ / "jobcomp.log", "parallax-dense.geometric"), 4);
+  EXPECT_EQ(hashFileContent(there / "dense" / "fused.ply"), hashFileContent(here / "dense" / "fused.ply"));
+  EXPECT_FALSE(fs::exists(there / "tasks"));
 }
 
 TEST_F(Slurm, ATaskOutOfItsTimeLimitIsNamedWithAdviceAndARerunFinishes) {

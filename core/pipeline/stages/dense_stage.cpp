@@ -70,42 +70,49 @@ class DenseStage : public Stage {
     const DenseOptions o = options(plan.data.at("params"));
     const DepthMapContext context = loadDepthMapContext(project.denseDir());
     const nlohmann::json& maps = plan.data.at("depth_maps");
-    runBlock(plan, index, [&](size_t v) { return depthMapTaskDone(project.denseDir(), maps, v); },
+    runBlock(plan.data.at("per_task").get<size_t>(), maps.at("views").size(), index,
+             [&](size_t v) { return depthMapTaskDone(project.denseDir(), maps, v); },
              [&](size_t v, const Progress& p) { runDepthMapTask(context, maps, v, o.patch_match, o.geometric_iterations, p); }, progress);
   }
 
   nlohmann::json run(Project& project, const nlohmann::json& params, const Progress& progress) const override {
     DenseOptions o = options(params);
     // The depth maps as tasks on the project's executor (this computer, or a cluster's job arrays:
-    // the photometric phase, then the geometric one).
-    o.run_tasks = [&](const nlohmann::json& maps, const std::function<void(size_t, const Progress&)>& local,
-                      const std::function<bool(size_t)>& done, const Progress& p) {
-      TaskPlan plan;
-      plan.stage = "dense." + maps.at("phase").get<std::string>();
-      const size_t views = maps.at("views").size();
-      const size_t per = makeExecutor(project)->itemsPerTask(views, "views");
-      plan.count = (views + per - 1) / per;
-      plan.data = {{"params", params}, {"per_task", per}, {"depth_maps", maps}};
-      plan.one_at_a_time = true;
-      // A block whose maps an earlier run left (recorded in the workspace) is not a task again.
-      for (size_t i = 0; i < plan.count; ++i) {
-        const auto [first, last] = blockOf(plan, i);
-        bool all = true;
-        for (size_t v = first; v < last && all; ++v) all = done(v);
-        if (all && !taskRecorded(project, plan, i)) {
-          fs::create_directories(taskDir(project, plan.stage));
-          markTaskFinished(project, plan, i);
+    // the photometric phase, and the geometric one queued to start when it is done).
+    o.run_tasks = [&](const std::vector<DepthMapPhase>& phases, const Progress& p) {
+      std::vector<ChainedPlan> chain;
+      for (const DepthMapPhase& phase : phases) {
+        const nlohmann::json& maps = phase.plan;
+        ChainedPlan c;
+        TaskPlan& plan = c.plan;
+        plan.stage = "dense." + maps.at("phase").get<std::string>();
+        const size_t views = maps.at("views").size();
+        const size_t per = makeExecutor(project)->itemsPerTask(views, "views");
+        plan.count = (views + per - 1) / per;
+        plan.data = {{"params", params}, {"per_task", per}, {"depth_maps", maps}};
+        plan.one_at_a_time = true;
+        // A block whose maps an earlier run left (recorded in the workspace) is not a task again.
+        for (size_t i = 0; i < plan.count; ++i) {
+          const auto [first, last] = blockOf(plan, i);
+          bool all = true;
+          for (size_t v = first; v < last && all; ++v) all = phase.done(v);
+          if (all && !taskRecorded(project, plan, i)) {
+            fs::create_directories(taskDir(project, plan.stage));
+            markTaskFinished(project, plan, i);
+          }
         }
+        // Here the block's views one after another (the same function as a job's).
+        c.local = [&phase, per, views](size_t i, const Progress& tp) { runBlock(per, views, i, phase.done, phase.local, tp); };
+        // The block's last map is written last.
+        c.output = [&project, maps, per, views](size_t i) {
+          return depthMapPath(project.denseDir(), maps["views"][taskItems(per, views, i).second - 1]["name"].get<std::string>(),
+                              maps["phase"].get<std::string>());
+        };
+        c.weight = phase.weight;
+        chain.push_back(std::move(c));
       }
-      // Here the block's views one after another (the same function as a job's).
-      const auto inProcess = [&](size_t i, const Progress& tp) { runBlock(plan, i, done, local, tp); };
-      // The block's last map is written last.
-      const auto output = [&](size_t i) {
-        return depthMapPath(project.denseDir(), maps["views"][blockOf(plan, i).second - 1]["name"].get<std::string>(),
-                            maps["phase"].get<std::string>());
-      };
-      runTasks(project, plan, inProcess, output, p);
-      clearTasks(project, plan.stage);
+      runTaskChain(project, chain, p);
+      clearTasks(project, "dense");
     };
     if (!std::filesystem::exists(project.sparseDir() / "images.txt"))
       throw Error(project.sparseDir().string(), "no sparse model (run sfm first, or import known cameras)");
@@ -125,10 +132,11 @@ class DenseStage : public Stage {
   static std::pair<size_t, size_t> blockOf(const TaskPlan& plan, size_t i) {
     return taskItems(plan.data.at("per_task").get<size_t>(), plan.data.at("depth_maps").at("views").size(), i);
   }
-  // The views of task i not yet done, one after another, each its share of the progress.
-  static void runBlock(const TaskPlan& plan, size_t i, const std::function<bool(size_t)>& done,
+  // The views of task i (each task `per` of `views`) not yet done, one after another, each its
+  // share of the progress.
+  static void runBlock(size_t per, size_t views, size_t i, const std::function<bool(size_t)>& done,
                        const std::function<void(size_t, const Progress&)>& compute, const Progress& progress) {
-    const auto [first, last] = blockOf(plan, i);
+    const auto [first, last] = taskItems(per, views, i);
     for (size_t v = first; v < last; ++v)
       if (!done(v))
         compute(v, progress.sub(static_cast<double>(v - first) / (last - first), static_cast<double>(v + 1 - first) / (last - first)));
