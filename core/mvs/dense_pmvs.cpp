@@ -65,29 +65,91 @@ void addStats(PmvsStats& total, const PmvsStats& s) {
   total.seconds_filter += s.seconds_filter;
 }
 
-// PMVS on the views of one cluster; the patches come back in the views' global indices.
-std::vector<Patch> runCluster(const PatchDenseInput& in, const std::vector<int>& cluster,
-                              const std::vector<std::vector<int>>& point_views, const PmvsOptions& o,
-                              const Progress& progress, PmvsStats* stats) {
-  const std::vector<DenseView>& all = *in.views;
+nlohmann::json statsJson(const PmvsStats& s) {
+  return {{"features", s.features}, {"seeds", s.seeds}, {"sparse_seeds", s.sparse_seeds}, {"expanded", s.expanded},
+          {"filtered", s.filtered}, {"normals_corrected", s.normals_corrected}, {"seconds_match", s.seconds_match},
+          {"seconds_expand", s.seconds_expand}, {"seconds_filter", s.seconds_filter}};
+}
+
+PmvsStats statsFrom(const nlohmann::json& j) {
+  PmvsStats s;
+  s.features = j.at("features").get<int>();
+  s.seeds = j.at("seeds").get<int>();
+  s.sparse_seeds = j.at("sparse_seeds").get<int>();
+  s.expanded = j.at("expanded").get<std::vector<int>>();
+  s.filtered = j.at("filtered").get<std::vector<int>>();
+  s.normals_corrected = j.at("normals_corrected").get<int>();
+  s.seconds_match = j.at("seconds_match").get<double>();
+  s.seconds_expand = j.at("seconds_expand").get<double>();
+  s.seconds_filter = j.at("seconds_filter").get<double>();
+  return s;
+}
+
+fs::path statsPath(const fs::path& patch_file) { return fs::path(patch_file).replace_extension(".stats.json"); }
+fs::path clusterRecord(const fs::path& workspace, const std::string& name) { return workspace / ".tasks" / ("pmvs_" + name); }
+
+// The views of the model that see each sparse point, in the model's point order (sorted, unique).
+std::vector<std::vector<int>> pointViews(const DepthMapContext& c) {
+  std::map<int, int> index_of;
+  for (size_t i = 0; i < c.views.size(); ++i) index_of[c.views[i].image_id] = static_cast<int>(i);
+  std::vector<std::vector<int>> point_views;
+  for (const auto& [pid, p] : c.model.points) {
+    std::vector<int> pv;
+    for (const auto& el : p.track) {
+      auto it = index_of.find(el.image_id);
+      if (it != index_of.end()) pv.push_back(it->second);
+    }
+    std::sort(pv.begin(), pv.end());
+    pv.erase(std::unique(pv.begin(), pv.end()), pv.end());
+    point_views.push_back(std::move(pv));
+  }
+  return point_views;
+}
+
+}  // namespace
+
+fs::path pmvsClusterPath(const fs::path& workspace, const nlohmann::json& plan, size_t k) {
+  return workspace / "clusters" / (plan.at("clusters").at(k).at("name").get<std::string>() + ".patch");
+}
+
+bool pmvsClusterDone(const fs::path& workspace, const nlohmann::json& plan, size_t k) {
+  const auto& c = plan.at("clusters").at(k);
+  const fs::path file = pmvsClusterPath(workspace, plan, k);
+  return taskDone(clusterRecord(workspace, c.at("name").get<std::string>()), c.at("fp").get<std::string>()) && fs::exists(file) &&
+         fs::exists(statsPath(file));
+}
+
+// PMVS on the views of one cluster; the patches are written in the views' global indices.
+void runPmvsClusterTask(const DepthMapContext& ctx, const nlohmann::json& plan, size_t k, const PmvsOptions& o,
+                        const Progress& progress) {
+  const auto& c = plan.at("clusters").at(k);
+  const std::vector<int> cluster = c.at("views").get<std::vector<int>>();
+  const std::vector<double> depth_min = c.at("depth_min").get<std::vector<double>>(), depth_max = c.at("depth_max").get<std::vector<double>>();
+  if (depth_min.size() != cluster.size() || depth_max.size() != cluster.size())
+    throw Error("PMVS plan", "cluster " + std::to_string(k) + " has " + std::to_string(cluster.size()) + " views but " +
+                                 std::to_string(depth_min.size()) + " depth ranges");
   std::vector<DenseView> views;
   std::vector<cv::Mat> greys;
   std::map<int, int> local;
   PmvsInput pi;
-  for (int v : cluster) {
+  for (size_t j = 0; j < cluster.size(); ++j) {
+    const int v = cluster[j];
+    if (v < 0 || static_cast<size_t>(v) >= ctx.views.size())
+      throw Error("PMVS plan", "cluster " + std::to_string(k) + " names view " + std::to_string(v) + ", not in " + (ctx.workspace / "sparse").string());
     local[v] = static_cast<int>(views.size());
-    views.push_back(all[v]);
-    greys.push_back(matchingImage(readUndistortedPhoto(in.workspace / "images" / all[v].name)));
-    pi.depth_min.push_back((*in.plans)[v].depth_min);
-    pi.depth_max.push_back((*in.plans)[v].depth_max);
+    views.push_back(ctx.views[v]);
+    greys.push_back(matchingImage(readUndistortedPhoto(ctx.workspace / "images" / ctx.views[v].name)));
+    pi.depth_min.push_back(depth_min[j]);
+    pi.depth_max.push_back(depth_max[j]);
   }
   pi.views = &views;
   pi.greys = &greys;
-  if (o.sparse_seeds) {
-    size_t k = 0;
-    for (const auto& [pid, p] : in.model->points) {
+  if (plan.at("sparse_seeds").get<bool>()) {
+    const auto point_views = pointViews(ctx);
+    size_t i = 0;
+    for (const auto& [pid, p] : ctx.model.points) {
       SparseSeed s{p.xyz, {}};
-      for (int v : point_views[k++]) {
+      for (int v : point_views[i++]) {
         auto it = local.find(v);
         if (it != local.end()) s.views.push_back(it->second);
       }
@@ -95,35 +157,26 @@ std::vector<Patch> runCluster(const PatchDenseInput& in, const std::vector<int>&
     }
   }
   PmvsResult r = runPmvs(pi, o, progress);
-  addStats(*stats, r.stats);
   for (Patch& p : r.patches) {
     p.ref = cluster[p.ref];
     for (int& v : p.good) v = cluster[v];
     for (int& v : p.visible) v = cluster[v];
   }
-  return std::move(r.patches);
+  const fs::path file = pmvsClusterPath(ctx.workspace, plan, k);
+  logInfo("dense: PMVS cluster ", k + 1, " of ", plan.at("clusters").size(), " (", cluster.size(), " views): ", r.patches.size(), " patches");
+  writeTextAtomic(statsPath(file), statsJson(r.stats).dump() + "\n");
+  writePatchFile(file, r.patches);
+  markTaskDone(clusterRecord(ctx.workspace, c.at("name").get<std::string>()), c.at("fp").get<std::string>());
 }
-
-}  // namespace
 
 PointCloud patchDense(const PatchDenseInput& in, const PmvsOptions& o, int max_cluster_views, const Progress& progress,
                       PatchDenseReport* report) {
-  const std::vector<DenseView>& views = *in.views;
+  const DepthMapContext& ctx = *in.context;
+  const std::vector<DenseView>& views = ctx.views;
   const int n = static_cast<int>(views.size());
-  std::map<int, int> index_of;
-  for (int i = 0; i < n; ++i) index_of[views[i].image_id] = i;
   // The usable views that see each sparse point, in the model's point order.
-  std::vector<std::vector<int>> point_views;
-  for (const auto& [pid, p] : in.model->points) {
-    std::vector<int> pv;
-    for (const auto& el : p.track) {
-      auto it = index_of.find(el.image_id);
-      if (it != index_of.end() && in.usable[it->second]) pv.push_back(it->second);
-    }
-    std::sort(pv.begin(), pv.end());
-    pv.erase(std::unique(pv.begin(), pv.end()), pv.end());
-    point_views.push_back(std::move(pv));
-  }
+  std::vector<std::vector<int>> point_views = pointViews(ctx);
+  for (auto& pv : point_views) pv.erase(std::remove_if(pv.begin(), pv.end(), [&](int v) { return !in.usable[v]; }), pv.end());
   std::vector<int> usable;
   for (int i = 0; i < n; ++i)
     if (in.usable[i]) usable.push_back(i);
@@ -159,49 +212,67 @@ PointCloud patchDense(const PatchDenseInput& in, const PmvsOptions& o, int max_c
     }
   }
   report->clusters = static_cast<int>(clusters.size());
-  ensureWritableDir(in.workspace / "clusters");
+  ensureWritableDir(ctx.workspace / "clusters");
+
+  // The plan: each cluster's views, their depth ranges, and the fingerprint of all that goes in.
   const std::string key = optionsKey(o);
+  nlohmann::json plan = {{"phase", "pmvs"}, {"sparse_seeds", o.sparse_seeds}, {"clusters", nlohmann::json::array()}};
+  for (size_t k = 0; k < clusters.size(); ++k) {
+    std::string fp_key = key;
+    std::vector<double> depth_min, depth_max;
+    for (int v : clusters[k]) {
+      fp_key += "|" + in.image_fp[v] + "|" + keyNumber((*in.plans)[v].depth_min) + "|" + keyNumber((*in.plans)[v].depth_max);
+      depth_min.push_back((*in.plans)[v].depth_min);
+      depth_max.push_back((*in.plans)[v].depth_max);
+    }
+    if (o.sparse_seeds) fp_key += "|sparse" + std::to_string(ctx.model.points.size());
+    plan["clusters"].push_back(
+        {{"name", clusterName(k)}, {"fp", hexHash(fnv1a(fp_key))}, {"views", clusters[k]}, {"depth_min", depth_min}, {"depth_max", depth_max}});
+  }
+  DensePhase phase;
+  phase.plan = plan;
+  phase.items = clusters.size();
+  phase.local = [&ctx, &o, plan](size_t k, const Progress& p) { runPmvsClusterTask(ctx, plan, k, o, p); };
+  phase.done = [&ctx, plan](size_t k) { return pmvsClusterDone(ctx.workspace, plan, k); };
+  phase.output = [&ctx, plan](size_t k) { return pmvsClusterPath(ctx.workspace, plan, k); };
+  phase.per_task = 1;  // a cluster is sized to fit one machine: one per task
+  for (size_t k = 0; k < clusters.size(); ++k) report->reused += phase.done(k) ? 1 : 0;
+  const Progress clusters_progress = progress.sub(0.0, 0.9);
+  if (in.run_tasks) in.run_tasks({phase}, clusters_progress);
+  else runDensePhasesHere({phase}, clusters_progress);
+
   std::vector<std::vector<Patch>> sets;
   for (size_t k = 0; k < clusters.size(); ++k) {
-    progress.check();
-    const Progress sub = progress.sub(0.9 * k / clusters.size(), 0.9 * (k + 1) / clusters.size());
-    const std::string name = clusterName(k);
-    std::string fp_key = key;
-    for (int v : clusters[k])
-      fp_key += "|" + in.image_fp[v] + "|" + keyNumber((*in.plans)[v].depth_min) + "|" + keyNumber((*in.plans)[v].depth_max);
-    if (o.sparse_seeds) fp_key += "|sparse" + std::to_string(in.model->points.size());
-    const std::string fp = hexHash(fnv1a(fp_key));
-    const fs::path file = in.workspace / "clusters" / (name + ".patch");
-    const fs::path task = in.workspace / ".tasks" / ("pmvs_" + name);
-    if (taskDone(task, fp) && fs::exists(file)) {
-      try {
-        sets.push_back(readPatchFile(file));
-        ++report->reused;
-        continue;
-      } catch (const Error& e) {
-        logWarn("dense: ", e.what(), "; reconstructing that cluster again");
-      }
+    const fs::path file = phase.output(k);
+    if (!phase.done(k)) throw Error(file.string(), "the PMVS cluster's task finished without writing it");
+    try {
+      sets.push_back(readPatchFile(file));
+      addStats(report->stats, statsFrom(nlohmann::json::parse(readTextFile(statsPath(file)))));
+    } catch (const std::exception& e) {
+      // A damaged file an earlier run left: that cluster again, here.
+      logWarn("dense: ", e.what(), "; reconstructing that cluster again");
+      phase.local(k, progress.sub(0.9, 0.9));
+      sets.push_back(readPatchFile(file));
+      addStats(report->stats, statsFrom(nlohmann::json::parse(readTextFile(statsPath(file)))));
+      if (report->reused > 0) --report->reused;
     }
-    std::vector<Patch> patches = runCluster(in, clusters[k], point_views, o, sub, &report->stats);
-    logInfo("dense: PMVS cluster ", k + 1, " of ", clusters.size(), " (", clusters[k].size(), " views): ", patches.size(), " patches");
-    writePatchFile(file, patches);
-    markTaskDone(task, fp);
-    sets.push_back(std::move(patches));
   }
   // Cluster files of an earlier run with more clusters are not part of this result.
-  for (size_t k = clusters.size(); fs::exists(in.workspace / "clusters" / (clusterName(k) + ".patch")); ++k) {
-    fs::remove(in.workspace / "clusters" / (clusterName(k) + ".patch"));
-    fs::remove(in.workspace / ".tasks" / ("pmvs_" + clusterName(k)));
+  for (size_t k = clusters.size(); fs::exists(ctx.workspace / "clusters" / (clusterName(k) + ".patch")); ++k) {
+    const fs::path file = ctx.workspace / "clusters" / (clusterName(k) + ".patch");
+    fs::remove(file);
+    fs::remove(statsPath(file));
+    fs::remove(clusterRecord(ctx.workspace, clusterName(k)));
   }
   for (const auto& s : sets) report->patches_before_merge += s.size();
   std::vector<Patch> patches = sets.size() == 1 ? std::move(sets.front()) : mergePatchSets(sets, views, o.cell_size);
-  writePatchFile(in.workspace / "patches.patch", patches);
+  writePatchFile(ctx.workspace / "patches.patch", patches);
   std::vector<char> used(n, 0);
   for (const Patch& p : patches)
     for (int v : p.good) used[v] = 1;
   report->views_used = static_cast<int>(std::count(used.begin(), used.end(), 1));
   progress.report(0.95, std::to_string(patches.size()) + " patches");
-  return patchesToCloud(patches, views, [&](int j) { return readUndistortedPhoto(in.workspace / "images" / views[j].name); });
+  return patchesToCloud(patches, views, [&](int j) { return readUndistortedPhoto(ctx.workspace / "images" / views[j].name); });
 }
 
 }  // namespace parallax

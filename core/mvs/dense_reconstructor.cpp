@@ -90,6 +90,25 @@ void finishCloud(PointCloud& cloud, const fs::path& workspace, const DenseOption
 
 }  // namespace
 
+PmvsOptions pmvsOptionsOf(const DenseOptions& options) {
+  PmvsOptions o = options.pmvs;
+  o.min_views = options.fusion.min_views;
+  return o;
+}
+
+void runDensePhasesHere(const std::vector<DensePhase>& phases, const Progress& progress) {
+  double total = 0, before = 0;
+  for (const DensePhase& phase : phases) total += phase.weight;
+  for (const DensePhase& phase : phases) {
+    const Progress sub = progress.sub(before / total, (before + phase.weight) / total);
+    before += phase.weight;
+    for (size_t k = 0; k < phase.items; ++k) {
+      sub.check();
+      if (!phase.done(k)) phase.local(k, sub.sub(static_cast<double>(k) / phase.items, static_cast<double>(k + 1) / phase.items));
+    }
+  }
+}
+
 DenseReport reconstructDense(const Reconstruction& sparse, const fs::path& image_dir, const fs::path& workspace,
                              const DenseOptions& opt, const Progress& progress) {
   DenseReport report;
@@ -182,11 +201,9 @@ DenseReport reconstructDense(const Reconstruction& sparse, const fs::path& image
     step = Timer();
     report.method = "pmvs";
     PatchDenseInput in;
-    in.model = &model_ws;
-    in.views = &views;
+    in.context = &ctx;
     in.plans = &plans;
     in.image_fp = image_fp;
-    in.workspace = workspace;
     for (int i = 0; i < n; ++i) in.usable.push_back(problem[i].empty());
     for (int i = 0; i < n; ++i)
       if (!problem[i].empty()) {
@@ -195,9 +212,9 @@ DenseReport reconstructDense(const Reconstruction& sparse, const fs::path& image
       }
     if (std::count(in.usable.begin(), in.usable.end(), 1) < 2)
       throw Error(workspace.string(), "fewer than 2 views could be processed; see the messages above");
-    PmvsOptions po = opt.pmvs;
-    po.min_views = opt.fusion.min_views;
+    const PmvsOptions po = pmvsOptionsOf(opt);
     PatchDenseReport pr;
+    in.run_tasks = opt.run_tasks;
     PointCloud cloud = patchDense(in, po, opt.max_cluster_views, progress.sub(0.05, 0.95), &pr);
     report.depth_maps = pr.views_used;
     report.reused = pr.reused;
@@ -218,12 +235,16 @@ DenseReport reconstructDense(const Reconstruction& sparse, const fs::path& image
   }
   // A phase's tasks: a view each (memory: the view and its sources only).
   const auto phaseOf = [&](const nlohmann::json& plan, double weight) {
-    DepthMapPhase phase;
+    DensePhase phase;
     phase.plan = plan;
+    phase.items = plan.at("views").size();
     phase.local = [&ctx, &opt, plan](size_t k, const Progress& pr) {
       runDepthMapTask(ctx, plan, k, opt.patch_match, opt.geometric_iterations, pr);
     };
     phase.done = [&workspace, plan](size_t k) { return depthMapTaskDone(workspace, plan, k); };
+    phase.output = [&workspace, plan](size_t k) {
+      return depthMapPath(workspace, plan["views"][k]["name"].get<std::string>(), plan["phase"].get<std::string>());
+    };
     phase.weight = weight;
     return phase;
   };
@@ -252,25 +273,13 @@ DenseReport reconstructDense(const Reconstruction& sparse, const fs::path& image
     }
     geometric["views"].push_back(viewTask(i, hexHash(fnv1a(key)), usable));
   }
-  const std::vector<DepthMapPhase> phases = {phaseOf(photometric, pm_share), phaseOf(geometric, 0.8 - pm_share)};
+  const std::vector<DensePhase> phases = {phaseOf(photometric, pm_share), phaseOf(geometric, 0.8 - pm_share)};
   const Progress maps_progress = progress.sub(0.05, 0.85);
-  if (opt.run_tasks) {
-    opt.run_tasks(phases, maps_progress);
-  } else {
-    for (size_t f = 0; f < phases.size(); ++f) {
-      const Progress sub = maps_progress.sub(f == 0 ? 0.0 : pm_share / 0.8, f == 0 ? pm_share / 0.8 : 1.0);
-      const size_t count = phases[f].plan.at("views").size();
-      for (size_t k = 0; k < count; ++k) {
-        sub.check();
-        if (!phases[f].done(k)) phases[f].local(k, sub.sub(static_cast<double>(k) / count, static_cast<double>(k + 1) / count));
-      }
-    }
-  }
-  for (const DepthMapPhase& phase : phases)
-    for (size_t k = 0; k < phase.plan.at("views").size(); ++k)
-      if (!phase.done(k))
-        throw Error(depthMapPath(workspace, phase.plan["views"][k]["name"].get<std::string>(), phase.plan["phase"].get<std::string>()).string(),
-                    "the depth map's task finished without writing it");
+  if (opt.run_tasks) opt.run_tasks(phases, maps_progress);
+  else runDensePhasesHere(phases, maps_progress);
+  for (const DensePhase& phase : phases)
+    for (size_t k = 0; k < phase.items; ++k)
+      if (!phase.done(k)) throw Error(phase.output(k).string(), "the depth map's task finished without writing it");
   report.seconds["depth_maps"] = step.seconds();
 
   // 5. Fusion.

@@ -29,18 +29,25 @@ namespace parallax {
 
 enum class DenseMethod { PatchMatch, Pmvs };
 
-// The tasks of one depth-map phase (mvs/depth_map_tasks.h): local(i, p) runs task i in this
-// process, done(i) says whether task i is done.
-struct DepthMapPhase {
-  nlohmann::json plan;
+// The tasks of one phase of the dense stage (mvs/depth_map_tasks.h: a depth-map phase, an item a
+// view; mvs/dense_pmvs.h: PMVS, an item a view cluster): local(k, p) computes item k in this
+// process, done(k) says whether item k is done, output(k) is the file item k writes last.
+struct DensePhase {
+  nlohmann::json plan;  // what a task needs besides the workspace's files; plan["phase"] names it
+  size_t items = 0;
   std::function<void(size_t, const Progress&)> local;
   std::function<bool(size_t)> done;
+  std::function<std::filesystem::path(size_t)> output;
+  size_t per_task = 0;  // items per task (0: as the executor finds best)
   double weight = 1.0;  // its share of the progress, relative to the other phases
 };
 // Runs the phases in order, each only once every task of the one before is done. An executor may
 // run them elsewhere instead (a cluster's job arrays, queued together) and returns once every task
 // of every phase is done.
-using DepthMapTaskRunner = std::function<void(const std::vector<DepthMapPhase>& phases, const Progress& progress)>;
+using DenseTaskRunner = std::function<void(const std::vector<DensePhase>& phases, const Progress& progress)>;
+
+// The phases one after another, here (what a null DenseOptions::run_tasks means).
+void runDensePhasesHere(const std::vector<DensePhase>& phases, const Progress& progress);
 
 struct DenseOptions {
   DenseMethod method = DenseMethod::PatchMatch;
@@ -54,8 +61,11 @@ struct DenseOptions {
   double voxel_size = 0;    // 0: no voxel downsampling (scene units)
   PmvsOptions pmvs;         // method Pmvs (its min_views is fusion.min_views)
   int max_cluster_views = 0;  // method Pmvs: views per cluster (0: one cluster)
-  DepthMapTaskRunner run_tasks;  // null: the depth maps one after another, here
+  DenseTaskRunner run_tasks;  // null: the depth maps (PMVS clusters) one after another, here
 };
+
+// The PMVS options a dense run uses (its min_views is the fusion's).
+PmvsOptions pmvsOptionsOf(const DenseOptions& options);
 
 struct DenseReport {
   size_t points = 0;

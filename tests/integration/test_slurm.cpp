@@ -352,6 +352,32 @@ TEST_F(Slurm, DenseDepthMapsAndTextureRunAsArraysWithTheLocalResults) {
   EXPECT_FALSE(fs::exists(textured / "tasks"));
 }
 
+TEST_F(Slurm, PmvsViewClustersRunAsArrayTasksWithTheLocalResult) {
+  const fs::path here = dir_->path() / "pmvs-local", there = dir_->path() / "pmvs-slurm";
+  fs::copy(local_, here, fs::copy_options::recursive);
+  fs::copy(local_, there, fs::copy_options::recursive);
+  const std::string pmvs = " --dense.method pmvs --dense.max_image_size 240 --dense.max_cluster_views 6";
+  std::string out;
+  ASSERT_EQ(runCommand(cliPath() + " -q run --project " + q(here) + " --until dense" + pmvs, &out), 0) << out;
+  ASSERT_EQ(runCommand(slurmRun(there, "dense", pmvs), &out), 0) << out;
+  const int clusters = Project::open(here).stages.at("dense").summary.at("pmvs").at("clusters").get<int>();
+  ASSERT_GE(clusters, 3) << "16 views in clusters of at most 6";
+  // A cluster per array task, on the cluster's node.
+  EXPECT_NE(out.find("dense.pmvs: submitted " + std::to_string(clusters) + " task(s) as Slurm job array"), std::string::npos) << out;
+  EXPECT_EQ(arrayTasksLogged(cluster_ / "jobcomp.log", "parallax-dense.pmvs"), clusters);
+  // The same patches, cluster by cluster and merged, and the same cloud.
+  for (int k = 0; k < clusters; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "cluster_%03d.patch", k);
+    const fs::path a = here / "dense" / "clusters" / name, b = there / "dense" / "clusters" / name;
+    EXPECT_EQ(hashFileContent(a), fs::exists(b) ? hashFileContent(b) : "missing") << name;
+  }
+  EXPECT_EQ(hashFileContent(there / "dense" / "patches.patch"), hashFileContent(here / "dense" / "patches.patch"));
+  EXPECT_EQ(hashFileContent(there / "dense" / "fused.ply"), hashFileContent(here / "dense" / "fused.ply"));
+  EXPECT_GT(Project::open(there).stages.at("dense").summary.value("points", 0), 5000);
+  EXPECT_FALSE(fs::exists(there / "tasks"));
+}
+
 TEST_F(Slurm, AFailedPhotometricTaskIsSubmittedAgainBeforeTheGeometricPhase) {
   const fs::path here = dir_->path() / "chain-local", there = dir_->path() / "chain-slurm";
   const fs::path log = dir_->path() / "chain.log";

@@ -5,6 +5,7 @@
 #include "base/error.h"
 #include "base/log.h"
 #include "io/model_io.h"
+#include "mvs/dense_pmvs.h"
 #include "mvs/dense_reconstructor.h"
 #include "mvs/depth_map_tasks.h"
 #include "pipeline/executor.h"
@@ -64,50 +65,54 @@ class DenseStage : public Stage {
     return {project.denseDir() / "fused.ply"};
   }
 
-  // Task i of a depth-map phase (plan "dense.photometric" or "dense.geometric"): the maps of its
-  // block of views, from the dense workspace's files only.
+  // Task i of a plan: "dense.photometric" or "dense.geometric", the depth maps of a block of
+  // views; "dense.pmvs", one view cluster's patches. From the dense workspace's files only.
   void runTask(const Project& project, const TaskPlan& plan, size_t index, const Progress& progress) const override {
-    const DenseOptions o = options(plan.data.at("params"));
+    const nlohmann::json& params = plan.data.at("params");
+    const DenseOptions o = options(params);
     const DepthMapContext context = loadDepthMapContext(project.denseDir());
-    const nlohmann::json& maps = plan.data.at("depth_maps");
-    runBlock(plan.data.at("per_task").get<size_t>(), maps.at("views").size(), index,
-             [&](size_t v) { return depthMapTaskDone(project.denseDir(), maps, v); },
-             [&](size_t v, const Progress& p) { runDepthMapTask(context, maps, v, o.patch_match, o.geometric_iterations, p); }, progress);
+    const nlohmann::json& work = plan.data.at("work");
+    const size_t per = plan.data.at("per_task").get<size_t>(), items = plan.data.at("items").get<size_t>();
+    if (work.at("phase") == "pmvs") {
+      const PmvsOptions po = pmvsOptionsOf(o);
+      runBlock(per, items, index, [&](size_t k) { return pmvsClusterDone(project.denseDir(), work, k); },
+               [&](size_t k, const Progress& p) { runPmvsClusterTask(context, work, k, po, p); }, progress);
+    } else {
+      runBlock(per, items, index, [&](size_t v) { return depthMapTaskDone(project.denseDir(), work, v); },
+               [&](size_t v, const Progress& p) { runDepthMapTask(context, work, v, o.patch_match, o.geometric_iterations, p); }, progress);
+    }
   }
 
   nlohmann::json run(Project& project, const nlohmann::json& params, const Progress& progress) const override {
     DenseOptions o = options(params);
-    // The depth maps as tasks on the project's executor (this computer, or a cluster's job arrays:
-    // the photometric phase, and the geometric one queued to start when it is done).
-    o.run_tasks = [&](const std::vector<DepthMapPhase>& phases, const Progress& p) {
+    // The depth maps (PMVS clusters) as tasks on the project's executor: this computer, or a
+    // cluster's job arrays (the photometric phase, and the geometric one queued to start when it
+    // is done).
+    o.run_tasks = [&](const std::vector<DensePhase>& phases, const Progress& p) {
       std::vector<ChainedPlan> chain;
-      for (const DepthMapPhase& phase : phases) {
-        const nlohmann::json& maps = phase.plan;
+      for (const DensePhase& phase : phases) {
         ChainedPlan c;
         TaskPlan& plan = c.plan;
-        plan.stage = "dense." + maps.at("phase").get<std::string>();
-        const size_t views = maps.at("views").size();
-        const size_t per = makeExecutor(project)->itemsPerTask(views, "views");
-        plan.count = (views + per - 1) / per;
-        plan.data = {{"params", params}, {"per_task", per}, {"depth_maps", maps}};
-        plan.one_at_a_time = true;
-        // A block whose maps an earlier run left (recorded in the workspace) is not a task again.
+        plan.stage = "dense." + phase.plan.at("phase").get<std::string>();
+        const size_t items = phase.items;
+        const size_t per = phase.per_task > 0 ? phase.per_task : makeExecutor(project)->itemsPerTask(items, "views");
+        plan.count = (items + per - 1) / per;
+        plan.data = {{"params", params}, {"per_task", per}, {"items", items}, {"work", phase.plan}};
+        plan.one_at_a_time = true;  // each uses every core itself
+        // A block whose items an earlier run left (recorded in the workspace) is not a task again.
         for (size_t i = 0; i < plan.count; ++i) {
-          const auto [first, last] = blockOf(plan, i);
+          const auto [first, last] = taskItems(per, items, i);
           bool all = true;
-          for (size_t v = first; v < last && all; ++v) all = phase.done(v);
+          for (size_t k = first; k < last && all; ++k) all = phase.done(k);
           if (all && !taskRecorded(project, plan, i)) {
             fs::create_directories(taskDir(project, plan.stage));
             markTaskFinished(project, plan, i);
           }
         }
-        // Here the block's views one after another (the same function as a job's).
-        c.local = [&phase, per, views](size_t i, const Progress& tp) { runBlock(per, views, i, phase.done, phase.local, tp); };
-        // The block's last map is written last.
-        c.output = [&project, maps, per, views](size_t i) {
-          return depthMapPath(project.denseDir(), maps["views"][taskItems(per, views, i).second - 1]["name"].get<std::string>(),
-                              maps["phase"].get<std::string>());
-        };
+        // Here the block's items one after another (the same function as a job's); the block's
+        // last item is written last.
+        c.local = [&phase, per, items](size_t i, const Progress& tp) { runBlock(per, items, i, phase.done, phase.local, tp); };
+        c.output = [&phase, per, items](size_t i) { return phase.output(taskItems(per, items, i).second - 1); };
         c.weight = phase.weight;
         chain.push_back(std::move(c));
       }
@@ -128,18 +133,14 @@ class DenseStage : public Stage {
   }
 
  private:
-  // The views [first, last) of a depth-map plan's task i.
-  static std::pair<size_t, size_t> blockOf(const TaskPlan& plan, size_t i) {
-    return taskItems(plan.data.at("per_task").get<size_t>(), plan.data.at("depth_maps").at("views").size(), i);
-  }
-  // The views of task i (each task `per` of `views`) not yet done, one after another, each its
+  // The items of task i (each task `per` of `items`) not yet done, one after another, each its
   // share of the progress.
-  static void runBlock(size_t per, size_t views, size_t i, const std::function<bool(size_t)>& done,
+  static void runBlock(size_t per, size_t items, size_t i, const std::function<bool(size_t)>& done,
                        const std::function<void(size_t, const Progress&)>& compute, const Progress& progress) {
-    const auto [first, last] = taskItems(per, views, i);
-    for (size_t v = first; v < last; ++v)
-      if (!done(v))
-        compute(v, progress.sub(static_cast<double>(v - first) / (last - first), static_cast<double>(v + 1 - first) / (last - first)));
+    const auto [first, last] = taskItems(per, items, i);
+    for (size_t k = first; k < last; ++k)
+      if (!done(k))
+        compute(k, progress.sub(static_cast<double>(k - first) / (last - first), static_cast<double>(k + 1 - first) / (last - first)));
   }
 
   static DenseOptions options(const nlohmann::json& params) {
