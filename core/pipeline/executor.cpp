@@ -37,7 +37,7 @@ const StageSchema& executorSchema() {
           {"pairs_per_task", "Photo pairs per job", ParamLevel::More, ParamType::Int, 0, 0, 10000000, "pairs",
            "match: photo pairs handled by one array task (0: automatic, as for photos)"},
           {"views_per_task", "Photos per job (dense, texture)", ParamLevel::More, ParamType::Int, 0, 0, 100000, "views",
-           "dense: depth maps computed by one array task, in each of its two phases; texture: photos whose visible faces one array task finds (0: automatic, as for photos)"},
+           "dense: depth maps computed by one array task, in each of its two phases (PMVS: always one view cluster per task); texture: photos whose visible faces one array task finds (0: automatic, as for photos)"},
           {"poll_seconds", "Look at the queue every", ParamLevel::More, ParamType::Float, 2.0, 0.2, 600, "s",
            "how often the job states are read from squeue"},
       }};

@@ -99,8 +99,16 @@ std::vector<std::string> recoverInterruptedWrites(const fs::path& project_dir, b
   for (auto it = fs::recursive_directory_iterator(project_dir, fs::directory_options::skip_permission_denied, ec);
        !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
     const std::string name = it->path().filename().string();
+    std::error_code query;  // an entry that cannot be queried is not a leftover; the walk goes on
+    const bool is_dir = it->is_directory(query);
+    // A plan's folder whose tasks were submitted to a cluster (tasks/PLAN/slurm_job): its jobs may
+    // still be running on the nodes and writing their temporary files there. Those are not this
+    // program's leftovers; the folder goes as a whole once its stage has merged the outputs.
+    if (is_dir && fs::exists(it->path() / "slurm_job", query)) {
+      it.disable_recursion_pending();
+      continue;
+    }
     if (name.size() < 2 || name[0] != '.' || name == kLockName) continue;
-    const bool is_dir = it->is_directory(ec);
     if (name.find(".tmp-") != std::string::npos) temps.push_back(it->path());
     else if (is_dir && name.size() > 8 && name.compare(name.size() - 7, 7, ".staged") == 0) staged.push_back(it->path());
     else if (is_dir && name.size() > 5 && name.compare(name.size() - 4, 4, ".old") == 0) moved_aside.push_back(it->path());

@@ -44,7 +44,8 @@ class ProjectLock {
 
 // Removes what an interrupted writer left in a project folder: temporary files (.NAME.tmp-*),
 // staged folders (.NAME.staged), and puts back a folder moved aside (.NAME.old) whose replacement
-// never arrived. Returns a line per thing done. Call only while holding the project's lock;
+// never arrived; not inside a plan's folder whose tasks went to a cluster (their jobs may still be
+// writing). Returns a line per thing done. Call only while holding the project's lock;
 // apply=false only lists what it would do (parallax-cli check).
 std::vector<std::string> recoverInterruptedWrites(const std::filesystem::path& project_dir, bool apply = true);
 

@@ -5,10 +5,12 @@
 
 #include "base/atomic_file.h"
 #include <atomic>
+#include <mutex>
 
 #include "base/error.h"
 #include "pipeline/executor.h"
 #include "project/project.h"
+#include "project/project_lock.h"
 #include "support/test_support.h"
 
 using namespace parallax;
@@ -86,6 +88,57 @@ TEST(Executor, LocalRunsEveryUnfinishedTaskOnceAndKeepsFinishedOnes) {
   EXPECT_EQ(runs.load(), 10);
   clearTasks(p, "features");
   EXPECT_FALSE(fs::exists(p.dir() / "tasks"));
+}
+
+TEST(Executor, AChainRunsEachPlanOnlyAfterEveryTaskOfTheOneBefore) {
+  TempDir dir("chain");
+  fs::create_directories(dir / "imgs");
+  const Project p = Project::create(dir / "p", dir / "imgs");
+  std::mutex m;
+  std::vector<std::string> order;
+  std::vector<ChainedPlan> chain(2);
+  for (size_t k = 0; k < 2; ++k) {
+    ChainedPlan& c = chain[k];
+    c.plan = TaskPlan{k == 0 ? "dense.first" : "dense.second", 6, {{"k", k}}};
+    c.output = [&p, k](size_t i) { return taskOutput(p, k == 0 ? "dense.first" : "dense.second", i, ".txt"); };
+    c.local = [&, k](size_t i, const Progress&) {
+      if (k == 1)  // the second plan's tasks read every output of the first
+        for (size_t j = 0; j < 6; ++j) EXPECT_TRUE(fs::exists(chain[0].output(j))) << "task " << j << " of the first plan";
+      writeTextAtomic(chain[k].output(i), "x");
+      std::lock_guard<std::mutex> lock(m);
+      order.push_back(std::to_string(k));
+    };
+    c.on_finished = [&, k] {
+      std::lock_guard<std::mutex> lock(m);
+      order.push_back("end" + std::to_string(k));
+    };
+  }
+  runTaskChain(p, chain, Progress());
+  ASSERT_EQ(order.size(), 14u);
+  EXPECT_EQ(order[6], "end0");
+  EXPECT_EQ(order[13], "end1");
+  for (size_t i = 0; i < 6; ++i) EXPECT_EQ(order[i], "0");
+  clearTasks(p, "dense");
+  EXPECT_FALSE(fs::exists(p.dir() / "tasks")) << "both phases' plans go with their stage";
+}
+
+TEST(ProjectLock, RecoveryLeavesThePlansWhoseTasksWentToACluster) {
+  TempDir dir("recover");
+  const fs::path proj = dir / "p";
+  fs::create_directories(proj / "tasks" / "features");
+  fs::create_directories(proj / "tasks" / "match");
+  // A job on a node is writing task 1's database (its temporary name); the submitting program was
+  // killed, so the plan's job record is still there.
+  writeTextAtomic(proj / "tasks" / "features" / "slurm_job", "44 abc\n");
+  writeTextAtomic(proj / "tasks" / "features" / ".task_1.db.tmp-2416-52eaab", "being written");
+  // A local run's leftover, and one at the top.
+  writeTextAtomic(proj / "tasks" / "match" / ".task_0.db.tmp-77-1", "dead");
+  writeTextAtomic(proj / ".project.json.tmp-77-2", "dead");
+  const auto done = recoverInterruptedWrites(proj);
+  EXPECT_EQ(done.size(), 2u);
+  EXPECT_TRUE(fs::exists(proj / "tasks" / "features" / ".task_1.db.tmp-2416-52eaab")) << "a cluster job's file in the making";
+  EXPECT_FALSE(fs::exists(proj / "tasks" / "match" / ".task_0.db.tmp-77-1"));
+  EXPECT_FALSE(fs::exists(proj / ".project.json.tmp-77-2"));
 }
 
 TEST(Project, DamagedFileGivesClearError) {
