@@ -96,6 +96,7 @@ class SlurmExecutor : public Executor {
     // next looks at the queue. A plan whose tasks were all finished before is not submitted.
     std::vector<std::string> jobs(chain.size());
     std::string previous;
+    bool queue_ahead = true;
     for (size_t k = 0; k < chain.size(); ++k) {
       const TaskPlan& plan = *chain[k].plan;
       const fs::path script = writeScript(project, plan);
@@ -103,16 +104,16 @@ class SlurmExecutor : public Executor {
       std::vector<size_t> todo;
       for (size_t i = 0; i < plan.count; ++i)
         if (!chain[k].finished(i)) todo.push_back(i);
-      if (jobs[k].empty() && !todo.empty()) {
+      if (jobs[k].empty() && !todo.empty() && queue_ahead) {
         try {
           jobs[k] = submit(plan, script, todo, previous);
         } catch (const Error& e) {
-          // The dependency may name a job the controller no longer knows: this plan is then
-          // submitted on its own once the plans before it are finished.
+          // The dependency may name a job the controller no longer knows: this plan and the
+          // ones after it are then submitted on their own once the plans before are finished.
           if (previous.empty()) throw;
           logInfo(plan.stage, ": not queued after job ", previous, " (", e.what(), "); it is submitted when that job is done");
-          for (size_t j = k; j < chain.size(); ++j) jobs[j].clear();
-          break;
+          queue_ahead = false;
+          continue;
         }
         recordJob(project, plan, jobs[k]);
         logInfo(plan.stage, ": submitted ", todo.size(), " task(s) as Slurm job array ", jobs[k],
@@ -132,7 +133,8 @@ class SlurmExecutor : public Executor {
               jobs[j].clear();
             }
         });
-      } catch (const Cancelled&) {
+      } catch (...) {
+        // Cancelled, or a task that kept failing: the later arrays are not left waiting in the queue.
         for (size_t j = k + 1; j < chain.size(); ++j)
           if (!jobs[j].empty()) runProgram({"scancel", jobs[j]});
         throw;
