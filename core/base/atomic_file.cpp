@@ -1,6 +1,7 @@
 #include "base/atomic_file.h"
 
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
 #include <system_error>
@@ -99,6 +100,15 @@ std::string readTextFile(const fs::path& path) {
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+nlohmann::json readJsonFile(const fs::path& path, const std::string& what) {
+  const std::string text = readTextFile(path);
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(path.string(), what + " (" + e.what() + ")");
+  }
 }
 
 }  // namespace parallax

@@ -6,6 +6,8 @@
 #include <ostream>
 #include <string>
 
+#include <nlohmann/json_fwd.hpp>
+
 namespace parallax {
 
 namespace fs = std::filesystem;
@@ -25,5 +27,7 @@ void ensureWritableDir(const fs::path& dir);
 // moved aside, the new one renamed in, the old one removed.
 void swapInDirectory(const fs::path& staged, const fs::path& target);
 std::string readTextFile(const fs::path& path);
+// The JSON in a file; throws Error naming the file: "<what> (<the parser's reason>)".
+nlohmann::json readJsonFile(const fs::path& path, const std::string& what);
 
 }  // namespace parallax

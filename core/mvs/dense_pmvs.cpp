@@ -242,18 +242,23 @@ PointCloud patchDense(const PatchDenseInput& in, const PmvsOptions& o, int max_c
   else runDensePhasesHere({phase}, clusters_progress);
 
   std::vector<std::vector<Patch>> sets;
+  // A cluster's patches and statistics, both read before either is kept.
+  const auto gather = [&](const fs::path& file) {
+    std::vector<Patch> patches = readPatchFile(file);
+    const PmvsStats stats = statsFrom(readJsonFile(statsPath(file), "not PMVS cluster statistics"));
+    sets.push_back(std::move(patches));
+    addStats(report->stats, stats);
+  };
   for (size_t k = 0; k < clusters.size(); ++k) {
     const fs::path file = phase.output(k);
     if (!phase.done(k)) throw Error(file.string(), "the PMVS cluster's task finished without writing it");
     try {
-      sets.push_back(readPatchFile(file));
-      addStats(report->stats, statsFrom(nlohmann::json::parse(readTextFile(statsPath(file)))));
+      gather(file);
     } catch (const std::exception& e) {
       // A damaged file an earlier run left: that cluster again, here.
       logWarn("dense: ", e.what(), "; reconstructing that cluster again");
       phase.local(k, progress.sub(0.9, 0.9));
-      sets.push_back(readPatchFile(file));
-      addStats(report->stats, statsFrom(nlohmann::json::parse(readTextFile(statsPath(file)))));
+      gather(file);
       if (report->reused > 0) --report->reused;
     }
   }

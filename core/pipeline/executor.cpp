@@ -76,12 +76,7 @@ void markTaskFinished(const Project& project, const TaskPlan& plan, size_t index
 TaskPlan readTaskPlan(const Project& project, const std::string& stage) {
   const fs::path path = planPath(project, stage);
   if (!fs::exists(path)) throw Error(path.string(), "no task plan here (the stage is not running its tasks)");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(readTextFile(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(path.string(), std::string("not a task plan (") + e.what() + ")");
-  }
+  const nlohmann::json j = readJsonFile(path, "not a task plan");
   TaskPlan plan;
   plan.stage = j.value("stage", "");
   plan.count = j.value("count", size_t(0));

@@ -46,12 +46,7 @@ StereoImportResult importStereoSequence(const Pipeline& pipeline, Project& proje
 
 StereoSequence readStereoRigFile(const Project& project) {
   const fs::path path = project.stereoRigPath();
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(readTextFile(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(path.string(), std::string("is not valid JSON (") + e.what() + ")");
-  }
+  const nlohmann::json j = readJsonFile(path, "is not valid JSON");
   StereoSequence s;
   try {
     s.rig = StereoRig::fromJson(j.at("rig"));

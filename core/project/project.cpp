@@ -80,12 +80,7 @@ std::vector<std::string> Project::unknownKeys() const {
 Project Project::open(const fs::path& dir) {
   const fs::path path = dir / "project.json";
   if (!fs::exists(path)) throw Error(dir.string(), "not a Parallax project (no project.json)");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(readTextFile(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(path.string(), std::string("damaged project file (") + e.what() + ")");
-  }
+  const nlohmann::json j = readJsonFile(path, "damaged project file");
   Project p;
   p.dir_ = fs::absolute(dir).lexically_normal();
   try {

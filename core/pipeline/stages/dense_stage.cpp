@@ -90,12 +90,13 @@ class DenseStage : public Stage {
     // is done).
     o.run_tasks = [&](const std::vector<DensePhase>& phases, const Progress& p) {
       std::vector<ChainedPlan> chain;
+      const auto executor = makeExecutor(project);  // Slurm's asks sinfo for the partition's size
       for (const DensePhase& phase : phases) {
         ChainedPlan c;
         TaskPlan& plan = c.plan;
         plan.stage = "dense." + phase.plan.at("phase").get<std::string>();
         const size_t items = phase.items;
-        const size_t per = phase.per_task > 0 ? phase.per_task : makeExecutor(project)->itemsPerTask(items, "views");
+        const size_t per = phase.per_task > 0 ? phase.per_task : executor->itemsPerTask(items, "views");
         plan.count = (items + per - 1) / per;
         plan.data = {{"params", params}, {"per_task", per}, {"items", items}, {"work", phase.plan}};
         plan.one_at_a_time = true;  // each uses every core itself
