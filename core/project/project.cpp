@@ -105,7 +105,10 @@ Project Project::open(const fs::path& dir) {
       im.problem = ji.value("problem", "");
       p.images.push_back(im);
     }
-    for (auto it = j["stages"].begin(); it != j["stages"].end(); ++it) {
+    const nlohmann::json no_stages = nlohmann::json::object();
+    const nlohmann::json& stages = j.contains("stages") ? j.at("stages") : no_stages;  // const [] of a missing key is undefined
+    if (!stages.is_object()) throw Error(path.string(), "damaged project file ('stages' is not an object)");
+    for (auto it = stages.begin(); it != stages.end(); ++it) {
       StageRecord s;
       s.status = it.value().value("status", "never");
       s.fingerprint = it.value().value("fingerprint", "");

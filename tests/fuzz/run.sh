@@ -24,7 +24,7 @@ cmake --build "$OUT" -j "$(nproc)"
 SEEDS="$OUT/seeds"
 if [ ! -d "$SEEDS/fuzz_image" ]; then
   rm -rf "$SEEDS" "$OUT/sample"
-  for h in $HARNESSES; do mkdir -p "$SEEDS/$h"; done
+  for h in fuzz_project_json fuzz_colmap_text fuzz_ply fuzz_known_cameras fuzz_database fuzz_image; do mkdir -p "$SEEDS/$h"; done
   "$CLI" -q sample "$OUT/sample/tiny" --views 3 --width 64 --height 64 >/dev/null
   "$CLI" -q sample "$OUT/sample/scene" --views 12 >/dev/null
   "$CLI" -q run --project "$OUT/sample/project" --images "$OUT/sample/scene/images" --until sfm >/dev/null
@@ -89,6 +89,16 @@ while [ $# -gt 0 ]; do
     execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$OUT/$h.log" | grep -o '[0-9]*$' || echo 0)
     cov=$(grep -o 'cov: [0-9]*' "$OUT/$h.log" | tail -1 | grep -o '[0-9]*' || echo 0)
     echo "fuzz: $h $r: $execs executions in ${SECONDS_EACH} s, coverage $cov edges$( [ "$r" = FOUND ] && echo "; input in $OUT/findings/$h/, log $OUT/$h.log")"
+    if [ "$r" = FOUND ]; then
+      # CI keeps only what is printed: the sanitizer's report and the input itself (base64), so that
+      # a finding on another machine can be replayed here: base64 -d > input && $OUT/$h input
+      grep -E -A 25 '^==[0-9]+==(ERROR|WARNING)|runtime error|ALARM|out-of-memory|deadly signal' "$OUT/$h.log" | head -60 || true
+      for f in "$OUT/findings/$h"/*; do
+        [ -f "$f" ] || continue
+        echo "fuzz: input $(basename "$f") ($(stat -c %s "$f") bytes), base64:"
+        head -c 8192 "$f" | base64 -w 100
+      done
+    fi
   done
   shift 2 2>/dev/null || shift $#
 done

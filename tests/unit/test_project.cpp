@@ -153,6 +153,22 @@ TEST(Project, DamagedFileGivesClearError) {
   }
 }
 
+// A hand-written project.json may leave out "stages" (none run yet) or damage it.
+TEST(Project, StagesMayBeMissingButNotOfAnotherType) {
+  TempDir dir("projstages");
+  const std::string head = R"({"format": "parallax-project", "format_version": 1, "image_dir": "images")";
+  std::ofstream(dir / "project.json") << head << "}";
+  const Project p = Project::open(dir.path());
+  EXPECT_TRUE(p.stages.empty());
+  std::ofstream(dir / "project.json", std::ios::trunc) << head << R"(, "stages": [1, 2]})";
+  try {
+    Project::open(dir.path());
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'stages' is not an object"), std::string::npos) << e.what();
+  }
+}
+
 TEST(AtomicFile, FailedWriteLeavesOldFileAndNoTemp) {
   TempDir dir("atomic");
   const fs::path f = dir / "a.txt";
