@@ -6,9 +6,11 @@
 
 namespace parallax {
 
-// Call first thing in main (or from a static initialiser): when OMP_WAIT_POLICY is unset, sets it to
-// PASSIVE and executes the program again, same pid, same arguments (read from /proc/self/cmdline).
-// A user's own OMP_WAIT_POLICY is kept; a failed exec carries on as before.
+// An executable that links this sets OMP_WAIT_POLICY=PASSIVE (when unset) from .preinit_array, before
+// any library's initialiser runs: no second start. Call this first thing in main (or from a static
+// initialiser): it links that in, and, should the variable still be unset, sets it and executes the
+// program again, same pid, same arguments (read from /proc/self/cmdline). A user's own value is
+// kept; a failed exec carries on as before.
 void restartWithPassiveOpenMpWait();
 
 }  // namespace parallax

@@ -90,6 +90,18 @@ class GuiTest : public QObject {
     project_ = dir_->path() / "project";
   }
 
+  // The functions after the first work on the project it makes (the photos-to-model run is minutes):
+  // run alone, they say so instead of waiting on a dialog about a missing project.
+  void init() {
+    static const QStringList needs_project = {"holeRepairByClickWithUndoRedoAndReopen", "exportFromGuiOpensInMeshLabAndBlender",
+                                              "offscreenRenderMatchesViewportForDenseCloudAndTexturedModel",
+                                              "cancelLeavesProjectUnchanged", "parameterPanelWritesProjectAndCliSeesIt",
+                                              "executorSettingsAreSavedInTheProject"};
+    if (needs_project.contains(QTest::currentTestFunction()) && !fs::exists(project_ / "mesh" / "mesh.ply"))
+      QSKIP("needs the project newProjectFlowRunsToSparseModel makes: run it first (gui_test newProjectFlowRunsToSparseModel "
+            "<this function>) or the whole gui_test");
+  }
+
   void newProjectFlowRunsToSparseModel() {
     MainWindow w;
     w.resize(1200, 800);

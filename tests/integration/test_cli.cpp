@@ -34,29 +34,22 @@ TEST(Cli, VersionHelpAndUsageErrors) {
 }
 
 // OpenMP's idle threads must sleep, not spin (base/openmp_wait.h): started without the variable, the
-// CLI runs on with OMP_WAIT_POLICY=PASSIVE in its environment, under the same pid and arguments.
-TEST(Cli, RestartsItselfWithSleepingOpenMpThreads) {
+// OpenMP runtime in the CLI starts PASSIVE (libgomp prints what it read under OMP_DISPLAY_ENV), in one
+// start (the runtime prints once per start: no second exec); a user's own policy is kept.
+TEST(Cli, OpenMpThreadsSleepFromTheFirstStart) {
   TempDir dir("cliomp");
-  const std::string cmd = "exec env -u OMP_WAIT_POLICY " + cliPath() + " sample " + (dir / "s").string() + " --views 12 >/dev/null 2>&1";
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    execl("/bin/sh", "sh", "-c", cmd.c_str(), (char*)nullptr);
-    _exit(127);
-  }
-  std::string environ, cmdline;
-  for (int i = 0; i < 500 && environ.find("OMP_WAIT_POLICY=PASSIVE") == std::string::npos; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    std::ifstream e("/proc/" + std::to_string(pid) + "/environ"), c("/proc/" + std::to_string(pid) + "/cmdline");
-    environ.assign(std::istreambuf_iterator<char>(e), {});
-    cmdline.assign(std::istreambuf_iterator<char>(c), {});
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  EXPECT_NE(environ.find("OMP_WAIT_POLICY=PASSIVE"), std::string::npos);
-  EXPECT_NE(cmdline.find("--views"), std::string::npos) << "the restart kept the arguments";
-  EXPECT_EQ(WEXITSTATUS(status), 0);
+  std::string out;
+  ASSERT_EQ(runCommand("env -u OMP_WAIT_POLICY OMP_DISPLAY_ENV=true " + cliPath() + " sample " + (dir / "s").string() +
+                           " --views 12 2>&1", &out), 0) << out;
+  EXPECT_NE(out.find("OMP_WAIT_POLICY = 'PASSIVE'"), std::string::npos) << out;
+  size_t starts = 0;
+  for (size_t at = out.find("OPENMP DISPLAY ENVIRONMENT BEGIN"); at != std::string::npos;
+       at = out.find("OPENMP DISPLAY ENVIRONMENT BEGIN", at + 1))
+    ++starts;
+  EXPECT_EQ(starts, 1u) << out;
   EXPECT_TRUE(fs::exists(dir / "s" / "images" / "view_011.png"));
+  ASSERT_EQ(runCommand("OMP_WAIT_POLICY=active OMP_DISPLAY_ENV=true " + cliPath() + " --help 2>&1", &out), 0) << out;
+  EXPECT_NE(out.find("OMP_WAIT_POLICY = 'ACTIVE'"), std::string::npos) << out;
 }
 
 TEST(Cli, RunEverydayFormWithPresetAndOverrides) {
