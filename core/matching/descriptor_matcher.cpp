@@ -89,4 +89,16 @@ std::vector<FeatureMatch> matchDescriptors(const DescriptorMatrix& a, const Desc
   return out;
 }
 
+MatchDescriptors prepareForMatching(const cv::Mat& desc_u8) {
+  MatchDescriptors m;
+  m.bytes = desc_u8;
+  if (!byteMatchingAvailable()) m.unit = toUnitFloat(desc_u8);
+  return m;
+}
+
+std::vector<FeatureMatch> matchDescriptors(const MatchDescriptors& a, const MatchDescriptors& b, const MatchOptions& opt) {
+  if (byteMatchingAvailable()) return matchDescriptorBytesVnni(a.bytes, b.bytes, opt);
+  return matchDescriptors(a.unit, b.unit, opt);
+}
+
 }  // namespace parallax

@@ -1,6 +1,7 @@
 #pragma once
-// Nearest-neighbour descriptor matching by blocked GEMM on unit-length float descriptors:
-// one matrix product per block of rows gives all dot products; ratio test + mutual cross-check.
+// Nearest-neighbour descriptor matching: all dot products of two photos' descriptors (a blocked
+// float GEMM on unit-length vectors, or exact 8-bit products where the CPU has AVX-512 VNNI), then
+// Lowe's ratio test and the mutual cross-check.
 #include <Eigen/Core>
 #include <vector>
 
@@ -20,5 +21,19 @@ struct MatchOptions {
 
 DescriptorMatrix toUnitFloat(const cv::Mat& desc_u8);
 std::vector<FeatureMatch> matchDescriptors(const DescriptorMatrix& a, const DescriptorMatrix& b, const MatchOptions& opt);
+
+// Exact 8-bit dot products with AVX-512 VNNI (descriptor_matcher_vnni.cpp), about 4 times the float
+// GEMM's rate; chosen at run time, so a generic build gets it on CPUs that have it.
+bool byteMatchingAvailable();
+// Only where byteMatchingAvailable(): the same tests as matchDescriptors on the stored bytes.
+std::vector<FeatureMatch> matchDescriptorBytesVnni(const cv::Mat& a_u8, const cv::Mat& b_u8, const MatchOptions& opt);
+
+// One photo's descriptors, ready for whichever path this CPU takes.
+struct MatchDescriptors {
+  cv::Mat bytes;          // n x 128 CV_8U, as stored (the 8-bit path)
+  DescriptorMatrix unit;  // unit-length floats (the float path only)
+};
+MatchDescriptors prepareForMatching(const cv::Mat& desc_u8);
+std::vector<FeatureMatch> matchDescriptors(const MatchDescriptors& a, const MatchDescriptors& b, const MatchOptions& opt);
 
 }  // namespace parallax

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <tuple>
 
 #include "matching/descriptor_matcher.h"
 #include "matching/pair_selection.h"
@@ -70,6 +71,70 @@ TEST(DescriptorMatcher, SameMatchesAsAPlainNearestNeighbourSearch) {
       EXPECT_EQ(m[k].first, expected[k].first);
       EXPECT_EQ(m[k].second, expected[k].second);
     }
+  }
+}
+
+// The 8-bit path (AVX-512 VNNI) against the same plain search, on exact integer dot products: sizes
+// that are no multiple of its 4-row, 32-column and 1024-column tiles, values over 127 (the signed
+// shift), duplicated rows (ties), and descriptors near SIFT's own (RootSIFT bytes up to 255).
+TEST(DescriptorMatcher, EightBitPathMatchesThePlainSearchAndTheFloatPath) {
+  if (!byteMatchingAvailable()) GTEST_SKIP() << "this CPU has no AVX-512 VNNI: the float path (tested above) is the one used";
+  std::mt19937 rng(11);
+  for (const auto& [na, nb, top] : std::vector<std::tuple<int, int, int>>{{1003, 517, 40}, {37, 2100, 255}, {2, 17, 255}, {3001, 1031, 120}}) {
+    std::uniform_int_distribution<int> u(0, top);
+    cv::Mat a(na, 128, CV_8U), b(nb, 128, CV_8U);
+    for (int i = 0; i < na; ++i)
+      for (int k = 0; k < 128; ++k) a.at<uint8_t>(i, k) = static_cast<uint8_t>(u(rng));
+    for (int i = 0; i < nb; ++i)
+      for (int k = 0; k < 128; ++k)
+        b.at<uint8_t>(i, k) = static_cast<uint8_t>(i < na && i % 3 == 0 ? std::min(255, a.at<uint8_t>(i, k) + u(rng) / 8) : u(rng));
+    if (nb > 20) b.row(3).copyTo(b.row(nb - 1));  // a tie for row 3 of a: the ratio test refuses it
+    MatchOptions mo;
+    mo.max_distance = 1.0;
+    const auto m = matchDescriptorBytesVnni(a, b, mo);
+    // Reference: double-precision cosines from integer dot products.
+    std::vector<double> na_(na), nb_(nb);
+    for (int i = 0; i < na; ++i) na_[i] = cv::norm(a.row(i), cv::NORM_L2);
+    for (int j = 0; j < nb; ++j) nb_[j] = cv::norm(b.row(j), cv::NORM_L2);
+    auto cosine = [&](int i, int j) {
+      double d = 0;
+      for (int k = 0; k < 128; ++k) d += double(a.at<uint8_t>(i, k)) * b.at<uint8_t>(j, k);
+      return d / (na_[i] * nb_[j]);
+    };
+    std::vector<std::vector<double>> s(na, std::vector<double>(nb));
+    for (int i = 0; i < na; ++i)
+      for (int j = 0; j < nb; ++j) s[i][j] = cosine(i, j);
+    std::vector<std::pair<uint32_t, uint32_t>> expected;
+    for (int i = 0; i < na; ++i) {
+      int j1 = 0;
+      for (int j = 1; j < nb; ++j)
+        if (s[i][j] > s[i][j1]) j1 = j;
+      double s2 = -2;
+      for (int j = 0; j < nb; ++j)
+        if (j != j1) s2 = std::max(s2, s[i][j]);
+      const double d1 = std::max(0.0, 2 - 2 * s[i][j1]), d2 = std::max(0.0, 2 - 2 * s2);
+      if (s[i][j1] < 0.5 || d1 > 0.64 * d2) continue;
+      int back = 0;
+      for (int k = 1; k < na; ++k)
+        if (s[k][j1] > s[back][j1]) back = k;
+      if (back != i) continue;
+      expected.push_back({static_cast<uint32_t>(i), static_cast<uint32_t>(j1)});
+    }
+    ASSERT_GT(expected.size(), 0u) << na << "x" << nb;
+    ASSERT_EQ(m.size(), expected.size()) << na << "x" << nb;
+    for (size_t k = 0; k < m.size(); ++k) {
+      EXPECT_EQ(m[k].first, expected[k].first) << na << "x" << nb;
+      EXPECT_EQ(m[k].second, expected[k].second) << na << "x" << nb;
+    }
+    // The float path finds the same matches, up to its rounding in near-ties.
+    const auto f = matchDescriptors(toUnitFloat(a), toUnitFloat(b), mo);
+    size_t same = 0;
+    for (size_t x = 0, y = 0; x < m.size() && y < f.size();) {
+      if (m[x] == f[y]) ++same, ++x, ++y;
+      else if (m[x].first < f[y].first) ++x;
+      else ++y;
+    }
+    EXPECT_GE(same, 0.99 * std::max(m.size(), f.size())) << na << "x" << nb;
   }
 }
 

@@ -68,7 +68,7 @@ class MatchStage : public Stage {
         if (i >= n) throw Error(project.dir().string(), "match task plan names photo " + std::to_string(i) + " of " + std::to_string(n));
         if (loaded[i]) continue;
         in.kps[i] = db.readKeypoints(in.images[i].image_id);
-        in.desc[i] = toUnitFloat(db.readDescriptors(in.images[i].image_id));
+        in.desc[i] = prepareForMatching(db.readDescriptors(in.images[i].image_id));
         loaded[i] = true;
       }
     matchBlock(project, plan, t, in, progress);
@@ -97,13 +97,13 @@ class MatchStage : public Stage {
     // Every photo's features in memory: for retrieval, and for tasks run here (a cluster's tasks
     // read the ones they need themselves).
     const auto executor = makeExecutor(project);
-    std::vector<DescriptorMatrix> desc(n);
+    std::vector<MatchDescriptors> desc(n);
     std::vector<std::vector<Keypoint>> kps(n);
     if (mode == PairMode::Retrieval || loops || executor->name() == "local") {
       progress.report(0.0, "loading features");
       for (int i = 0; i < n; ++i) {
         kps[i] = db.readKeypoints(images[i].image_id);
-        desc[i] = toUnitFloat(db.readDescriptors(images[i].image_id));
+        desc[i] = prepareForMatching(db.readDescriptors(images[i].image_id));
       }
     }
     std::vector<std::pair<int, int>> pairs;
@@ -113,7 +113,9 @@ class MatchStage : public Stage {
       ro.images = params.at("retrieval_images").get<int>();
       ro.neighbours = mode == PairMode::Retrieval ? params.at("retrieval_neighbours").get<int>() : params.at("overlap").get<int>();
       ro.wrap = params.at("loop").get<bool>();
-      pairs = retrievalPairs(desc, ro);
+      std::vector<DescriptorMatrix> unit(n);
+      for (int i = 0; i < n; ++i) unit[i] = byteMatchingAvailable() ? toUnitFloat(desc[i].bytes) : desc[i].unit;
+      pairs = retrievalPairs(unit, ro);
     } else {
       pairs = selectPairs(n, mode, params.at("overlap").get<int>(), params.at("loop").get<bool>());
     }
@@ -176,7 +178,7 @@ class MatchStage : public Stage {
   struct MatchInputs {
     std::vector<DbImage> images;  // sorted by name, as the plan's pair indices count them
     std::map<int, Camera> cameras;
-    std::vector<DescriptorMatrix> desc;
+    std::vector<MatchDescriptors> desc;
     std::vector<std::vector<Keypoint>> kps;
   };
 

@@ -1,0 +1,228 @@
+// Descriptor matching with 8-bit dot products (AVX-512 VNNI), chosen at run time: the stored
+// descriptors are bytes, so their dot products are exact in 32-bit integers, and one VNNI
+// instruction does 64 byte multiply-adds where a float FMA does 16. On sceaux's 8000-feature photos
+// the float GEMM was two thirds of the match stage.
+//
+// vpdpbusd multiplies unsigned bytes by signed bytes: the second image's bytes are stored shifted by
+// -128 (b' = b - 128), and a.b = a.b' + 128 * sum(a), exactly.
+// GCC 12 warns inside its own AVX-512 intrinsics (_mm512_undefined_ps as the unused merge source).
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <immintrin.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <cstdint>
+#include <cstring>
+#include <vector>
+
+#include "matching/descriptor_matcher.h"
+
+namespace parallax {
+
+namespace {
+
+constexpr int kDims = 128;
+constexpr int kGroups = kDims / 4;  // 4 bytes per 32-bit lane
+constexpr int kTileRows = 128;      // rows x columns of scores computed, then scanned, while in L2
+constexpr int kTileCols = 1024;     // a multiple of 32 (two 16-column blocks per kernel step)
+
+struct Prepared {
+  std::vector<uint8_t> a;         // rows padded to a multiple of 4 (zero rows), 128 bytes each
+  std::vector<float> ia;          // 1 / |a_i| (0 for zero rows)
+  std::vector<int32_t> a_shift;   // 128 * sum(a_i)
+  std::vector<int8_t> b;          // 16-column blocks: [block][group][column][4 bytes], shifted by -128
+  std::vector<float> ib;          // 1 / |b_j| (0 for padding)
+  int na = 0, nb = 0, nap = 0, nbp = 0;
+};
+
+float inverseNorm(const uint8_t* d) {
+  int64_t s = 0;
+  for (int k = 0; k < kDims; ++k) s += int(d[k]) * int(d[k]);
+  return s > 0 ? static_cast<float>(1.0 / std::sqrt(static_cast<double>(s))) : 0.0f;
+}
+
+void prepare(const cv::Mat& a, const cv::Mat& b, Prepared& p) {
+  p.na = a.rows;
+  p.nb = b.rows;
+  p.nap = (p.na + 3) / 4 * 4;
+  p.nbp = (p.nb + 31) / 32 * 32;
+  p.a.assign(static_cast<size_t>(p.nap) * kDims, 0);
+  p.ia.assign(p.nap, 0.0f);
+  p.a_shift.assign(p.nap, 0);
+  for (int i = 0; i < p.na; ++i) {
+    const uint8_t* d = a.ptr<uint8_t>(i);
+    std::memcpy(&p.a[static_cast<size_t>(i) * kDims], d, kDims);
+    int32_t s = 0;
+    for (int k = 0; k < kDims; ++k) s += d[k];
+    p.a_shift[i] = 128 * s;
+    p.ia[i] = inverseNorm(d);
+  }
+  p.b.assign(static_cast<size_t>(p.nbp) * kDims, static_cast<int8_t>(-128));  // padding: b = 0
+  p.ib.assign(p.nbp, 0.0f);
+  for (int j = 0; j < p.nb; ++j) {
+    const uint8_t* d = b.ptr<uint8_t>(j);
+    int8_t* block = &p.b[static_cast<size_t>(j / 16) * 16 * kDims];
+    const int col = j % 16;
+    for (int g = 0; g < kGroups; ++g)
+      for (int t = 0; t < 4; ++t) block[(g * 16 + col) * 4 + t] = static_cast<int8_t>(int(d[g * 4 + t]) - 128);
+    p.ib[j] = inverseNorm(d);
+  }
+}
+
+// scores[r][c] = (a_r . b_c) / |b_c| for rows [r0, r0 + rows) (a multiple of 4) and columns
+// [c0, c0 + cols) (a multiple of 32), row stride kTileCols.
+__attribute__((target("avx512f,avx512bw,avx512vnni"))) void scoreTile(const Prepared& p, int r0, int rows, int c0, int cols,
+                                                                    float* scores) {
+  for (int r = 0; r < rows; r += 4) {
+    const uint8_t* a0 = &p.a[static_cast<size_t>(r0 + r) * kDims];
+    const __m512i sh0 = _mm512_set1_epi32(p.a_shift[r0 + r]), sh1 = _mm512_set1_epi32(p.a_shift[r0 + r + 1]),
+                  sh2 = _mm512_set1_epi32(p.a_shift[r0 + r + 2]), sh3 = _mm512_set1_epi32(p.a_shift[r0 + r + 3]);
+    for (int c = 0; c < cols; c += 32) {
+      const int8_t* b0 = &p.b[static_cast<size_t>(c0 + c) * kDims];
+      const int8_t* b1 = b0 + 16 * kDims;
+      __m512i s00 = sh0, s01 = sh0, s10 = sh1, s11 = sh1, s20 = sh2, s21 = sh2, s30 = sh3, s31 = sh3;
+      for (int g = 0; g < kGroups; ++g) {
+        const __m512i v0 = _mm512_loadu_si512(b0 + g * 64), v1 = _mm512_loadu_si512(b1 + g * 64);
+        int32_t w;
+        std::memcpy(&w, a0 + g * 4, 4);
+        __m512i x = _mm512_set1_epi32(w);
+        s00 = _mm512_dpbusd_epi32(s00, x, v0);
+        s01 = _mm512_dpbusd_epi32(s01, x, v1);
+        std::memcpy(&w, a0 + kDims + g * 4, 4);
+        x = _mm512_set1_epi32(w);
+        s10 = _mm512_dpbusd_epi32(s10, x, v0);
+        s11 = _mm512_dpbusd_epi32(s11, x, v1);
+        std::memcpy(&w, a0 + 2 * kDims + g * 4, 4);
+        x = _mm512_set1_epi32(w);
+        s20 = _mm512_dpbusd_epi32(s20, x, v0);
+        s21 = _mm512_dpbusd_epi32(s21, x, v1);
+        std::memcpy(&w, a0 + 3 * kDims + g * 4, 4);
+        x = _mm512_set1_epi32(w);
+        s30 = _mm512_dpbusd_epi32(s30, x, v0);
+        s31 = _mm512_dpbusd_epi32(s31, x, v1);
+      }
+      const __m512 ib0 = _mm512_loadu_ps(&p.ib[c0 + c]), ib1 = _mm512_loadu_ps(&p.ib[c0 + c + 16]);
+      float* out = scores + static_cast<size_t>(r) * kTileCols + c;
+      _mm512_storeu_ps(out, _mm512_mul_ps(_mm512_cvtepi32_ps(s00), ib0));
+      _mm512_storeu_ps(out + 16, _mm512_mul_ps(_mm512_cvtepi32_ps(s01), ib1));
+      _mm512_storeu_ps(out + kTileCols, _mm512_mul_ps(_mm512_cvtepi32_ps(s10), ib0));
+      _mm512_storeu_ps(out + kTileCols + 16, _mm512_mul_ps(_mm512_cvtepi32_ps(s11), ib1));
+      _mm512_storeu_ps(out + 2 * kTileCols, _mm512_mul_ps(_mm512_cvtepi32_ps(s20), ib0));
+      _mm512_storeu_ps(out + 2 * kTileCols + 16, _mm512_mul_ps(_mm512_cvtepi32_ps(s21), ib1));
+      _mm512_storeu_ps(out + 3 * kTileCols, _mm512_mul_ps(_mm512_cvtepi32_ps(s30), ib0));
+      _mm512_storeu_ps(out + 3 * kTileCols + 16, _mm512_mul_ps(_mm512_cvtepi32_ps(s31), ib1));
+    }
+  }
+}
+
+// Best so far of one row: the top two scores (in units of |a_i|) and the best one's column.
+struct RowBest {
+  float best = -2.0f, second = -2.0f;
+  int col = -1;
+};
+
+// One pass over a tile's row: best and second per lane with the best's column, and the columns'
+// running maxima of the full score (times 1 / |a_i|) for the cross-check; then merged into the row's
+// best of the earlier tiles (ties keep the lower column, as the float path does).
+__attribute__((target("avx512f,avx512bw,avx512vnni"))) void scanTileRow(const float* row, int c0, int cols, float ia,
+                                                                      float* col_best, RowBest& rb) {
+  __m512 l1 = _mm512_set1_ps(-2.0f), l2 = l1;
+  __m512i li = _mm512_set1_epi32(-1);
+  __m512i jv = _mm512_add_epi32(_mm512_set1_epi32(c0), _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15));
+  const __m512i step = _mm512_set1_epi32(16);
+  const __m512 iav = _mm512_set1_ps(ia);
+  for (int c = 0; c < cols; c += 16) {
+    const int left = cols - c;
+    const __mmask16 m = left >= 16 ? static_cast<__mmask16>(0xFFFF) : static_cast<__mmask16>((1u << left) - 1);
+    const __m512 v = _mm512_mask_loadu_ps(_mm512_set1_ps(-2.0f), m, row + c);
+    float* cb = col_best + c0 + c;
+    _mm512_mask_storeu_ps(cb, m, _mm512_max_ps(_mm512_maskz_loadu_ps(m, cb), _mm512_mul_ps(v, iav)));
+    const __mmask16 gt = _mm512_cmp_ps_mask(v, l1, _CMP_GT_OQ);
+    l2 = _mm512_max_ps(l2, _mm512_min_ps(l1, v));
+    l1 = _mm512_max_ps(l1, v);
+    li = _mm512_mask_mov_epi32(li, gt, jv);
+    jv = _mm512_add_epi32(jv, step);
+  }
+  alignas(64) float b1[16], b2[16];
+  alignas(64) int32_t bi[16];
+  _mm512_store_ps(b1, l1);
+  _mm512_store_ps(b2, l2);
+  _mm512_store_si512(bi, li);
+  int win = 0;
+  for (int l = 1; l < 16; ++l)
+    if (b1[l] > b1[win] || (b1[l] == b1[win] && bi[l] >= 0 && (bi[win] < 0 || bi[l] < bi[win]))) win = l;
+  float s2 = b2[win];
+  for (int l = 0; l < 16; ++l)
+    if (l != win) s2 = std::max(s2, b1[l]);
+  if (b1[win] > rb.best) {
+    rb.second = std::max(rb.best, s2);
+    rb.best = b1[win];
+    rb.col = bi[win];
+  } else {
+    rb.second = std::max(rb.second, b1[win]);
+  }
+}
+
+int64_t byteDot(const uint8_t* a, const uint8_t* b) {
+  int64_t s = 0;
+  for (int k = 0; k < kDims; ++k) s += int(a[k]) * int(b[k]);
+  return s;
+}
+
+}  // namespace
+
+bool byteMatchingAvailable() {
+  // PARALLAX_FLOAT_MATCHING=1 takes the float path here too (benchmarks; the path other CPUs take).
+  static const bool ok = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+                         __builtin_cpu_supports("avx512vnni") && !std::getenv("PARALLAX_FLOAT_MATCHING");
+  return ok;
+}
+
+std::vector<FeatureMatch> matchDescriptorBytesVnni(const cv::Mat& a, const cv::Mat& b, const MatchOptions& opt) {
+  std::vector<FeatureMatch> out;
+  if (a.rows < 2 || b.rows < 2) return out;
+  thread_local Prepared p;
+  thread_local std::vector<float> tile;
+  prepare(a, b, p);
+  tile.resize(static_cast<size_t>(kTileRows) * kTileCols);
+  std::vector<float> col_best(p.nbp, -2.0f);  // best score of each column over all rows
+  std::vector<RowBest> rows(p.na);
+  for (int r0 = 0; r0 < p.nap; r0 += kTileRows) {
+    const int nr = std::min(kTileRows, p.nap - r0);
+    for (int c0 = 0; c0 < p.nbp; c0 += kTileCols) {
+      const int nc = std::min(kTileCols, p.nbp - c0);
+      scoreTile(p, r0, nr, c0, nc, tile.data());
+      const int real_cols = std::min(nc, p.nb - c0);
+      for (int r = 0; r < nr && r0 + r < p.na; ++r)
+        scanTileRow(tile.data() + static_cast<size_t>(r) * kTileCols, c0, real_cols, p.ia[r0 + r], col_best.data(), rows[r0 + r]);
+    }
+  }
+  // The same tests as the float path (descriptor_matcher.cpp), on the same scores.
+  const float min_dot = static_cast<float>(1.0 - 0.5 * opt.max_distance * opt.max_distance);
+  const float ratio2 = static_cast<float>(opt.ratio * opt.ratio);
+  std::vector<char> row_ok(p.na, 0);
+  for (int i = 0; i < p.na; ++i) {
+    const float s1 = rows[i].best * p.ia[i], s2 = rows[i].second * p.ia[i];
+    const float d1 = std::max(0.0f, 2 - 2 * s1), d2 = std::max(0.0f, 2 - 2 * s2);
+    row_ok[i] = (rows[i].col >= 0 && s1 >= min_dot && d1 <= ratio2 * d2) ? 1 : 0;
+  }
+  // Which row holds each column's maximum: the score computed as the scan did, for the rows that passed.
+  std::vector<int> best_a(p.nbp, -1);
+  for (int i = 0; i < p.na; ++i) {
+    if (!row_ok[i]) continue;
+    const int j = rows[i].col;
+    const int32_t dot = static_cast<int32_t>(byteDot(a.ptr<uint8_t>(i), b.ptr<uint8_t>(j)));
+    const float s = static_cast<float>(dot) * p.ib[j] * p.ia[i];
+    if (s >= col_best[j] - 1e-6f) best_a[j] = i;
+  }
+  for (int i = 0; i < p.na; ++i) {
+    if (!row_ok[i]) continue;
+    const int j = rows[i].col;
+    if (opt.cross_check && best_a[j] != i) continue;
+    out.emplace_back(static_cast<uint32_t>(i), static_cast<uint32_t>(j));
+  }
+  return out;
+}
+
+}  // namespace parallax
