@@ -118,8 +118,9 @@ std::pair<int, int> pairIdToImages(uint64_t pid) {
   return {static_cast<int>(pid / kMaxImageId), static_cast<int>(pid % kMaxImageId)};
 }
 
-Database::Database(const std::filesystem::path& path) : path_(path.string()) {
-  if (sqlite3_open_v2(path_.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) != SQLITE_OK) {
+Database::Database(const std::filesystem::path& path, Mode mode) : path_(path.string()), mode_(mode) {
+  const int flags = mode == Mode::ReadOnly ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE;
+  if (sqlite3_open_v2(path_.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
     std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);
     db_ = nullptr;
@@ -127,8 +128,10 @@ Database::Database(const std::filesystem::path& path) : path_(path.string()) {
   }
   sqlite3_busy_timeout(db_, 5000);
   try {
-    exec("PRAGMA journal_mode=WAL;");
-    exec(kSchema);
+    if (mode != Mode::ReadOnly) {
+      exec(mode == Mode::Scratch ? "PRAGMA journal_mode=OFF; PRAGMA synchronous=OFF;" : "PRAGMA journal_mode=WAL;");
+      exec(kSchema);
+    }
     checkColumns();
   } catch (...) {
     sqlite3_close(db_);
@@ -223,7 +226,7 @@ Database::~Database() {
   // At rest the file is a plain rollback-journal database: one file to copy, readable on read-only
   // media and by any COLMAP. (Switching checkpoints the WAL into it and removes -wal and -shm.)
   if (db_) {
-    sqlite3_exec(db_, "PRAGMA journal_mode=DELETE;", nullptr, nullptr, nullptr);
+    if (mode_ != Mode::ReadOnly) sqlite3_exec(db_, "PRAGMA journal_mode=DELETE;", nullptr, nullptr, nullptr);
     sqlite3_close(db_);
   }
 }
@@ -424,7 +427,7 @@ int Database::countRows(const std::string& table) const {
 void writeDatabaseAtomic(const std::filesystem::path& path, const std::function<void(Database&)>& fill) {
   const std::filesystem::path tmp = tempPathFor(path);
   try {
-    Database db(tmp);
+    Database db(tmp, Database::Mode::Scratch);
     db.begin();
     fill(db);
     db.commit();

@@ -49,7 +49,12 @@ std::pair<int, int> pairIdToImages(uint64_t pair_id);
 // open transaction); back to a plain single file when closed.
 class Database {
  public:
-  explicit Database(const std::filesystem::path& path);  // opens or creates; creates the schema
+  // Durable: the project's database (WAL, each commit synced). Scratch: a file written under a
+  // temporary name and renamed when whole (writeDatabaseAtomic), which a failure deletes: no journal
+  // and no syncs while it fills (a stage's task files synced some 30 times each). ReadOnly: a
+  // finished file read back (a task's output): opened read-only, nothing written, nothing synced.
+  enum class Mode { Durable, Scratch, ReadOnly };
+  explicit Database(const std::filesystem::path& path, Mode mode = Mode::Durable);  // opens or creates; creates the schema
   ~Database();
   Database(const Database&) = delete;
   Database& operator=(const Database&) = delete;
@@ -95,6 +100,7 @@ class Database {
   void exec(const std::string& sql) const;
   void checkColumns() const;
   sqlite3* db_ = nullptr;
+  Mode mode_ = Mode::Durable;
   std::string path_;
 };
 

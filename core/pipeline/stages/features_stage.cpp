@@ -90,7 +90,7 @@ class FeaturesStage : public Stage {
       db.setStageStamp("features", project.stage("features").stamp);
       for (size_t t = 0; t < plan.count; ++t) {
         progress.check();
-        const Database tdb(output(t));
+        const Database tdb(output(t), Database::Mode::ReadOnly);
         for (size_t k = t * per; k < std::min(todo.size(), (t + 1) * per); ++k) {
           const int id = todo[k]->image_id;
           const auto kps = tdb.readKeypoints(id);

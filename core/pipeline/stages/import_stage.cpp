@@ -164,7 +164,7 @@ class ImportStage : public Stage {
     const fs::path tmp = tempPathFor(db_path);
     int warned_focal = 0;
     try {
-      Database db(tmp);
+      Database db(tmp, Database::Mode::Scratch);  // renamed into place when whole
       db.begin();
       for (const auto& [key, members] : groups) {
         // The group's focal prior: the median of its images' EXIF priors.

@@ -147,7 +147,7 @@ class MatchStage : public Stage {
       db.setStageStamp("match", project.stage("match").stamp);
       for (size_t t = 0; t < plan.count; ++t) {
         progress.check();
-        const Database tdb(output(t));
+        const Database tdb(output(t), Database::Mode::ReadOnly);
         for (const auto& [ids, m] : tdb.readAllMatches()) db.writeMatches(ids.first, ids.second, m);
         for (const auto& [ids, g] : tdb.readAllTwoViewGeometries()) {
           db.writeTwoViewGeometry(ids.first, ids.second, g);
