@@ -229,14 +229,9 @@ class SlurmExecutor : public Executor {
         logInfo(plan.stage, ": submitted ", todo.size(), " task(s) as Slurm job array ", job);
       }
       // Follow the array until none of its tasks is pending or running.
-      while (true) {
-        try {
-          progress.check();
-        } catch (const Cancelled&) {
-          runProgram({"scancel", job});
-          logInfo(plan.stage, ": cancelled Slurm job ", job);
-          throw;
-        }
+      // One look at the queue and the tasks' records; true when none of the array is left in the queue.
+      const auto look = [&] {
+        progress.check();
         const auto states = activeTasks(job);
         // Each task's record read once per look at the queue.
         std::vector<char> fin(plan.count);
@@ -250,7 +245,18 @@ class SlurmExecutor : public Executor {
                         std::to_string(done) + " of " + std::to_string(plan.count) + " tasks done, " + std::to_string(running) + " running, " +
                             std::to_string(pending) + " pending" + (failed ? ", " + std::to_string(failed) + " failed and submitted again" : "") +
                             " (Slurm job " + job + ")");
-        if (states.empty()) break;
+        return states.empty();
+      };
+      while (true) {
+        bool gone;
+        try {
+          gone = look();  // a cancel may come at any point of it (report() throws too), not only at check()
+        } catch (const Cancelled&) {
+          runProgram({"scancel", job});
+          logInfo(plan.stage, ": cancelled Slurm job ", job);
+          throw;
+        }
+        if (gone) break;
         std::this_thread::sleep_for(poll);
       }
       job.clear();
