@@ -464,7 +464,11 @@ void IncrementalMapper::globalAdjust(Reconstruction& rec, bool final_pass) {
   const bool wait = opt_.refine_distortion == "auto" && !final_pass;
   bo.refine_distortion = bo.refine_distortion && n >= 4 && !wait;
   bo.refine_principal_point = false;
-  bo.max_iterations = final_pass ? opt_.ba_max_iterations : std::min(opt_.ba_max_iterations, 20);
+  // The passes while the model grows stop after 10 iterations: they move the model most of the
+  // way, and the final pass converges anyway (20 -> 10: temple sfm 1.42 -> 1.22 s, sceaux 7.3 ->
+  // 6.2 s, fountain 12.0 -> 9.2 s, with the same accuracy against ground truth; 6 cost the temple
+  // accuracy, 0.19 -> 0.28 % centre error).
+  bo.max_iterations = final_pass ? opt_.ba_max_iterations : std::min(opt_.ba_max_iterations, 10);
   rec.normalize();
   {
     ScopedTiming st(timing_, "global_ba");
