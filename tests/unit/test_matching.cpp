@@ -8,6 +8,20 @@
 
 using namespace parallax;
 
+namespace {
+// Random descriptor bytes up to `top`; every third of b's first na rows a noisy copy of a's row.
+void randomDescriptors(int na, int nb, int top, std::mt19937& rng, cv::Mat& a, cv::Mat& b) {
+  std::uniform_int_distribution<int> u(0, top);
+  a.create(na, 128, CV_8U);
+  b.create(nb, 128, CV_8U);
+  for (int i = 0; i < na; ++i)
+    for (int k = 0; k < 128; ++k) a.at<uint8_t>(i, k) = static_cast<uint8_t>(u(rng));
+  for (int i = 0; i < nb; ++i)
+    for (int k = 0; k < 128; ++k)
+      b.at<uint8_t>(i, k) = static_cast<uint8_t>(i < na && i % 3 == 0 ? std::min(255, a.at<uint8_t>(i, k) + u(rng) / 8) : u(rng));
+}
+}  // namespace
+
 TEST(DescriptorMatcher, FindsPermutedNoisyCopiesAndRejectsAmbiguous) {
   std::mt19937 rng(1);
   std::uniform_int_distribution<int> u(0, 60);
@@ -36,14 +50,9 @@ TEST(DescriptorMatcher, FindsPermutedNoisyCopiesAndRejectsAmbiguous) {
 // search, ratio and distance tests, cross-check; sizes that are not multiples of the lane width.
 TEST(DescriptorMatcher, SameMatchesAsAPlainNearestNeighbourSearch) {
   std::mt19937 rng(7);
-  std::uniform_int_distribution<int> u(0, 40);
   for (const auto& [na, nb] : std::vector<std::pair<int, int>>{{1003, 517}, {37, 2100}, {2, 17}}) {
-    cv::Mat a(na, 128, CV_8U), b(nb, 128, CV_8U);
-    for (int i = 0; i < na; ++i)
-      for (int k = 0; k < 128; ++k) a.at<uint8_t>(i, k) = static_cast<uint8_t>(u(rng));
-    for (int i = 0; i < nb; ++i)
-      for (int k = 0; k < 128; ++k)
-        b.at<uint8_t>(i, k) = static_cast<uint8_t>(i < na && i % 3 == 0 ? std::min(255, a.at<uint8_t>(i, k) + u(rng) / 8) : u(rng));
+    cv::Mat a, b;
+    randomDescriptors(na, nb, 40, rng, a, b);
     const DescriptorMatrix fa = toUnitFloat(a), fb = toUnitFloat(b);
     MatchOptions mo;
     mo.max_distance = 1.0;
@@ -81,13 +90,8 @@ TEST(DescriptorMatcher, EightBitPathMatchesThePlainSearchAndTheFloatPath) {
   if (!byteMatchingAvailable()) GTEST_SKIP() << "this CPU has no AVX-512 VNNI: the float path (tested above) is the one used";
   std::mt19937 rng(11);
   for (const auto& [na, nb, top] : std::vector<std::tuple<int, int, int>>{{1003, 517, 40}, {37, 2100, 255}, {2, 17, 255}, {3001, 1031, 120}}) {
-    std::uniform_int_distribution<int> u(0, top);
-    cv::Mat a(na, 128, CV_8U), b(nb, 128, CV_8U);
-    for (int i = 0; i < na; ++i)
-      for (int k = 0; k < 128; ++k) a.at<uint8_t>(i, k) = static_cast<uint8_t>(u(rng));
-    for (int i = 0; i < nb; ++i)
-      for (int k = 0; k < 128; ++k)
-        b.at<uint8_t>(i, k) = static_cast<uint8_t>(i < na && i % 3 == 0 ? std::min(255, a.at<uint8_t>(i, k) + u(rng) / 8) : u(rng));
+    cv::Mat a, b;
+    randomDescriptors(na, nb, top, rng, a, b);
     if (nb > 20) b.row(3).copyTo(b.row(nb - 1));  // a tie for row 3 of a: the ratio test refuses it
     MatchOptions mo;
     mo.max_distance = 1.0;
