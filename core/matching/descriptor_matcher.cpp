@@ -18,13 +18,11 @@ DescriptorMatrix toUnitFloat(const cv::Mat& desc) {
 }
 
 std::vector<FeatureMatch> matchDescriptors(const DescriptorMatrix& a, const DescriptorMatrix& b, const MatchOptions& opt) {
-  std::vector<FeatureMatch> out;
   const Eigen::Index na = a.rows(), nb = b.rows();
-  if (na < 2 || nb < 2) return out;
+  if (na < 2 || nb < 2) return {};
   constexpr Eigen::Index kBlock = 1024;  // rows per GEMM block: bounded memory (block x nb floats)
   std::vector<int> best_b(na, -1);
   std::vector<float> best_a_score(nb, -2.0f);  // best dot product seen per column
-  std::vector<int> best_a(nb, -1);
   std::vector<char> row_ok(na, 0);
   // Dot-product thresholds equivalent to the distance tests: d^2 = 2 - 2 s.
   const float min_dot = static_cast<float>(1.0 - 0.5 * opt.max_distance * opt.max_distance);
@@ -73,17 +71,22 @@ std::vector<FeatureMatch> matchDescriptors(const DescriptorMatrix& a, const Desc
       row_ok[r0 + i] = (s1 >= min_dot && d1 <= ratio2 * d2) ? 1 : 0;
     }
   }
+  return crossCheckedMatches(row_ok, best_b, best_a_score, [&](int i, int j) { return a.row(i).dot(b.row(j)); }, opt.cross_check);
+}
+
+std::vector<FeatureMatch> crossCheckedMatches(const std::vector<char>& row_ok, const std::vector<int>& best_col,
+                                              const std::vector<float>& col_best, const std::function<float(int, int)>& score,
+                                              bool cross_check) {
   // Which row holds each column's maximum: only needed for the rows that passed the ratio test.
-  for (Eigen::Index i = 0; i < na; ++i) {
+  const int na = static_cast<int>(row_ok.size());
+  std::vector<int> best_row(col_best.size(), -1);
+  for (int i = 0; i < na; ++i)
+    if (row_ok[i] && score(i, best_col[i]) >= col_best[best_col[i]] - 1e-6f) best_row[best_col[i]] = i;
+  std::vector<FeatureMatch> out;
+  for (int i = 0; i < na; ++i) {
     if (!row_ok[i]) continue;
-    const int j = best_b[i];
-    const float s = a.row(i).dot(b.row(j));
-    if (s >= best_a_score[j] - 1e-6f) best_a[j] = static_cast<int>(i);
-  }
-  for (Eigen::Index i = 0; i < na; ++i) {
-    if (!row_ok[i]) continue;
-    const int j = best_b[i];
-    if (opt.cross_check && best_a[j] != i) continue;
+    const int j = best_col[i];
+    if (cross_check && best_row[j] != i) continue;
     out.emplace_back(static_cast<uint32_t>(i), static_cast<uint32_t>(j));
   }
   return out;

@@ -3,6 +3,7 @@
 // float GEMM on unit-length vectors, or exact 8-bit products where the CPU has AVX-512 VNNI), then
 // Lowe's ratio test and the mutual cross-check.
 #include <Eigen/Core>
+#include <functional>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -21,6 +22,13 @@ struct MatchOptions {
 
 DescriptorMatrix toUnitFloat(const cv::Mat& desc_u8);
 std::vector<FeatureMatch> matchDescriptors(const DescriptorMatrix& a, const DescriptorMatrix& b, const MatchOptions& opt);
+
+// Both paths' last step: rows that passed the ratio test, each with its best column, kept when they
+// are their column's best row too (with cross_check). score(i, j) recomputes a row's best score the
+// way the scan did, to compare with col_best (the best score of each column over all rows).
+std::vector<FeatureMatch> crossCheckedMatches(const std::vector<char>& row_ok, const std::vector<int>& best_col,
+                                              const std::vector<float>& col_best, const std::function<float(int, int)>& score,
+                                              bool cross_check);
 
 // Exact 8-bit dot products with AVX-512 VNNI (descriptor_matcher_vnni.cpp), about 4 times the float
 // GEMM's rate; chosen at run time, so a generic build gets it on CPUs that have it.

@@ -36,9 +36,14 @@ struct Prepared {
   int na = 0, nb = 0, nap = 0, nbp = 0;
 };
 
-float inverseNorm(const uint8_t* d) {
+int64_t byteDot(const uint8_t* a, const uint8_t* b) {
   int64_t s = 0;
-  for (int k = 0; k < kDims; ++k) s += int(d[k]) * int(d[k]);
+  for (int k = 0; k < kDims; ++k) s += int(a[k]) * int(b[k]);
+  return s;
+}
+
+float inverseNorm(const uint8_t* d) {
+  const int64_t s = byteDot(d, d);
   return s > 0 ? static_cast<float>(1.0 / std::sqrt(static_cast<double>(s))) : 0.0f;
 }
 
@@ -164,12 +169,6 @@ __attribute__((target("avx512f,avx512bw,avx512vnni"))) void scanTileRow(const fl
   }
 }
 
-int64_t byteDot(const uint8_t* a, const uint8_t* b) {
-  int64_t s = 0;
-  for (int k = 0; k < kDims; ++k) s += int(a[k]) * int(b[k]);
-  return s;
-}
-
 }  // namespace
 
 bool byteMatchingAvailable() {
@@ -180,8 +179,7 @@ bool byteMatchingAvailable() {
 }
 
 std::vector<FeatureMatch> matchDescriptorBytesVnni(const cv::Mat& a, const cv::Mat& b, const MatchOptions& opt) {
-  std::vector<FeatureMatch> out;
-  if (a.rows < 2 || b.rows < 2) return out;
+  if (a.rows < 2 || b.rows < 2) return {};
   thread_local Prepared p;
   thread_local std::vector<float> tile;
   prepare(a, b, p);
@@ -207,22 +205,13 @@ std::vector<FeatureMatch> matchDescriptorBytesVnni(const cv::Mat& a, const cv::M
     const float d1 = std::max(0.0f, 2 - 2 * s1), d2 = std::max(0.0f, 2 - 2 * s2);
     row_ok[i] = (rows[i].col >= 0 && s1 >= min_dot && d1 <= ratio2 * d2) ? 1 : 0;
   }
-  // Which row holds each column's maximum: the score computed as the scan did, for the rows that passed.
-  std::vector<int> best_a(p.nbp, -1);
-  for (int i = 0; i < p.na; ++i) {
-    if (!row_ok[i]) continue;
-    const int j = rows[i].col;
+  std::vector<int> best_col(p.na);
+  for (int i = 0; i < p.na; ++i) best_col[i] = rows[i].col;
+  // The score computed as the scan did: exact integer dot, then the same two products.
+  return crossCheckedMatches(row_ok, best_col, col_best, [&](int i, int j) {
     const int32_t dot = static_cast<int32_t>(byteDot(a.ptr<uint8_t>(i), b.ptr<uint8_t>(j)));
-    const float s = static_cast<float>(dot) * p.ib[j] * p.ia[i];
-    if (s >= col_best[j] - 1e-6f) best_a[j] = i;
-  }
-  for (int i = 0; i < p.na; ++i) {
-    if (!row_ok[i]) continue;
-    const int j = rows[i].col;
-    if (opt.cross_check && best_a[j] != i) continue;
-    out.emplace_back(static_cast<uint32_t>(i), static_cast<uint32_t>(j));
-  }
-  return out;
+    return static_cast<float>(dot) * p.ib[j] * p.ia[i];
+  }, opt.cross_check);
 }
 
 }  // namespace parallax
