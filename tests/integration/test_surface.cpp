@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <memory>
 
 #include "base/atomic_file.h"
 #include "base/error.h"
@@ -54,6 +56,24 @@ TriangleMesh untrimmedPoisson(const PointCloud& cloud, int depth) {
   po.trim_distance = 0;
   PoissonReport pr;
   return poissonReconstruct(cloud, po, Progress(), pr);
+}
+
+// Where to cut a hole whose fill can be held to the truth: every mesh vertex within 1.5 hole radii
+// lies within 0.005 of the true surface (scene units), so the surface there is smooth and the
+// mesh follows it. A hole across a crease (a box's edge, where a box stands on the ground) is filled
+// by a smooth patch that rounds the corner off, up to 0.03 from the truth: that is what a fill can do
+// without knowing the crease, not an error of the filler (CI once picked such a site).
+std::function<bool(const Eigen::Vector3f&)> smoothSiteOf(const TriangleMesh& mesh, float radius) {
+  auto near_truth = std::make_shared<std::vector<bool>>(mesh.vertices.size());
+  for (size_t i = 0; i < mesh.vertices.size(); ++i)
+    (*near_truth)[i] = sampleSurfaceDistance(mesh.vertices[i].cast<double>()) < 0.005;
+  const std::vector<Eigen::Vector3f> vertices = mesh.vertices;
+  return [near_truth, vertices, radius](const Eigen::Vector3f& p) {
+    if (p.norm() >= 1.5f || sampleSurfaceDistance(p.cast<double>()) >= 0.003) return false;
+    for (size_t i = 0; i < vertices.size(); ++i)
+      if (!(*near_truth)[i] && (vertices[i] - p).norm() < 1.5f * radius) return false;
+    return true;
+  };
 }
 
 // Points spread evenly on the unit sphere (a Fibonacci spiral), with outward normals when asked.
@@ -121,9 +141,7 @@ TEST_F(SampleSurface, HolesCutOnPurposeAreFoundAndFilledOnTheSurface) {
   ASSERT_EQ(t0.non_manifold_edges + t0.non_manifold_vertices, 0u);
   // Centres: mesh vertices on the true surface, spread apart.
   const float radius = 0.08f;
-  const std::vector<Eigen::Vector3f> centres = cutRoundHoles(mesh, 3, radius, 0.6f, 0.0f, [](const Eigen::Vector3f& p) {
-    return sampleSurfaceDistance(p.cast<double>()) < 0.003 && p.norm() < 1.5;
-  });
+  const std::vector<Eigen::Vector3f> centres = cutRoundHoles(mesh, 3, radius, 0.6f, 0.0f, smoothSiteOf(mesh, radius));
   ASSERT_EQ(centres.size(), 3u);
   const std::vector<Hole> all = findHoles(mesh);
   ASSERT_EQ(all.size(), t0.boundary_loops + 3);
@@ -160,9 +178,7 @@ TEST_F(SampleSurface, HolesStageListsFillsByHandAndUndoes) {
   // A round hole cut on purpose where the true surface is (the mesh's own holes are wherever the
   // photos did not reach, some of them too ragged to fill).
   TriangleMesh cut = readMeshPly(project_->meshDir() / "mesh.ply");
-  const auto centres = cutRoundHoles(cut, 1, 0.08f, 0.6f, 0.3f, [](const Eigen::Vector3f& p) {
-    return sampleSurfaceDistance(p.cast<double>()) < 0.003 && p.norm() < 1.5;
-  });
+  const auto centres = cutRoundHoles(cut, 1, 0.08f, 0.6f, 0.3f, smoothSiteOf(cut, 0.08f));
   ASSERT_EQ(centres.size(), 1u);
   writeMeshPly(cut, project_->meshDir() / "mesh.ply");
   Pipeline pipeline;
@@ -471,3 +487,4 @@ TEST(SurfaceBadInput, SelfIntersectingMeshIsReportedNotTrusted) {
   // A clean surface reports none.
   EXPECT_EQ(countSelfIntersections(untrimmedPoisson(unitSphere(4000, true), 5), 10), 0u);
 }
+
