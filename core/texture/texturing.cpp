@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cmath>
 #include <numeric>
+#include <unordered_map>
 
 #include "base/error.h"
 #include "base/log.h"
@@ -83,14 +84,10 @@ FacesSeen facesSeenBy(const TriangleMesh& m, const DenseView& view, double min_c
 
 std::vector<cv::Mat> textureMesh(TriangleMesh& m, const std::vector<TextureInput>& views, const TextureOptions& o,
                                  const Progress& progress, TextureReport& report, const std::vector<FacesSeen>* seen) {
-  const int F = static_cast<int>(m.faces.size());
   const int V = static_cast<int>(views.size());
-  if (F == 0) throw Error("texture", "the mesh has no faces");
+  if (m.faces.empty()) throw Error("texture", "the mesh has no faces");
   if (V == 0) throw Error("texture", "no registered photos to take colours from");
-  report = TextureReport();
-  report.faces = F, report.views = V;
-
-  // 1. Which photos see each face, and how well (given, or computed here photo by photo).
+  // Which photos see each face, and how well (given, or computed here photo by photo).
   std::vector<FacesSeen> seen_here;
   if (!seen) {
     progress.report(0.0, "visibility in " + std::to_string(V) + " photos");
@@ -104,7 +101,32 @@ std::vector<cv::Mat> textureMesh(TriangleMesh& m, const std::vector<TextureInput
     });
     seen = &seen_here;
   }
-  if (seen->size() != size_t(V)) throw Error("texture", "the visibility given does not cover every photo");
+  std::vector<DenseView> cameras;
+  std::unordered_map<std::string, cv::Mat> by_name;
+  for (const auto& v : views) cameras.push_back(v.view), by_name[v.view.name] = v.image;
+  const PhotoSource photos = [&by_name](const std::string& name) {
+    const auto it = by_name.find(name);
+    return it == by_name.end() ? cv::Mat() : it->second;
+  };
+  const std::vector<TexturePage> layout = layoutTexture(m, cameras, *seen, o, photos, progress.sub(0.3, 0.6), report);
+  std::vector<cv::Mat> pages;
+  for (size_t p = 0; p < layout.size(); ++p) {
+    progress.report(0.6 + 0.4 * double(p) / double(layout.size()), "drawing atlas page " + std::to_string(p + 1) + " of " + std::to_string(layout.size()));
+    pages.push_back(drawTexturePage(layout[p], photos, progress));
+  }
+  progress.report(1.0, std::to_string(report.charts) + " charts on " + std::to_string(pages.size()) + " page(s)");
+  return pages;
+}
+
+std::vector<TexturePage> layoutTexture(TriangleMesh& m, const std::vector<DenseView>& views, const std::vector<FacesSeen>& seen_views,
+                                       const TextureOptions& o, const PhotoSource& photos, const Progress& progress, TextureReport& report) {
+  const int F = static_cast<int>(m.faces.size());
+  const int V = static_cast<int>(views.size());
+  if (F == 0) throw Error("texture", "the mesh has no faces");
+  if (V == 0) throw Error("texture", "no registered photos to take colours from");
+  report = TextureReport();
+  report.faces = F, report.views = V;
+  const std::vector<FacesSeen>* seen = &seen_views;
   progress.check();
   std::vector<int> cstart(F + 1, 0);
   for (int v = 0; v < V; ++v)
@@ -118,7 +140,6 @@ std::vector<cv::Mat> textureMesh(TriangleMesh& m, const std::vector<TextureInput
     std::vector<int> fill(cstart.begin(), cstart.end() - 1);
     for (int v = 0; v < V; ++v)
       for (const auto& s : (*seen)[v]) cand[fill[s.first]++] = {v, s.second};
-    seen_here.clear();
   }
 
   // 2. Face adjacency through edges.
@@ -140,7 +161,7 @@ std::vector<cv::Mat> textureMesh(TriangleMesh& m, const std::vector<TextureInput
   }
 
   // 3. Labels: best photo per face, then rounds of iterated conditional modes trading quality for seams.
-  progress.report(0.32, "choosing a photo per face");
+  progress.report(0.0, "choosing a photo per face");
   std::vector<int> label(F, -1);
   std::vector<float> best_q(F, 0);
   for (int f = 0; f < F; ++f)
@@ -202,7 +223,7 @@ std::vector<cv::Mat> textureMesh(TriangleMesh& m, const std::vector<TextureInput
   std::vector<Eigen::Vector4f> box(charts, Eigen::Vector4f(1e30f, 1e30f, -1e30f, -1e30f));
   for (int f = 0; f < F; ++f) {
     if (label[f] < 0) continue;
-    const DenseView& view = views[label[f]].view;
+    const DenseView& view = views[label[f]];
     for (int k = 0; k < 3; ++k) {
       Eigen::Vector2d p;
       double z;
@@ -217,7 +238,7 @@ std::vector<cv::Mat> textureMesh(TriangleMesh& m, const std::vector<TextureInput
   for (int f = 0; f < F; ++f)
     if (label[f] >= 0) chart_view[chart[f]] = label[f];
   for (int c = 0; c < charts; ++c) {
-    const DenseView& view = views[chart_view[c]].view;
+    const DenseView& view = views[chart_view[c]];
     Rect& r = rects[c];
     r.chart = c;
     r.x = std::max(0, int(std::floor(box[c][0])) - o.padding);
@@ -259,7 +280,7 @@ std::vector<cv::Mat> textureMesh(TriangleMesh& m, const std::vector<TextureInput
 
   // 7. Seam levelling: a colour offset per (vertex, chart), set at seam vertices to meet the mean of
   // the photos there, and faded into the chart by rounds of neighbour averaging.
-  progress.report(0.4, "levelling colours along seams");
+  progress.report(0.1, "levelling colours along seams");
   std::vector<std::pair<uint64_t, int>> pair_of_corner;  // ((chart, vertex), corner)
   pair_of_corner.reserve(size_t(F) * 3);
   for (int f = 0; f < F; ++f)
@@ -278,12 +299,30 @@ std::vector<cv::Mat> textureMesh(TriangleMesh& m, const std::vector<TextureInput
   pair_of_corner.clear();
   const size_t P = pair_vertex.size();
   std::vector<cv::Vec3f> pair_colour(P), offset(P, cv::Vec3f(0, 0, 0));
-  for (size_t p = 0; p < P; ++p) {
-    const DenseView& view = views[chart_view[pair_chart[p]]].view;
-    Eigen::Vector2d px;
-    double z;
-    view.project(m.vertices[pair_vertex[p]].cast<double>(), &px, &z);
-    pair_colour[p] = sampleBilinear(views[chart_view[pair_chart[p]]].image, px.x(), px.y());
+  {
+    // Each photo some chart uses is read once (by one worker) for the colours at its charts' corners.
+    std::vector<std::vector<size_t>> pairs_of_view(V);
+    for (size_t p = 0; p < P; ++p) pairs_of_view[chart_view[pair_chart[p]]].push_back(p);
+    std::atomic<int> read{0};
+    const int used = int(std::count_if(pairs_of_view.begin(), pairs_of_view.end(), [](const auto& v) { return !v.empty(); }));
+    ThreadPool::global().parallelFor(size_t(V), [&](size_t v) {
+      if (pairs_of_view[v].empty()) return;
+      progress.check();
+      const DenseView& view = views[v];
+      const cv::Mat image = photos(view.name);
+      if (image.empty() || image.type() != CV_8UC3) throw Error(view.name, "cannot read this photo for the texture");
+      if (image.cols != view.width || image.rows != view.height)
+        throw Error(view.name, "its size (" + std::to_string(image.cols) + "x" + std::to_string(image.rows) + ") is not its camera's (" +
+                                   std::to_string(view.width) + "x" + std::to_string(view.height) + ")");
+      for (size_t p : pairs_of_view[v]) {
+        Eigen::Vector2d px;
+        double z;
+        view.project(m.vertices[pair_vertex[p]].cast<double>(), &px, &z);
+        pair_colour[p] = sampleBilinear(image, px.x(), px.y());
+      }
+      const int d = ++read;
+      progress.report(0.1 + 0.8 * d / std::max(1, used), "colours at seams: " + std::to_string(d) + " of " + std::to_string(used) + " photos");
+    });
   }
   std::vector<bool> fixed(P, false);
   if (o.level_seams) {
@@ -325,18 +364,47 @@ std::vector<cv::Mat> textureMesh(TriangleMesh& m, const std::vector<TextureInput
   }
   progress.check();
 
-  // 8. Pages: each chart's rectangle copied from its photo, offsets added inside its faces (and spread
-  // a few pixels beyond, into the padding that filtering reads).
-  progress.report(0.6, "writing " + std::to_string(page_count) + " atlas page(s)");
-  std::vector<cv::Mat> pages(page_count);
-  for (int p = 0; p < page_count; ++p) pages[p] = cv::Mat(side, side, CV_8UC3, cv::Scalar(128, 128, 128));
+  // 8. What each page holds: its charts (photo, rectangles, corners and their offsets), and the uvs.
+  std::vector<TexturePage> pages(page_count);
+  std::vector<std::vector<int>> page_photo(page_count, std::vector<int>(V, -1));
+  for (auto& page : pages) page.side = side, page.cell = cell, page.padding = o.padding, page.level_seams = o.level_seams;
   std::vector<std::vector<int>> chart_faces(charts);
   for (int f = 0; f < F; ++f)
     if (label[f] >= 0) chart_faces[chart[f]].push_back(f);
   m.uvs.assign(size_t(F) * 3, Eigen::Vector2f::Zero());
   m.face_page.assign(F, 0);
   auto toUv = [&](float ax, float ay) { return Eigen::Vector2f((ax + 0.5f) / side, 1.f - (ay + 0.5f) / side); };
-  // Vertex colours of the unseen block: the mesh's own, else neighbours' (filled below).
+  // A chart's (chart, vertex) pairs are one run of the pair list (sorted by chart): its points.
+  std::vector<int> chart_first_pair(charts + 1, int(P));
+  for (size_t p = P; p-- > 0;) chart_first_pair[pair_chart[p]] = int(p);
+  std::vector<Eigen::Vector2f> pair_px(P, Eigen::Vector2f::Zero());
+  for (size_t i = 0; i < corner_pair.size(); ++i)
+    if (corner_pair[i] >= 0) pair_px[corner_pair[i]] = corner_px[i];
+  for (const Rect& r : rects) {
+    if (r.chart < 0) continue;
+    TexturePage& page = pages[r.page];
+    const int view = chart_view[r.chart];
+    int& photo = page_photo[r.page][view];
+    if (photo < 0) photo = int(page.photos.size()), page.photos.push_back(views[view].name);
+    PageChart c;
+    c.photo = photo, c.x = r.x, c.y = r.y, c.w = r.w, c.h = r.h, c.px = r.px, c.py = r.py;
+    const int first = chart_first_pair[r.chart];
+    int last = first;
+    while (last < int(P) && pair_chart[last] == r.chart) ++last;
+    c.points.assign(pair_px.begin() + first, pair_px.begin() + last);
+    c.offsets.assign(offset.begin() + first, offset.begin() + last);
+    c.faces.reserve(chart_faces[r.chart].size());
+    for (int f : chart_faces[r.chart]) {
+      m.face_page[f] = r.page;
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Vector2f& q = corner_px[3 * f + k];
+        m.uvs[3 * f + k] = toUv(q.x() - r.x + r.px, q.y() - r.y + r.py);
+      }
+      c.faces.emplace_back(corner_pair[3 * f] - first, corner_pair[3 * f + 1] - first, corner_pair[3 * f + 2] - first);
+    }
+    page.charts.push_back(std::move(c));
+  }
+  // Vertex colours: the photos' at charted vertices, levelled (the unseen cells take theirs from these).
   std::vector<cv::Vec3f> vertex_colour(m.vertices.size(), cv::Vec3f(0, 0, 0));
   std::vector<bool> vertex_known(m.vertices.size(), false);
   for (size_t p = 0; p < P; ++p)
@@ -345,62 +413,6 @@ std::vector<cv::Mat> textureMesh(TriangleMesh& m, const std::vector<TextureInput
       vertex_colour[pair_vertex[p]] = cv::Vec3f(std::clamp(c[0], 0.f, 255.f), std::clamp(c[1], 0.f, 255.f), std::clamp(c[2], 0.f, 255.f));
       vertex_known[pair_vertex[p]] = true;
     }
-  ThreadPool::global().parallelFor(rects.size(), [&](size_t ri) {
-    const Rect& r = rects[ri];
-    if (r.chart < 0) return;
-    const cv::Mat& image = views[chart_view[r.chart]].image;
-    cv::Mat dst = pages[r.page](cv::Rect(r.px, r.py, r.w, r.h));
-    image(cv::Rect(r.x, r.y, r.w, r.h)).copyTo(dst);
-    for (int f : chart_faces[r.chart]) {
-      m.face_page[f] = r.page;
-      for (int k = 0; k < 3; ++k) {
-        const Eigen::Vector2f& q = corner_px[3 * f + k];
-        m.uvs[3 * f + k] = toUv(q.x() - r.x + r.px, q.y() - r.y + r.py);
-      }
-    }
-    if (!o.level_seams) return;
-    cv::Mat off(r.h, r.w, CV_32FC3, cv::Scalar(0, 0, 0));
-    cv::Mat mask(r.h, r.w, CV_8U, cv::Scalar(0));
-    for (int f : chart_faces[r.chart]) {
-      Eigen::Vector2d a[3];
-      for (int k = 0; k < 3; ++k) a[k] = (corner_px[3 * f + k] - Eigen::Vector2f(r.x, r.y)).cast<double>();
-      const int x0 = std::max(0, int(std::floor(std::min({a[0].x(), a[1].x(), a[2].x()})))), x1 = std::min(r.w - 1, int(std::ceil(std::max({a[0].x(), a[1].x(), a[2].x()}))));
-      const int y0 = std::max(0, int(std::floor(std::min({a[0].y(), a[1].y(), a[2].y()})))), y1 = std::min(r.h - 1, int(std::ceil(std::max({a[0].y(), a[1].y(), a[2].y()}))));
-      const double d = (a[1].y() - a[2].y()) * (a[0].x() - a[2].x()) + (a[2].x() - a[1].x()) * (a[0].y() - a[2].y());
-      if (std::abs(d) < 1e-12) continue;
-      for (int y = y0; y <= y1; ++y)
-        for (int x = x0; x <= x1; ++x) {
-          const double w0 = ((a[1].y() - a[2].y()) * (x - a[2].x()) + (a[2].x() - a[1].x()) * (y - a[2].y())) / d;
-          const double w1 = ((a[2].y() - a[0].y()) * (x - a[2].x()) + (a[0].x() - a[2].x()) * (y - a[2].y())) / d;
-          const double w2 = 1 - w0 - w1;
-          if (w0 < -0.1 || w1 < -0.1 || w2 < -0.1) continue;
-          off.at<cv::Vec3f>(y, x) = offset[corner_pair[3 * f]] * float(w0) + offset[corner_pair[3 * f + 1]] * float(w1) +
-                                    offset[corner_pair[3 * f + 2]] * float(w2);
-          mask.at<uint8_t>(y, x) = 255;
-        }
-    }
-    for (int grow = 0; grow < o.padding + 1; ++grow) {
-      cv::Mat next_mask = mask.clone();
-      for (int y = 0; y < r.h; ++y)
-        for (int x = 0; x < r.w; ++x) {
-          if (mask.at<uint8_t>(y, x)) continue;
-          for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) {
-              const int yy = y + dy, xx = x + dx;
-              if (yy < 0 || xx < 0 || yy >= r.h || xx >= r.w || !mask.at<uint8_t>(yy, xx) || next_mask.at<uint8_t>(y, x)) continue;
-              off.at<cv::Vec3f>(y, x) = off.at<cv::Vec3f>(yy, xx);
-              next_mask.at<uint8_t>(y, x) = 255;
-            }
-        }
-      mask = next_mask;
-    }
-    for (int y = 0; y < r.h; ++y)
-      for (int x = 0; x < r.w; ++x) {
-        cv::Vec3b& px = dst.at<cv::Vec3b>(y, x);
-        const cv::Vec3f& d = off.at<cv::Vec3f>(y, x);
-        for (int c = 0; c < 3; ++c) px[c] = cv::saturate_cast<uint8_t>(px[c] + d[c]);
-      }
-  });
   progress.check();
   // Unseen vertices: the mesh's colours where it has them, else the mean of known neighbours, swept.
   for (size_t v = 0; v < m.vertices.size(); ++v)
@@ -419,8 +431,7 @@ std::vector<cv::Mat> textureMesh(TriangleMesh& m, const std::vector<TextureInput
       const int f = unseen[block * per_block + i];
       const int cx = r.px + (i % block_cols) * cell, cy = r.py + (i / block_cols) * cell;
       const auto& t = m.faces[f];
-      const cv::Vec3f c = (vertex_colour[t[0]] + vertex_colour[t[1]] + vertex_colour[t[2]]) / 3.f;
-      pages[r.page](cv::Rect(cx, cy, cell, cell)).setTo(cv::Scalar(c[0], c[1], c[2]));
+      pages[r.page].cells.push_back({cx, cy, (vertex_colour[t[0]] + vertex_colour[t[1]] + vertex_colour[t[2]]) / 3.f});
       m.face_page[f] = r.page;
       m.uvs[3 * f + 0] = toUv(cx + 1.f, cy + 1.f);
       m.uvs[3 * f + 1] = toUv(cx + 2.f, cy + 1.f);
@@ -433,7 +444,7 @@ std::vector<cv::Mat> textureMesh(TriangleMesh& m, const std::vector<TextureInput
                    cv::saturate_cast<uint8_t>(vertex_colour[v][0])};
   m.pages.clear();
   for (int p = 0; p < page_count; ++p) m.pages.push_back("texture_" + std::to_string(p) + ".png");
-  progress.report(1.0, std::to_string(charts) + " charts on " + std::to_string(page_count) + " page(s)");
+  progress.report(1.0, std::to_string(charts) + " charts laid out on " + std::to_string(page_count) + " page(s)");
   return pages;
 }
 

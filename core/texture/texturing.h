@@ -14,6 +14,7 @@
 #include "base/progress.h"
 #include "mesh/triangle_mesh.h"
 #include "mvs/dense_view.h"
+#include "texture/texture_page.h"
 
 namespace parallax {
 
@@ -46,8 +47,17 @@ struct TextureInput {
 using FacesSeen = std::vector<std::pair<int, float>>;
 FacesSeen facesSeenBy(const TriangleMesh& mesh, const DenseView& view, double min_cos);
 
-// Fills mesh.uvs, face_page and pages (names page_0.png ...) and vertex colours; returns the pages (BGR).
-// `seen`: each view's facesSeenBy, computed elsewhere (tasks); null: computed here.
+// Everything but the pixels: a photo per face, the charts, their places on the pages, the colour
+// offsets along seams. Fills mesh.uvs, face_page, pages (names texture_0.png ...) and vertex colours;
+// returns what each page holds (drawTexturePage draws it). `seen`: each view's facesSeenBy. Each
+// photo a chart uses is read once, through `photos` (for the colours at its charts' corners), and
+// must have its camera's size.
+std::vector<TexturePage> layoutTexture(TriangleMesh& mesh, const std::vector<DenseView>& views, const std::vector<FacesSeen>& seen,
+                                       const TextureOptions& options, const PhotoSource& photos, const Progress& progress,
+                                       TextureReport& report);
+
+// All of it in one process, the photos in memory: layoutTexture, then every page drawn; returns the
+// pages (BGR). `seen`: each view's facesSeenBy, computed elsewhere (tasks); null: computed here.
 std::vector<cv::Mat> textureMesh(TriangleMesh& mesh, const std::vector<TextureInput>& views, const TextureOptions& options,
                                  const Progress& progress, TextureReport& report, const std::vector<FacesSeen>* seen = nullptr);
 

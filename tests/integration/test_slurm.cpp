@@ -333,22 +333,30 @@ TEST_F(Slurm, DenseDepthMapsAndTextureRunAsArraysWithTheLocalResults) {
   EXPECT_EQ(hashFileContent(there / "dense" / "fused.ply"), hashFileContent(here / "dense" / "fused.ply"));
   EXPECT_GT(Project::open(there).stages.at("dense").summary.value("points", 0), 10000);
   EXPECT_FALSE(fs::exists(there / "tasks")) << "the phases' plans are removed once the cloud is fused";
-  // On to the textured model: texture's data term (the faces each photo sees) as one more array,
-  // on a copy of the same hole-filled mesh (meshing is not the same to the bit from run to run).
+  // On to the textured model, on a copy of the same hole-filled mesh (meshing is not the same to
+  // the bit from run to run): texture's data term (the faces each photo sees) as one array, then
+  // the atlas pages (small ones here: several) as another, a page per array task.
   const fs::path textured = dir_->path() / "texture-slurm";
   ASSERT_EQ(runCommand(cliPath() + " -q run --project " + q(here) + " --until holes --mesh.depth 7", &out), 0) << out;
   fs::copy(here, textured, fs::copy_options::recursive);
-  ASSERT_EQ(runCommand(cliPath() + " -q run --project " + q(here) + " --until texture", &out), 0) << out;
-  ASSERT_EQ(runCommand(slurmRun(textured, "texture", blocks), &out), 0) << out;
-  EXPECT_NE(out.find("texture: submitted 6 task(s) as Slurm job array"), std::string::npos) << out;
-  EXPECT_EQ(arrayTasksLogged(cluster_ / "jobcomp.log", "parallax-texture"), 6);
+  const std::string pages = " --texture.max_page_size 256";  // the photos are 240 px here
+  ASSERT_EQ(runCommand(cliPath() + " -q run --project " + q(here) + " --until texture" + pages, &out), 0) << out;
+  const int page_count = Project::open(here).stages.at("texture").summary.at("pages").get<int>();
+  ASSERT_GE(page_count, 2);
+  ASSERT_EQ(runCommand(slurmRun(textured, "texture", blocks + pages), &out), 0) << out;
+  EXPECT_NE(out.find("texture.visibility: submitted 6 task(s) as Slurm job array"), std::string::npos) << out;
+  EXPECT_NE(out.find("texture.pages: submitted " + std::to_string(page_count) + " task(s) as Slurm job array"), std::string::npos) << out;
+  EXPECT_EQ(arrayTasksLogged(cluster_ / "jobcomp.log", "parallax-texture.visibility"), 6);
+  EXPECT_EQ(arrayTasksLogged(cluster_ / "jobcomp.log", "parallax-texture.pages"), page_count);
   size_t files = 0;
   for (const auto& e : fs::directory_iterator(here / "texture")) {
     const fs::path other = textured / "texture" / e.path().filename();
     EXPECT_EQ(hashFileContent(e.path()), fs::exists(other) ? hashFileContent(other) : "missing") << e.path().filename();
     ++files;
   }
-  EXPECT_GE(files, 2u) << "model.ply and at least one texture page";
+  EXPECT_EQ(files, size_t(page_count) + 1) << "model.ply and the texture pages";
+  std::cout << "[ MEASURED ] texture on the cluster: 6 visibility and " << page_count << " page array tasks, " << files
+            << " files compared with the local run's\n";
   EXPECT_FALSE(fs::exists(textured / "tasks"));
 }
 

@@ -6,7 +6,10 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <cstring>
+#include <map>
 #include <memory>
+#include <mutex>
 
 #include "base/atomic_file.h"
 #include "base/error.h"
@@ -239,6 +242,107 @@ TEST_F(SampleSurface, TexturedModelSeenFromAnInputCameraMatchesThePhoto) {
   EXPECT_LT(black, mesh.colors.size() / 1000);
 }
 
+
+TEST_F(SampleSurface, AtlasPagesAreTasksThatDrawWhatOneProcessDraws) {
+  // On a copy, with small pages: several page tasks (tasks/texture.pages/), each drawn from its
+  // layout file and the photos on it, then merged; against the whole texture in one process.
+  Pipeline pipeline;
+  pipeline.runStage(*project_, "holes", {}, Progress());
+  const fs::path copy = dir_->path() / "paged";
+  fs::remove_all(copy);
+  fs::copy(project_->dir(), copy, fs::copy_options::recursive);
+  Project paged = Project::open(copy);
+  const auto r = pipeline.runStage(paged, "texture", {{"max_page_size", 512}}, Progress(), /*force=*/true);
+  const size_t page_count = r.summary.at("pages").get<size_t>();
+  ASSERT_GE(page_count, 3u) << r.summary.dump();
+  EXPECT_FALSE(fs::exists(copy / "tasks")) << "the page tasks are merged and removed";
+  // The same in one process, the photos in memory and read through a counter.
+  TriangleMesh mesh = readMeshPly(paged.meshDir() / "mesh_filled.ply");
+  const std::vector<DenseView> cameras = denseViewsOf(readColmapText(paged.denseDir() / "sparse"));
+  std::map<std::string, cv::Mat> photos;
+  for (const auto& v : cameras) photos[v.name] = cv::imread((paged.denseDir() / "images" / v.name).string(), cv::IMREAD_COLOR);
+  std::mutex m;
+  std::map<std::string, int> reads;
+  const PhotoSource counted = [&](const std::string& name) {
+    std::lock_guard<std::mutex> lock(m);
+    ++reads[name];
+    return photos.at(name);
+  };
+  std::vector<FacesSeen> seen;
+  for (const auto& v : cameras) seen.push_back(facesSeenBy(mesh, v, TextureOptions().min_cos));
+  TextureOptions o;
+  o.page_size = 512;
+  TextureReport report;
+  const std::vector<TexturePage> layout = layoutTexture(mesh, cameras, seen, o, counted, Progress(), report);
+  ASSERT_EQ(layout.size(), page_count);
+  for (const auto& [name, n] : reads) EXPECT_EQ(n, 1) << name << ": a photo is read once to lay the pages out";
+  size_t photos_on_pages = 0, differing = 0;
+  for (size_t p = 0; p < layout.size(); ++p) {
+    // A page's layout survives its file; drawing it reads each of its photos once.
+    EXPECT_EQ(serializeTexturePage(parseTexturePage(serializeTexturePage(layout[p]), "page")), serializeTexturePage(layout[p]));
+    reads.clear();
+    const cv::Mat here = drawTexturePage(layout[p], counted, Progress());
+    EXPECT_EQ(reads.size(), layout[p].photos.size());
+    for (const auto& [name, n] : reads) EXPECT_EQ(n, 1) << name << " on page " << p;
+    photos_on_pages += layout[p].photos.size();
+    const cv::Mat task = cv::imread((copy / "texture" / mesh.pages[p]).string(), cv::IMREAD_COLOR);
+    ASSERT_EQ(task.size(), here.size()) << mesh.pages[p];
+    cv::Mat diff;
+    cv::absdiff(task, here, diff);
+    differing += size_t(cv::countNonZero(diff.reshape(1)));
+  }
+  std::cout << "[ MEASURED ] " << page_count << " atlas pages of 512 px as tasks: " << report.charts << " charts, "
+            << double(photos_on_pages) / double(page_count) << " of " << cameras.size() << " photos per page on average, "
+            << differing << " pixel values differ from the one-process texture\n";
+  EXPECT_EQ(differing, 0u);
+  const TriangleMesh model = readMeshPly(copy / "texture" / "model.ply");
+  ASSERT_EQ(model.uvs.size(), mesh.uvs.size());
+  for (size_t i = 0; i < mesh.uvs.size(); ++i) ASSERT_LT((model.uvs[i] - mesh.uvs[i]).norm(), 1e-6f) << "corner " << i;
+}
+
+TEST(TexturePageFile, DamagedOrForeignBytesAreRefusedWithTheFileNamed) {
+  TexturePage page;
+  page.side = 64;
+  page.photos = {"a.png", "b.png"};
+  PageChart c;
+  c.photo = 1, c.x = 3, c.y = 4, c.w = 10, c.h = 12, c.px = 20, c.py = 30;
+  c.points = {{3, 4}, {12, 4}, {3, 15}};
+  c.offsets = {{1, 2, 3}, {4, 5, 6}, {-7, -8, -9}};
+  c.faces = {{0, 1, 2}};
+  page.charts.push_back(c);
+  page.cells.push_back({0, 0, {10, 20, 30}});
+  const std::string bytes = serializeTexturePage(page);
+  const TexturePage back = parseTexturePage(bytes, "page_0.layout");
+  EXPECT_EQ(back.photos, page.photos);
+  ASSERT_EQ(back.charts.size(), 1u);
+  EXPECT_EQ(back.charts[0].points[1], c.points[1]);
+  EXPECT_EQ(back.charts[0].faces[0], c.faces[0]);
+  EXPECT_EQ(back.charts[0].offsets[2], c.offsets[2]);
+  const auto refused = [](const std::string& b) {
+    try {
+      parseTexturePage(b, "tasks/texture.pages/page_0.layout");
+      return std::string("accepted");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+  };
+  for (size_t cut : {size_t(0), size_t(5), size_t(40), bytes.size() / 2, bytes.size() - 1}) {
+    const std::string why = refused(bytes.substr(0, cut));
+    EXPECT_NE(why.find("page_0.layout"), std::string::npos) << why;
+    EXPECT_NE(why.find("run texture again"), std::string::npos) << why;
+  }
+  std::string foreign = bytes;
+  foreign[6] = '9';
+  EXPECT_NE(refused(foreign).find("another version"), std::string::npos) << refused(foreign);
+  std::string outside = bytes;
+  const int32_t far = 60;  // chart's page x: 60 + 10 > 64
+  std::memcpy(&outside[bytes.find("b.png") + 5 + 4 + 5 * 4], &far, 4);
+  EXPECT_NE(refused(outside).find("outside its page"), std::string::npos) << refused(outside);
+  EXPECT_NE(refused(bytes + "x").find("after its end"), std::string::npos);
+  TexturePage stray = page;
+  stray.charts[0].faces[0] = {0, 1, 3};  // the chart has 3 points
+  EXPECT_NE(refused(serializeTexturePage(stray)).find("not its chart's"), std::string::npos) << refused(serializeTexturePage(stray));
+}
 
 TEST_F(SampleSurface, ExportsOpenInAssimpMeshLabAndBlender) {
   Pipeline pipeline;

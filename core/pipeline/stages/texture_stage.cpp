@@ -2,11 +2,14 @@
 // dense workspace (dense/images, dense/sparse): texture/model.ply (MeshLab's texture layout, vertex
 // colours too) and texture/texture_N.png. The folder is written beside and swapped in whole.
 #include <fstream>
+#include <map>
 #include <opencv2/imgcodecs.hpp>
 
 #include "base/atomic_file.h"
 #include "base/error.h"
+#include "base/hash.h"
 #include "base/log.h"
+#include "base/timer.h"
 #include "io/model_io.h"
 #include "io/ply_mesh.h"
 #include "pipeline/executor.h"
@@ -39,9 +42,11 @@ class TextureStage : public Stage {
   }
   std::vector<std::filesystem::path> outputFolders(const Project& project) const override { return {project.textureDir()}; }
 
-  // Task i: which faces each photo of its block sees, and how well (the data term), from the mesh
-  // and the cameras alone; into tasks/texture/task_i.bin.
+  // Two kinds of task. texture.visibility, task i: which faces each photo of its block sees, and how
+  // well (the data term), from the mesh and the cameras alone. texture.pages, task i: atlas page i,
+  // drawn from its layout (tasks/texture.pages/page_i.layout) and the photos its charts use only.
   void runTask(const Project& project, const TaskPlan& plan, size_t index, const Progress& progress) const override {
+    if (plan.stage == kPagesPlan) return drawPage(project, plan, index, progress);
     const TriangleMesh mesh = readMeshPly(project.meshDir() / "mesh_filled.ply");
     const std::vector<DenseView> views = denseViewsOf(readColmapText(project.denseDir() / "sparse"));
     writeSeen(project, plan, index, views, mesh, progress);
@@ -56,10 +61,12 @@ class TextureStage : public Stage {
     TriangleMesh mesh = readMeshPly(in);
     const Reconstruction rec = readColmapText(model);
     const std::vector<DenseView> cameras = denseViewsOf(rec);
-    // The data term as tasks of a block of photos each (pipeline/executor.h): the part that grows
-    // with photos x faces; choosing a photo per face, the charts and the atlas stay here.
+    if (cameras.empty()) throw Error(model.string(), "no registered cameras: nothing to take colours from");
+    // 1. The data term as tasks of a block of photos each (pipeline/executor.h): the part that grows
+    // with photos x faces.
+    Timer timer;
     TaskPlan plan;
-    plan.stage = "texture";
+    plan.stage = kVisibilityPlan;
     const size_t per = makeExecutor(project)->itemsPerTask(cameras.size(), "views");
     plan.count = (cameras.size() + per - 1) / per;
     plan.data = {{"per_task", per},
@@ -69,22 +76,13 @@ class TextureStage : public Stage {
                  {"cameras", fileStamp(model / "images.txt") + "|" + fileStamp(model / "cameras.txt")},
                  {"holes", project.stage("holes").stamp},
                  {"dense", project.stage("dense").stamp}};
-    const auto output = [&](size_t i) { return taskOutput(project, "texture", i, ".bin"); };
+    const auto output = [&](size_t i) { return taskOutput(project, kVisibilityPlan, i, ".bin"); };
     runTasks(project, plan, [&](size_t i, const Progress& p) { writeSeen(project, plan, i, cameras, mesh, p); }, output,
              progress.sub(0.0, 0.25));
     std::vector<FacesSeen> seen(cameras.size());
     for (size_t t = 0; t < plan.count; ++t) readSeen(output(t), plan, t, mesh, seen);
-    std::vector<TextureInput> views;
-    for (const auto& v : cameras) {
-      const auto path = project.denseDir() / "images" / v.name;
-      cv::Mat image = cv::imread(path.string(), cv::IMREAD_COLOR);
-      if (image.empty()) throw Error(path.string(), "cannot read this undistorted photo");
-      if (image.cols != v.width || image.rows != v.height)
-        throw Error(path.string(), "its size does not match the camera in " + model.string());
-      views.push_back({v, image});
-      progress.check();
-    }
-    if (views.empty()) throw Error(model.string(), "no registered cameras: nothing to take colours from");
+    // 2. Here: a photo per face, the charts, the atlas layout and the seam offsets (each photo read
+    // once, for the colours at its charts' corners).
     TextureOptions o;
     o.smoothness = params.at("smoothness").get<double>();
     o.smoothing_rounds = params.at("smoothing_rounds").get<int>();
@@ -92,23 +90,86 @@ class TextureStage : public Stage {
     o.padding = params.at("padding").get<int>();
     o.level_seams = params.at("level_seams").get<bool>();
     TextureReport report;
-    const std::vector<cv::Mat> pages = textureMesh(mesh, views, o, progress.sub(0.25, 0.95), report, &seen);
-    // Everything goes into a folder beside texture/, swapped in whole when complete.
+    const double visibility_s = timer.seconds();
+    const std::vector<TexturePage> layout = layoutTexture(mesh, cameras, seen, o, photoSource(project, &cameras), progress.sub(0.25, 0.45), report);
+    seen.clear();
+    const double layout_s = timer.seconds();
+    // 3. Each page a task: it reads its layout and the photos on it, and writes the page's PNG.
+    TaskPlan pages;
+    pages.stage = kPagesPlan;
+    pages.count = layout.size();
+    pages.one_at_a_time = true;  // a page uses every core itself (and one page's photos at a time in memory)
+    std::filesystem::create_directories(taskDir(project, kPagesPlan));
+    nlohmann::json hashes = nlohmann::json::array();
+    for (size_t i = 0; i < layout.size(); ++i) {
+      const std::string bytes = serializeTexturePage(layout[i]);
+      const auto file = layoutPath(project, i);
+      // Rewritten only when it changed (a run that follows page jobs still queued sees the same file).
+      if (!std::filesystem::exists(file) || readTextFile(file) != bytes) writeTextAtomic(file, bytes);
+      hashes.push_back(hexHash(fnv1a(bytes)));
+    }
+    pages.data = {{"layouts", hashes}};
+    const auto page_output = [&](size_t i) { return taskOutput(project, kPagesPlan, i, ".png"); };
+    runTasks(project, pages, [&](size_t i, const Progress& p) { drawPage(project, pages, i, p); }, page_output, progress.sub(0.45, 0.95));
+    const double pages_s = timer.seconds();
+    // 4. The merge: the pages and the model into a folder beside texture/, swapped in whole.
     const auto staged = project.dir() / ".texture.staged";
     std::filesystem::remove_all(staged);
     std::filesystem::create_directories(staged);
-    for (size_t p = 0; p < pages.size(); ++p)
-      if (!cv::imwrite((staged / mesh.pages[p]).string(), pages[p]))
-        throw Error((staged / mesh.pages[p]).string(), "cannot write the texture page");
+    for (size_t p = 0; p < layout.size(); ++p) std::filesystem::rename(page_output(p), staged / mesh.pages[p]);
     writeMeshPly(mesh, staged / "model.ply");
     swapInDirectory(staged, project.textureDir());
     clearTasks(project, "texture");
+    logDebug("texture: visibility ", visibility_s, " s, layout ", layout_s - visibility_s, " s, pages ", pages_s - layout_s, " s, merge ",
+             timer.seconds() - pages_s, " s");
     logInfo("texture: ", report.charts, " charts on ", report.pages, " page(s) of ", report.page_width, " px, ",
             report.unseen_faces, " faces no photo sees");
     return report.toJson();
   }
 
  private:
+  static constexpr const char* kVisibilityPlan = "texture.visibility";
+  static constexpr const char* kPagesPlan = "texture.pages";
+
+  static std::filesystem::path layoutPath(const Project& project, size_t i) {
+    return taskDir(project, kPagesPlan) / ("page_" + std::to_string(i) + ".layout");
+  }
+
+  // The undistorted photos of the dense workspace, by name; with the cameras, each checked against
+  // its camera's size.
+  static PhotoSource photoSource(const Project& project, const std::vector<DenseView>* cameras) {
+    std::map<std::string, std::pair<int, int>> sizes;
+    if (cameras)
+      for (const auto& v : *cameras) sizes[v.name] = {v.width, v.height};
+    const auto dir = project.denseDir() / "images";
+    const auto model = project.denseDir() / "sparse";
+    return [dir, model, sizes](const std::string& name) {
+      const auto path = dir / name;
+      cv::Mat image = cv::imread(path.string(), cv::IMREAD_COLOR);
+      if (image.empty()) throw Error(path.string(), "cannot read this undistorted photo");
+      const auto it = sizes.find(name);
+      if (it != sizes.end() && (image.cols != it->second.first || image.rows != it->second.second))
+        throw Error(path.string(), "its size does not match the camera in " + model.string());
+      return image;
+    };
+  }
+
+  // Page task i: its layout (checked against the plan), drawn, written as tasks/texture.pages/task_i.png.
+  static void drawPage(const Project& project, const TaskPlan& plan, size_t index, const Progress& progress) {
+    const auto file = layoutPath(project, index);
+    const auto& hashes = plan.data.at("layouts");
+    if (index >= hashes.size()) throw Error(file.string(), "is not in the texture plan (run texture again)");
+    const std::string bytes = readTextFile(file);
+    if (hexHash(fnv1a(bytes)) != hashes.at(index).get<std::string>())
+      throw Error(file.string(), "is not the layout this texture plan was made with (run texture again)");
+    const TexturePage page = parseTexturePage(bytes, file.string());
+    const cv::Mat image = drawTexturePage(page, photoSource(project, nullptr), progress);
+    std::vector<uchar> png;
+    if (!cv::imencode(".png", image, png)) throw Error(file.string(), "cannot encode its texture page as PNG");
+    writeFileAtomic(taskOutput(project, kPagesPlan, index, ".png"),
+                    [&](std::ostream& os) { os.write(reinterpret_cast<const char*>(png.data()), std::streamsize(png.size())); });
+  }
+
   static std::pair<size_t, size_t> blockOf(const TaskPlan& plan, size_t i) {
     return taskItems(plan.data.at("per_task").get<size_t>(), plan.data.at("views").get<size_t>(), i);
   }
@@ -124,7 +185,7 @@ class TextureStage : public Stage {
       progress.check();
       seen.push_back(facesSeenBy(mesh, views[v], min_cos));
     }
-    writeFileAtomic(taskOutput(project, "texture", index, ".bin"), [&](std::ostream& os) {
+    writeFileAtomic(taskOutput(project, kVisibilityPlan, index, ".bin"), [&](std::ostream& os) {
       for (const auto& s : seen) {
         const uint64_t n = s.size();
         os.write(reinterpret_cast<const char*>(&n), sizeof n);
