@@ -58,6 +58,13 @@ if [ ! -d "$SEEDS/fuzz_image" ]; then
     > "$SEEDS/fuzz_known_cameras/intrinsics"
 fi
 
+# The harnesses write each input to a scratch folder under the temporary directory: keep those in
+# one folder of the build, removed when the run ends (crashed harnesses cannot clean up after themselves).
+case "$OUT" in /*) TMPDIR="$OUT/tmp" ;; *) TMPDIR="$PWD/$OUT/tmp" ;; esac
+export TMPDIR
+rm -rf "$TMPDIR" && mkdir -p "$TMPDIR"
+trap 'rm -rf "$TMPDIR"' EXIT
+
 status=0
 # Every input that once crashed must now pass.
 for h in $HARNESSES; do
