@@ -128,37 +128,78 @@ std::vector<TexturePage> layoutTexture(TriangleMesh& m, const std::vector<DenseV
   report.faces = F, report.views = V;
   const std::vector<FacesSeen>* seen = &seen_views;
   progress.check();
+  // Candidates per face, in view order. Each view's list is in face order (as facesSeenBy makes
+  // it), so blocks of faces are counted and filled in parallel, the same as one pass would.
   std::vector<int> cstart(F + 1, 0);
+  bool in_face_order = true;
   for (int v = 0; v < V; ++v)
-    for (const auto& s : (*seen)[v]) {
-      if (s.first < 0 || s.first >= F) throw Error("texture", "the visibility given names a face the mesh does not have");
-      ++cstart[s.first + 1];
+    for (size_t i = 0; i < (*seen)[v].size(); ++i) {
+      const int f = (*seen)[v][i].first;
+      if (f < 0 || f >= F) throw Error("texture", "the visibility given names a face the mesh does not have");
+      in_face_order = in_face_order && (i == 0 || f > (*seen)[v][i - 1].first);
     }
+  const size_t blocks = in_face_order ? std::min<size_t>(64, size_t(F) / 8192 + 1) : 1;
+  const auto block_face = [&](size_t b) { return int(size_t(F) * b / blocks); };
+  std::vector<std::vector<size_t>> block_at(V, std::vector<size_t>(blocks + 1));
+  for (int v = 0; v < V; ++v) {
+    const FacesSeen& list = (*seen)[v];
+    for (size_t b = 0; b <= blocks; ++b)
+      block_at[v][b] = b == blocks ? list.size()
+                       : b == 0    ? 0
+                                   : size_t(std::lower_bound(list.begin(), list.end(), block_face(b),
+                                                             [](const std::pair<int, float>& a, int f) { return a.first < f; }) -
+                                            list.begin());
+  }
+  ThreadPool::global().parallelFor(blocks, [&](size_t b) {
+    for (int v = 0; v < V; ++v)
+      for (size_t i = block_at[v][b]; i < block_at[v][b + 1]; ++i) ++cstart[(*seen)[v][i].first + 1];
+  });
   std::partial_sum(cstart.begin(), cstart.end(), cstart.begin());
   std::vector<Candidate> cand(cstart.back());
   {
     std::vector<int> fill(cstart.begin(), cstart.end() - 1);
-    for (int v = 0; v < V; ++v)
-      for (const auto& s : (*seen)[v]) cand[fill[s.first]++] = {v, s.second};
+    ThreadPool::global().parallelFor(blocks, [&](size_t b) {
+      for (int v = 0; v < V; ++v)
+        for (size_t i = block_at[v][b]; i < block_at[v][b + 1]; ++i) {
+          const auto& e = (*seen)[v][i];
+          cand[fill[e.first]++] = {v, e.second};
+        }
+    });
   }
 
-  // 2. Face adjacency through edges.
-  std::vector<int> adj(size_t(F) * 3, -1);
+  // 2. Face adjacency through edges, from each vertex's faces. Where more than two faces share an
+  // edge, each corner on it (in corner order) links to the next one's face, the last to the one
+  // before it.
+  const int NV = static_cast<int>(m.vertices.size());
+  std::vector<int> vf_start(NV + 1, 0), vf(size_t(F) * 3);
+  for (int f = 0; f < F; ++f)
+    for (int k = 0; k < 3; ++k) ++vf_start[m.faces[f][k] + 1];
+  std::partial_sum(vf_start.begin(), vf_start.end(), vf_start.begin());
   {
-    std::vector<std::pair<uint64_t, int>> edges;
-    edges.reserve(size_t(F) * 3);
+    std::vector<int> fill(vf_start.begin(), vf_start.end() - 1);
     for (int f = 0; f < F; ++f)
-      for (int k = 0; k < 3; ++k) {
-        const uint32_t a = m.faces[f][k], b = m.faces[f][(k + 1) % 3];
-        edges.emplace_back((uint64_t(std::min(a, b)) << 32) | std::max(a, b), 3 * f + k);
-      }
-    std::sort(edges.begin(), edges.end());
-    for (size_t i = 1; i < edges.size(); ++i)
-      if (edges[i].first == edges[i - 1].first) {
-        adj[edges[i].second] = edges[i - 1].second / 3;
-        adj[edges[i - 1].second] = edges[i].second / 3;
-      }
+      for (int k = 0; k < 3; ++k) vf[fill[m.faces[f][k]]++] = f;  // each vertex's faces in face order
   }
+  std::vector<int> adj(size_t(F) * 3, -1);
+  ThreadPool::global().parallelFor(blocks, [&](size_t blk) {
+    std::vector<int> on_edge;
+    for (int f = block_face(blk); f < block_face(blk + 1); ++f)
+      for (int k = 0; k < 3; ++k) {
+        const int a = m.faces[f][k], b = m.faces[f][(k + 1) % 3];
+        const int lo = std::min(a, b), hi = std::max(a, b);
+        on_edge.clear();
+        for (int i = vf_start[lo]; i < vf_start[lo + 1]; ++i) {
+          const int g = vf[i];
+          if (i > vf_start[lo] && vf[i - 1] == g) continue;  // a face that holds the vertex twice
+          for (int kk = 0; kk < 3; ++kk) {
+            const int c = m.faces[g][kk], d = m.faces[g][(kk + 1) % 3];
+            if (std::min(c, d) == lo && std::max(c, d) == hi) on_edge.push_back(3 * g + kk);
+          }
+        }
+        const size_t j = size_t(std::find(on_edge.begin(), on_edge.end(), 3 * f + k) - on_edge.begin());
+        if (on_edge.size() > 1) adj[3 * f + k] = (j + 1 < on_edge.size() ? on_edge[j + 1] : on_edge[j - 1]) / 3;
+      }
+  });
 
   // 3. Labels: best photo per face, then rounds of iterated conditional modes trading quality for seams.
   progress.report(0.0, "choosing a photo per face");
@@ -281,22 +322,42 @@ std::vector<TexturePage> layoutTexture(TriangleMesh& m, const std::vector<DenseV
   // 7. Seam levelling: a colour offset per (vertex, chart), set at seam vertices to meet the mean of
   // the photos there, and faded into the chart by rounds of neighbour averaging.
   progress.report(0.1, "levelling colours along seams");
-  std::vector<std::pair<uint64_t, int>> pair_of_corner;  // ((chart, vertex), corner)
-  pair_of_corner.reserve(size_t(F) * 3);
-  for (int f = 0; f < F; ++f)
-    if (label[f] >= 0)
-      for (int k = 0; k < 3; ++k) pair_of_corner.emplace_back((uint64_t(chart[f]) << 32) | uint32_t(m.faces[f][k]), 3 * f + k);
-  std::sort(pair_of_corner.begin(), pair_of_corner.end());
-  std::vector<int> corner_pair(size_t(F) * 3, -1);
-  std::vector<int> pair_vertex, pair_chart;
-  for (size_t i = 0; i < pair_of_corner.size(); ++i) {
-    if (i == 0 || pair_of_corner[i].first != pair_of_corner[i - 1].first) {
-      pair_vertex.push_back(int(pair_of_corner[i].first & 0xffffffffu));
-      pair_chart.push_back(int(pair_of_corner[i].first >> 32));
-    }
-    corner_pair[pair_of_corner[i].second] = int(pair_vertex.size()) - 1;
+  // (chart, vertex) pairs, numbered by chart then vertex, from each vertex's faces.
+  std::vector<int> chart_first_pair(charts + 1, 0);
+  std::vector<int> charts_here;
+  const auto chartsAt = [&](int v) {
+    charts_here.clear();
+    for (int i = vf_start[v]; i < vf_start[v + 1]; ++i)
+      if (label[vf[i]] >= 0) charts_here.push_back(chart[vf[i]]);
+    std::sort(charts_here.begin(), charts_here.end());
+    charts_here.erase(std::unique(charts_here.begin(), charts_here.end()), charts_here.end());
+  };
+  for (int v = 0; v < NV; ++v) {
+    chartsAt(v);
+    for (int c : charts_here) ++chart_first_pair[c + 1];
   }
-  pair_of_corner.clear();
+  std::partial_sum(chart_first_pair.begin(), chart_first_pair.end(), chart_first_pair.begin());
+  std::vector<int> corner_pair(size_t(F) * 3, -1);
+  std::vector<int> pair_vertex(chart_first_pair.back()), pair_chart(chart_first_pair.back());
+  {
+    std::vector<int> next(chart_first_pair.begin(), chart_first_pair.end() - 1);
+    std::vector<int> ids;
+    for (int v = 0; v < NV; ++v) {
+      chartsAt(v);
+      ids.resize(charts_here.size());
+      for (size_t i = 0; i < charts_here.size(); ++i) {
+        ids[i] = next[charts_here[i]]++;
+        pair_vertex[ids[i]] = v, pair_chart[ids[i]] = charts_here[i];
+      }
+      for (int i = vf_start[v]; i < vf_start[v + 1]; ++i) {
+        const int g = vf[i];
+        if (label[g] < 0) continue;
+        const int id = ids[size_t(std::lower_bound(charts_here.begin(), charts_here.end(), chart[g]) - charts_here.begin())];
+        for (int k = 0; k < 3; ++k)
+          if (m.faces[g][k] == v) corner_pair[3 * g + k] = id;
+      }
+    }
+  }
   const size_t P = pair_vertex.size();
   std::vector<cv::Vec3f> pair_colour(P), offset(P, cv::Vec3f(0, 0, 0));
   {
@@ -345,21 +406,36 @@ std::vector<TexturePage> layoutTexture(TriangleMesh& m, const std::vector<DenseV
       mean /= float(n);
       for (int i = vstart[v]; i < vstart[v + 1]; ++i) offset[vpairs[i]] = mean - pair_colour[vpairs[i]], fixed[vpairs[i]] = true;
     }
-    std::vector<cv::Vec3f> sum(P);
-    std::vector<float> count(P);
+    // Each pair's neighbours along the faces' edges (with repeats, in the order the edges come),
+    // then rounds in which every free pair takes its neighbours' mean, in parallel.
+    std::vector<int> nb_start(P + 1, 0);
+    for (int f = 0; f < F; ++f)
+      if (label[f] >= 0)
+        for (int k = 0; k < 3; ++k) ++nb_start[corner_pair[3 * f + k] + 1], ++nb_start[corner_pair[3 * f + (k + 1) % 3] + 1];
+    std::partial_sum(nb_start.begin(), nb_start.end(), nb_start.begin());
+    std::vector<int> nb(nb_start.back());
+    {
+      std::vector<int> fill(nb_start.begin(), nb_start.end() - 1);
+      for (int f = 0; f < F; ++f)
+        if (label[f] >= 0)
+          for (int k = 0; k < 3; ++k) {
+            const int a = corner_pair[3 * f + k], b = corner_pair[3 * f + (k + 1) % 3];
+            nb[fill[a]++] = b;
+            nb[fill[b]++] = a;
+          }
+    }
+    std::vector<cv::Vec3f> next(offset);
+    const size_t pair_blocks = std::min<size_t>(64, P / 8192 + 1);
     for (int round = 0; round < o.level_rounds; ++round) {
-      std::fill(sum.begin(), sum.end(), cv::Vec3f(0, 0, 0));
-      std::fill(count.begin(), count.end(), 0.f);
-      for (int f = 0; f < F; ++f) {
-        if (label[f] < 0) continue;
-        for (int k = 0; k < 3; ++k) {
-          const int a = corner_pair[3 * f + k], b = corner_pair[3 * f + (k + 1) % 3];
-          sum[a] += offset[b], count[a] += 1;
-          sum[b] += offset[a], count[b] += 1;
+      ThreadPool::global().parallelFor(pair_blocks, [&](size_t b) {
+        for (size_t p = P * b / pair_blocks; p < P * (b + 1) / pair_blocks; ++p) {
+          if (fixed[p] || nb_start[p + 1] == nb_start[p]) continue;
+          cv::Vec3f sum(0, 0, 0);
+          for (int i = nb_start[p]; i < nb_start[p + 1]; ++i) sum += offset[nb[i]];
+          next[p] = sum / float(nb_start[p + 1] - nb_start[p]);
         }
-      }
-      for (size_t p = 0; p < P; ++p)
-        if (!fixed[p] && count[p] > 0) offset[p] = sum[p] / count[p];
+      });
+      offset.swap(next);  // fixed and isolated pairs are never written: the same in both
     }
   }
   progress.check();
@@ -374,9 +450,7 @@ std::vector<TexturePage> layoutTexture(TriangleMesh& m, const std::vector<DenseV
   m.uvs.assign(size_t(F) * 3, Eigen::Vector2f::Zero());
   m.face_page.assign(F, 0);
   auto toUv = [&](float ax, float ay) { return Eigen::Vector2f((ax + 0.5f) / side, 1.f - (ay + 0.5f) / side); };
-  // A chart's (chart, vertex) pairs are one run of the pair list (sorted by chart): its points.
-  std::vector<int> chart_first_pair(charts + 1, int(P));
-  for (size_t p = P; p-- > 0;) chart_first_pair[pair_chart[p]] = int(p);
+  // A chart's (chart, vertex) pairs are one run of the pair list (numbered by chart): its points.
   std::vector<Eigen::Vector2f> pair_px(P, Eigen::Vector2f::Zero());
   for (size_t i = 0; i < corner_pair.size(); ++i)
     if (corner_pair[i] >= 0) pair_px[corner_pair[i]] = corner_px[i];
@@ -388,9 +462,7 @@ std::vector<TexturePage> layoutTexture(TriangleMesh& m, const std::vector<DenseV
     if (photo < 0) photo = int(page.photos.size()), page.photos.push_back(views[view].name);
     PageChart c;
     c.photo = photo, c.x = r.x, c.y = r.y, c.w = r.w, c.h = r.h, c.px = r.px, c.py = r.py;
-    const int first = chart_first_pair[r.chart];
-    int last = first;
-    while (last < int(P) && pair_chart[last] == r.chart) ++last;
+    const int first = chart_first_pair[r.chart], last = chart_first_pair[r.chart + 1];
     c.points.assign(pair_px.begin() + first, pair_px.begin() + last);
     c.offsets.assign(offset.begin() + first, offset.begin() + last);
     c.faces.reserve(chart_faces[r.chart].size());
