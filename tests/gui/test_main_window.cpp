@@ -518,11 +518,16 @@ class GuiTest : public QObject {
     // A cluster run left its job's record (the window that submitted it was closed): reopening says so.
     fs::create_directories(project_ / "tasks" / "features");
     writeTextAtomic(project_ / "tasks" / "features" / "slurm_job", "4242 0123456789abcdef\n");
+    fs::create_directories(project_ / "tasks" / "texture.pages");
+    writeTextAtomic(project_ / "tasks" / "texture.pages" / "slurm_job", "4243 0123456789abcdef\n");
     MainWindow w;
     w.resize(1200, 800);
     w.show();
     QVERIFY(w.openProject(QString::fromStdString(project_.string())));
-    QVERIFY2(w.statusText().contains("features (Slurm job 4242)") && w.statusText().contains("Run follows those jobs"),
+    // In words: the stages' titles and the phase, not the plans' names.
+    QVERIFY2(w.statusText().contains("Detect features (Slurm job 4242)") && w.statusText().contains("Run follows those jobs"),
+             qPrintable(w.statusText()));
+    QVERIFY2(w.statusText().contains("Texture: texture images (Slurm job 4243)") && !w.statusText().contains("texture.pages"),
              qPrintable(w.statusText()));
     fs::remove_all(project_ / "tasks");
     auto* act = w.findChild<QAction*>("executorSettings");

@@ -1,5 +1,7 @@
 #include "widgets/main_window.h"
 
+#include <map>
+
 #include <QAction>
 #include <QApplication>
 #include <QColorDialog>
@@ -344,6 +346,22 @@ void MainWindow::show3DTab() { tabs_->setCurrentWidget(viewport_); }
 
 void MainWindow::appendLog(const QString& line) { log_->appendPlainText(line); }
 
+// A task plan's name in words: the stage's title, and for a stage of several phases which one
+// ("dense.photometric" -> "Dense cloud: depth maps, first pass").
+QString MainWindow::planInWords(const std::string& plan) const {
+  const Stage* stage = pipeline_.find(planStage(plan));
+  const QString title = stage ? QString::fromStdString(stage->schema().title) : QString::fromStdString(planStage(plan));
+  const std::string phase = plan.find('.') == std::string::npos ? "" : plan.substr(plan.find('.') + 1);
+  static const std::map<std::string, const char*> phases = {{"photometric", "depth maps, first pass"},
+                                                             {"geometric", "depth maps, second pass"},
+                                                             {"pmvs", "groups of photos"},
+                                                             {"visibility", "what each photo sees"},
+                                                             {"pages", "texture images"}};
+  if (phase.empty()) return title;
+  const auto it = phases.find(phase);
+  return tr("%1: %2").arg(title, it != phases.end() ? tr(it->second) : QString::fromStdString(phase));
+}
+
 bool MainWindow::openProject(const QString& dir) {
   try {
     if (!Project::exists(dir.toStdString())) Project::open(dir.toStdString());  // throws "not a Parallax project"
@@ -362,7 +380,7 @@ bool MainWindow::openProject(const QString& dir) {
   showSparse();
   // A cluster run whose window was closed: its jobs may still be queued or running.
   QStringList jobs;
-  for (const auto& [plan, job] : recordedClusterJobs(*project_)) jobs << tr("%1 (Slurm job %2)").arg(QString::fromStdString(plan), QString::fromStdString(job));
+  for (const auto& [plan, job] : recordedClusterJobs(*project_)) jobs << tr("%1 (Slurm job %2)").arg(planInWords(plan), QString::fromStdString(job));
   if (!jobs.isEmpty()) {
     status_->setText(tr("An earlier cluster run did not finish here: %1. Run follows those jobs if they are still in the queue.")
                          .arg(jobs.join(", ")));

@@ -88,6 +88,7 @@ class MainWindow : public QMainWindow {
   void appendLog(const QString& line);
   void addRecent(const QString& dir);
   void updateRecentMenu();
+  QString planInWords(const std::string& plan) const;
 
   Pipeline pipeline_;
   std::unique_ptr<Project> project_;
