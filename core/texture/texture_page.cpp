@@ -69,7 +69,9 @@ class Writer {
   void put(const T& v) {
     out_.append(reinterpret_cast<const char*>(&v), sizeof v);
   }
-  void putBytes(const void* p, size_t n) { out_.append(static_cast<const char*>(p), n); }
+  void putBytes(const void* p, size_t n) {
+    if (n > 0) out_.append(static_cast<const char*>(p), n);  // p may be null when n is 0
+  }
   void reserve(size_t n) { out_.reserve(n); }
   std::string take() { return std::move(out_); }
 
@@ -87,6 +89,7 @@ class Reader {
     return v;
   }
   void getBytes(void* p, size_t n) {
+    if (n == 0) return;  // p may be null (an empty list)
     if (n > bytes_.size() - at_) fail("is cut short");
     std::memcpy(p, bytes_.data() + at_, n);
     at_ += n;

@@ -339,6 +339,10 @@ TEST(TexturePageFile, DamagedOrForeignBytesAreRefusedWithTheFileNamed) {
   std::memcpy(&outside[bytes.find("b.png") + 5 + 4 + 5 * 4], &far, 4);
   EXPECT_NE(refused(outside).find("outside its page"), std::string::npos) << refused(outside);
   EXPECT_NE(refused(bytes + "x").find("after its end"), std::string::npos);
+  TexturePage bare = page;  // a chart with no faces and a page with no cells: empty lists read back
+  bare.charts[0].faces.clear();
+  bare.cells.clear();
+  EXPECT_EQ(parseTexturePage(serializeTexturePage(bare), "bare").charts.at(0).faces.size(), 0u);
   TexturePage stray = page;
   stray.charts[0].faces[0] = {0, 1, 3};  // the chart has 3 points
   EXPECT_NE(refused(serializeTexturePage(stray)).find("not its chart's"), std::string::npos) << refused(serializeTexturePage(stray));
