@@ -85,8 +85,6 @@ FacesSeen facesSeenBy(const TriangleMesh& m, const DenseView& view, double min_c
 std::vector<cv::Mat> textureMesh(TriangleMesh& m, const std::vector<TextureInput>& views, const TextureOptions& o,
                                  const Progress& progress, TextureReport& report, const std::vector<FacesSeen>* seen) {
   const int V = static_cast<int>(views.size());
-  if (m.faces.empty()) throw Error("texture", "the mesh has no faces");
-  if (V == 0) throw Error("texture", "no registered photos to take colours from");
   // Which photos see each face, and how well (given, or computed here photo by photo).
   std::vector<FacesSeen> seen_here;
   if (!seen) {
@@ -118,7 +116,7 @@ std::vector<cv::Mat> textureMesh(TriangleMesh& m, const std::vector<TextureInput
   return pages;
 }
 
-std::vector<TexturePage> layoutTexture(TriangleMesh& m, const std::vector<DenseView>& views, const std::vector<FacesSeen>& seen_views,
+std::vector<TexturePage> layoutTexture(TriangleMesh& m, const std::vector<DenseView>& views, const std::vector<FacesSeen>& seen,
                                        const TextureOptions& o, const PhotoSource& photos, const Progress& progress, TextureReport& report) {
   const int F = static_cast<int>(m.faces.size());
   const int V = static_cast<int>(views.size());
@@ -126,23 +124,23 @@ std::vector<TexturePage> layoutTexture(TriangleMesh& m, const std::vector<DenseV
   if (V == 0) throw Error("texture", "no registered photos to take colours from");
   report = TextureReport();
   report.faces = F, report.views = V;
-  const std::vector<FacesSeen>* seen = &seen_views;
+  if (seen.size() != size_t(V)) throw Error("texture", "the visibility given does not cover every photo");
   progress.check();
   // Candidates per face, in view order. Each view's list is in face order (as facesSeenBy makes
   // it), so blocks of faces are counted and filled in parallel, the same as one pass would.
   std::vector<int> cstart(F + 1, 0);
   bool in_face_order = true;
   for (int v = 0; v < V; ++v)
-    for (size_t i = 0; i < (*seen)[v].size(); ++i) {
-      const int f = (*seen)[v][i].first;
+    for (size_t i = 0; i < seen[v].size(); ++i) {
+      const int f = seen[v][i].first;
       if (f < 0 || f >= F) throw Error("texture", "the visibility given names a face the mesh does not have");
-      in_face_order = in_face_order && (i == 0 || f > (*seen)[v][i - 1].first);
+      in_face_order = in_face_order && (i == 0 || f > seen[v][i - 1].first);
     }
   const size_t blocks = in_face_order ? std::min<size_t>(64, size_t(F) / 8192 + 1) : 1;
   const auto block_face = [&](size_t b) { return int(size_t(F) * b / blocks); };
   std::vector<std::vector<size_t>> block_at(V, std::vector<size_t>(blocks + 1));
   for (int v = 0; v < V; ++v) {
-    const FacesSeen& list = (*seen)[v];
+    const FacesSeen& list = seen[v];
     for (size_t b = 0; b <= blocks; ++b)
       block_at[v][b] = b == blocks ? list.size()
                        : b == 0    ? 0
@@ -152,7 +150,7 @@ std::vector<TexturePage> layoutTexture(TriangleMesh& m, const std::vector<DenseV
   }
   ThreadPool::global().parallelFor(blocks, [&](size_t b) {
     for (int v = 0; v < V; ++v)
-      for (size_t i = block_at[v][b]; i < block_at[v][b + 1]; ++i) ++cstart[(*seen)[v][i].first + 1];
+      for (size_t i = block_at[v][b]; i < block_at[v][b + 1]; ++i) ++cstart[seen[v][i].first + 1];
   });
   std::partial_sum(cstart.begin(), cstart.end(), cstart.begin());
   std::vector<Candidate> cand(cstart.back());
@@ -161,7 +159,7 @@ std::vector<TexturePage> layoutTexture(TriangleMesh& m, const std::vector<DenseV
     ThreadPool::global().parallelFor(blocks, [&](size_t b) {
       for (int v = 0; v < V; ++v)
         for (size_t i = block_at[v][b]; i < block_at[v][b + 1]; ++i) {
-          const auto& e = (*seen)[v][i];
+          const auto& e = seen[v][i];
           cand[fill[e.first]++] = {v, e.second};
         }
     });
@@ -323,36 +321,34 @@ std::vector<TexturePage> layoutTexture(TriangleMesh& m, const std::vector<DenseV
   // the photos there, and faded into the chart by rounds of neighbour averaging.
   progress.report(0.1, "levelling colours along seams");
   // (chart, vertex) pairs, numbered by chart then vertex, from each vertex's faces.
+  // Each vertex's charts (sorted, once), then the pairs' numbers.
+  std::vector<int> vc_start(NV + 1, 0), vc;
+  vc.reserve(size_t(F) * 3);
   std::vector<int> chart_first_pair(charts + 1, 0);
-  std::vector<int> charts_here;
-  const auto chartsAt = [&](int v) {
-    charts_here.clear();
-    for (int i = vf_start[v]; i < vf_start[v + 1]; ++i)
-      if (label[vf[i]] >= 0) charts_here.push_back(chart[vf[i]]);
-    std::sort(charts_here.begin(), charts_here.end());
-    charts_here.erase(std::unique(charts_here.begin(), charts_here.end()), charts_here.end());
-  };
   for (int v = 0; v < NV; ++v) {
-    chartsAt(v);
-    for (int c : charts_here) ++chart_first_pair[c + 1];
+    const size_t from = vc.size();
+    for (int i = vf_start[v]; i < vf_start[v + 1]; ++i)
+      if (label[vf[i]] >= 0) vc.push_back(chart[vf[i]]);
+    std::sort(vc.begin() + long(from), vc.end());
+    vc.erase(std::unique(vc.begin() + long(from), vc.end()), vc.end());
+    vc_start[v + 1] = int(vc.size());
+    for (size_t i = from; i < vc.size(); ++i) ++chart_first_pair[vc[i] + 1];
   }
   std::partial_sum(chart_first_pair.begin(), chart_first_pair.end(), chart_first_pair.begin());
   std::vector<int> corner_pair(size_t(F) * 3, -1);
   std::vector<int> pair_vertex(chart_first_pair.back()), pair_chart(chart_first_pair.back());
   {
     std::vector<int> next(chart_first_pair.begin(), chart_first_pair.end() - 1);
-    std::vector<int> ids;
+    std::vector<int> ids(vc.size());  // the pair of (vc[i], its vertex)
     for (int v = 0; v < NV; ++v) {
-      chartsAt(v);
-      ids.resize(charts_here.size());
-      for (size_t i = 0; i < charts_here.size(); ++i) {
-        ids[i] = next[charts_here[i]]++;
-        pair_vertex[ids[i]] = v, pair_chart[ids[i]] = charts_here[i];
+      for (int i = vc_start[v]; i < vc_start[v + 1]; ++i) {
+        ids[i] = next[vc[i]]++;
+        pair_vertex[ids[i]] = v, pair_chart[ids[i]] = vc[i];
       }
       for (int i = vf_start[v]; i < vf_start[v + 1]; ++i) {
         const int g = vf[i];
         if (label[g] < 0) continue;
-        const int id = ids[size_t(std::lower_bound(charts_here.begin(), charts_here.end(), chart[g]) - charts_here.begin())];
+        const int id = ids[size_t(std::lower_bound(vc.begin() + vc_start[v], vc.begin() + vc_start[v + 1], chart[g]) - vc.begin())];
         for (int k = 0; k < 3; ++k)
           if (m.faces[g][k] == v) corner_pair[3 * g + k] = id;
       }
