@@ -25,6 +25,7 @@ test -x /usr/bin/parallax
 test -f /usr/share/applications/parallax.desktop
 test -f /usr/share/icons/hicolor/scalable/apps/parallax.svg
 test -f /usr/lib/parallax/libparallax_open3d.so
+test -x /usr/lib/parallax/parallax-render
 # The installed CLI finds its meshing module (/usr/lib/parallax) and meshes a sphere of points.
 tmp=$(mktemp -d); trap '$SUDO apt-get remove -y -qq parallax >/dev/null || true; rm -rf "$tmp"' EXIT
 python3 - "$tmp/sphere.ply" <<'PY'
@@ -40,6 +41,9 @@ with open(sys.argv[1], "w") as f:
 PY
 /usr/bin/parallax-cli mesh-cloud "$tmp/sphere.ply" --out "$tmp/sphere_mesh.ply" --mesh.depth 6 -q
 test -s "$tmp/sphere_mesh.ply"
+# ... and its offscreen renderer (/usr/lib/parallax/parallax-render), which draws that mesh.
+/usr/bin/parallax-cli render "$tmp/sphere_mesh.ply" --out "$tmp/sphere.png" --size 128x96
+test -s "$tmp/sphere.png"
 version=$(/usr/bin/parallax-cli --version)
 echo "installed: $version"
 case "$version" in

@@ -6,6 +6,7 @@
 
 #include "base/error.h"
 #include "base/log.h"
+#include "base/memory_tuning.h"
 #include "base/openmp_wait.h"
 #include "base/thread_pool.h"
 #include "commands.h"
@@ -18,6 +19,7 @@ using namespace parallax::cli;
 
 int main(int argc, char** argv) {
   restartWithPassiveOpenMpWait();
+  tuneMemoryAllocator();
   installInterruptHandler();
   Pipeline pipeline;
   CLI::App app{"Parallax: photos to 3D models (batch tool)"};

@@ -7,12 +7,14 @@
 #include <QSurfaceFormat>
 #include <QVTKOpenGLNativeWidget.h>
 
+#include "base/memory_tuning.h"
 #include "base/openmp_wait.h"
 #include "widgets/main_window.h"
 #include "widgets/viewport.h"
 
 int main(int argc, char** argv) {
   parallax::restartWithPassiveOpenMpWait();
+  parallax::tuneMemoryAllocator();
   // VTK's widget needs its OpenGL format before the application exists.
   QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
   QApplication app(argc, argv);

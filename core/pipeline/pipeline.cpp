@@ -3,6 +3,7 @@
 #include "base/error.h"
 #include "base/hash.h"
 #include "base/log.h"
+#include "base/memory_tuning.h"
 #include "base/file_digest.h"
 #include "base/timer.h"
 #include "io/database.h"
@@ -189,6 +190,10 @@ Pipeline::RunResult Pipeline::runStage(Project& project, const std::string& stag
   }
   if (rec.status == "done" && !force) logInfo(stage, ": running again: ", why);
   next.stage(stage).stamp = newStamp();
+  // What the stage freed goes back to the system when it ends (the GUI lives on after it).
+  struct ReleaseFreeMemoryAtEnd {
+    ~ReleaseFreeMemoryAtEnd() { releaseFreeMemory(); }
+  } release_at_end;
   Timer timer;
   try {
     result.summary = s->run(next, params, progress);

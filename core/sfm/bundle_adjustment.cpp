@@ -206,7 +206,7 @@ BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& opt, const 
   so.max_num_iterations = opt.max_iterations;
   so.num_threads = opt.num_threads > 0 ? opt.num_threads : ThreadPool::global().size();
   if (static_cast<int>(moving) > opt.threads_above_images) so.num_threads = ThreadPool::global().size();
-  so.function_tolerance = 1e-6;
+  so.function_tolerance = opt.function_tolerance;
   so.gradient_tolerance = 1e-10;
   so.parameter_tolerance = 1e-8;
   // Dense Schur for small problems; sparse Cholesky of the reduced camera system up to

@@ -14,6 +14,7 @@ struct BundleOptions {
   bool refine_k2 = true;          // with refine_distortion; false keeps k2 fixed
   double loss_scale = 1.0;  // pixels
   int max_iterations = 100;
+  double function_tolerance = 1e-6;  // stop when an iteration lowers the cost by less than this share
   // One thread for small problems: Ceres's threaded evaluation and Schur elimination sum in
   // varying order (results differ in the last bits from run to run) and measured no faster there
   // (fountain, 11 images: 16.3 s vs 16.2 s). Problems with more than threads_above_images

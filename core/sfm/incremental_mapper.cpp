@@ -469,6 +469,7 @@ void IncrementalMapper::globalAdjust(Reconstruction& rec, bool final_pass) {
   // 6.2 s, fountain 12.0 -> 9.2 s, with the same accuracy against ground truth; 6 cost the temple
   // accuracy, 0.19 -> 0.28 % centre error).
   bo.max_iterations = final_pass ? opt_.ba_max_iterations : std::min(opt_.ba_max_iterations, 10);
+  bo.function_tolerance = whole_model_tolerance_;
   rec.normalize();
   {
     ScopedTiming st(timing_, "global_ba");
@@ -487,6 +488,7 @@ void IncrementalMapper::finalAdjust(Reconstruction& rec) {
   distortionMode(trial, &bo);
   bo.refine_principal_point = true;
   bo.max_iterations = opt_.ba_max_iterations;
+  bo.function_tolerance = whole_model_tolerance_;
   {
     ScopedTiming st(timing_, "principal_point");
     bundleAdjust(trial, bo);
@@ -499,6 +501,12 @@ void IncrementalMapper::finalAdjust(Reconstruction& rec) {
 }
 
 std::vector<Reconstruction> IncrementalMapper::run(const Progress& progress) {
+  // The incremental model is already close when it is adjusted as a whole: stopping at a relative
+  // cost change of 1e-5 rather than 1e-6 halves the final passes (temple 33 -> 15 iterations) with
+  // the same accuracy on every data set (temple centre error 0.189 -> 0.186 %, fountain 0.057 ->
+  // 0.058 %, KITTI's frame-to-frame errors unchanged). The global mapper keeps 1e-6: its
+  // adjustments start far off (KITTI 0.19 -> 0.37 % with 1e-5).
+  whole_model_tolerance_ = 1e-5;
   {
     ScopedTiming st(timing_, "self_calibrate");
     selfCalibrate();
@@ -537,8 +545,11 @@ std::vector<Reconstruction> IncrementalMapper::run(const Progress& progress) {
         }
         registered = true;
         triangulateImage(rec, id);
-        localAdjust(rec, id);
-        if (rec.numRegistered() >= last_global * opt_.global_ba_growth || rec.numRegistered() <= 4) {
+        // The local adjustment is left out where a global one follows at once (temple: 5 of 16,
+        // 0.1 s, centre error 0.187 -> 0.179 %).
+        const bool global = rec.numRegistered() >= last_global * opt_.global_ba_growth || rec.numRegistered() <= 4;
+        if (!global) localAdjust(rec, id);
+        if (global) {
           globalAdjust(rec, false);
           completeAndMerge(rec);
           for (int rid : rec.registeredIds()) triangulateImage(rec, rid);
@@ -549,10 +560,10 @@ std::vector<Reconstruction> IncrementalMapper::run(const Progress& progress) {
       }
       if (!registered) break;
     }
-    // Final refinement: everything free, tracks completed, principal point if asked.
-    // (A short pass first: the full one follows in finalAdjust, once the tracks are complete.)
+    // Final refinement: tracks completed, then everything free, principal point if asked. (A short
+    // global pass before completing the tracks changed nothing measurable: temple 0.1893 % centre
+    // error with it, 0.1893 % without, 0.13 s.)
     progress.check();
-    globalAdjust(rec, false);
     completeAndMerge(rec);
     for (int rid : rec.registeredIds()) triangulateImage(rec, rid);
     finalAdjust(rec);
@@ -574,6 +585,7 @@ std::vector<Reconstruction> IncrementalMapper::run(const Progress& progress) {
 namespace parallax {
 
 std::vector<Reconstruction> IncrementalMapper::runGlobal(const Progress& progress) {
+  whole_model_tolerance_ = 1e-6;
   {
     ScopedTiming st(timing_, "self_calibrate");
     selfCalibrate();

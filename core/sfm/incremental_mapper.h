@@ -86,6 +86,7 @@ class IncrementalMapper {
   MapperOptions opt_;
   // Seconds spent per step, logged at the end (where the time goes).
   std::map<std::string, double> timing_;
+  double whole_model_tolerance_ = 1e-6;  // Ceres function tolerance of the whole-model adjustments (see run)
   std::map<int, double> self_calibrated_;
 };
 

@@ -12,6 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "base/error.h"
+#include "base/memory_tuning.h"
 #include "base/openmp_wait.h"
 #include "io/model_io.h"
 #include "io/ply_mesh.h"
@@ -100,6 +101,7 @@ int runCommand(const std::string& cmd, std::string* output) {
 
 // Test binaries mesh in-process: the same OpenMP wait policy as the applications (base/openmp_wait.h).
 [[maybe_unused]] const bool kPassiveOpenMp = (restartWithPassiveOpenMpWait(), true);
+[[maybe_unused]] const bool kMemoryTuned = tuneMemoryAllocator();
 
 std::string cliPath() { return PARALLAX_CLI; }
 

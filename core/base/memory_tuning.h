@@ -1,0 +1,25 @@
+#pragma once
+// The C library's allocator, set for this program's way of using memory. Image pyramids, depth
+// maps and descriptor blocks are buffers of megabytes, allocated and freed again for every photo.
+// With glibc's defaults each thread gets its own arena, whose heaps are unmapped when they empty,
+// so every photo's buffers are fresh pages, and each first touch of a 4 KB page is a page fault.
+// On virtual machines a fault is dear (about 10 us measured on the CI machine's kind): the temple's
+// sparse run took 77,000 of them, a quarter of its CPU time in the kernel.
+//
+// So, before any library starts (from the executable's .preinit_array): one arena for every
+// thread (each thread keeps its own cache of small blocks, so they rarely wait for each other), the
+// heap reserved ahead in one piece and marked for transparent huge pages (2 MB pages: a 5 MB buffer
+// is three faults instead of 1,200), and kept rather than given back after every photo. Skipped
+// under a sanitizer (it brings its own allocator), when the address space is limited (ulimit -v:
+// a reservation would count against it), or when PARALLAX_DEFAULT_MALLOC is set.
+
+namespace parallax {
+
+// Links the tuning into the program (call it first thing in main); the work itself has run by
+// then, from .preinit_array. Returns whether the tuning is in effect.
+bool tuneMemoryAllocator();
+
+// Hands free memory above the reserved heap back to the system (after a long stage).
+void releaseFreeMemory();
+
+}  // namespace parallax
