@@ -34,6 +34,10 @@ find_package(Ceres REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
+# Photos are read and written with these directly (core/io/image_codec.h), not through OpenCV.
+find_package(PNG REQUIRED)
+find_package(JPEG REQUIRED)
+find_package(TIFF REQUIRED)
 # Surface: Open3D (screened Poisson), CGAL (hole filling), OpenMesh (decimation), assimp (export).
 find_package(Open3D REQUIRED)
 find_package(CGAL REQUIRED)

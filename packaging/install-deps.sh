@@ -7,7 +7,7 @@ PKGS=(
   build-essential cmake ninja-build ccache pkg-config file
   libopencv-dev libopencv-contrib-dev libeigen3-dev libceres-dev libsqlite3-dev libexiv2-dev
   nlohmann-json3-dev libcli11-dev libgtest-dev libtbb-dev libnanoflann-dev
-  libxxhash-dev libjpeg-dev zlib1g-dev libcgal-dev libopenmesh-dev libassimp-dev libopen3d-dev
+  libxxhash-dev libjpeg-dev libpng-dev libtiff-dev zlib1g-dev libcgal-dev libopenmesh-dev libassimp-dev libopen3d-dev
   meshlab blender python3-numpy assimp-utils
   qtbase5-dev libvtk9-dev libvtk9-qt-dev libosmesa6-dev
   xvfb xauth libgl1-mesa-dri fonts-dejavu-core

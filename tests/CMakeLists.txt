@@ -3,7 +3,8 @@ find_package(GTest REQUIRED)
 # Shared helpers: dataset location, temp folders, running the pipeline.
 add_library(parallax_testlib STATIC support/test_support.cpp)
 target_include_directories(parallax_testlib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(parallax_testlib PUBLIC parallax_core GTest::gtest PRIVATE PkgConfig::SQLITE3)
+# Tests read and write pictures with OpenCV too: an independent check of core/io/image_codec.
+target_link_libraries(parallax_testlib PUBLIC parallax_core ${OpenCV_LIBS} GTest::gtest PRIVATE PkgConfig::SQLITE3)
 target_compile_definitions(parallax_testlib PUBLIC
   PARALLAX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PARALLAX_CLI="$<TARGET_FILE:parallax-cli>")
@@ -22,7 +23,7 @@ endfunction()
 
 parallax_test(unit_tests
   unit/test_camera.cpp unit/test_geometry.cpp unit/test_bundle_adjustment.cpp unit/test_params.cpp
-  unit/test_database.cpp unit/test_matching.cpp unit/test_project.cpp unit/test_model_io.cpp unit/test_features.cpp unit/test_pose_eval.cpp unit/test_image_metadata.cpp unit/test_mvs.cpp unit/test_stereo.cpp unit/test_retrieval.cpp unit/test_motion_averaging.cpp unit/test_next_best_view.cpp)
+  unit/test_database.cpp unit/test_matching.cpp unit/test_project.cpp unit/test_model_io.cpp unit/test_features.cpp unit/test_pose_eval.cpp unit/test_image_metadata.cpp unit/test_image_codec.cpp unit/test_mvs.cpp unit/test_stereo.cpp unit/test_retrieval.cpp unit/test_motion_averaging.cpp unit/test_next_best_view.cpp)
 target_link_libraries(unit_tests PRIVATE PkgConfig::EXIV2)
 parallax_test(sample_sfm_test integration/test_sample_sfm.cpp)
 parallax_test(bad_input_test integration/test_bad_input.cpp)

@@ -15,7 +15,7 @@ namespace fs = std::filesystem;
 // Calls write(stream) on a temp file, flushes, checks for errors, renames to path.
 void writeFileAtomic(const fs::path& path, const std::function<void(std::ostream&)>& write);
 void writeTextAtomic(const fs::path& path, const std::string& text);
-// For writers that need a path (OpenCV imwrite, SQLite): they write tmp, we rename.
+// For writers that need a path (libtiff, SQLite): they write tmp, we rename.
 void commitAtomic(const fs::path& tmp, const fs::path& path);
 fs::path tempPathFor(const fs::path& path);
 // Throws why writing `path` failed, in words, after `context: prefix`: DiskFull with "no space left

@@ -1,10 +1,10 @@
+#include "io/image_codec.h"
 #include "eval/disparity_eval.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include <opencv2/imgcodecs.hpp>
 
 #include "stereo/disparity.h"
 
@@ -13,8 +13,7 @@
 namespace parallax {
 
 cv::Mat readGroundTruthDisparity(const std::filesystem::path& path, double scale) {
-  const cv::Mat raw = cv::imread(path.string(), cv::IMREAD_GRAYSCALE);
-  if (raw.empty()) throw Error(path.string(), "cannot read this disparity image");
+  const cv::Mat raw = readImage(path, ImageMode::Grey);
   cv::Mat d;
   raw.convertTo(d, CV_32F, 1.0 / scale);
   return d;
@@ -44,9 +43,8 @@ DisparityEvaluation evaluateDisparity(const cv::Mat& disparity, const cv::Mat& g
 }
 
 DepthAgreement cloudDepthAgreement(const PointCloud& cloud, const StereoSequence& seq, const StereoFrame& f, const DisparityOptions& o) {
-  const cv::Mat l = cv::imread((seq.left_dir / f.left).string(), cv::IMREAD_GRAYSCALE);
-  const cv::Mat r = cv::imread((seq.right_dir / f.right).string(), cv::IMREAD_GRAYSCALE);
-  if (l.empty() || r.empty()) throw Error((seq.left_dir / f.left).string(), "cannot read this stereo pair");
+  const cv::Mat l = readImage(seq.left_dir / f.left, ImageMode::Grey);
+  const cv::Mat r = readImage(seq.right_dir / f.right, ImageMode::Grey);
   const cv::Mat d = computeDisparity(l, r, o);
   cv::Mat zbuf(d.size(), CV_32F, cv::Scalar(std::numeric_limits<float>::infinity()));
   for (const auto& p : cloud.xyz) {

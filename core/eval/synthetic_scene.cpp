@@ -1,3 +1,4 @@
+#include "io/image_codec.h"
 #include "eval/synthetic_scene.h"
 
 #include <Eigen/Geometry>
@@ -8,7 +9,6 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "base/atomic_file.h"
 #include "base/error.h"
@@ -220,7 +220,7 @@ int writeSyntheticSample(const fs::path& dir, const SampleOptions& opt, const Pr
       }
     const fs::path out = img_dir / view.name;
     const fs::path tmp = img_dir / ("." + view.name + ".tmp.png");
-    if (!cv::imwrite(tmp.string(), img)) throw Error(out.string(), "cannot write image");
+    writeImage(tmp, img);
     commitAtomic(tmp, out);
     progress.report(static_cast<double>(v + 1) / views.size(), "rendered " + view.name);
   });

@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <map>
 #include <mutex>
-#include <opencv2/imgcodecs.hpp>
 
 #include "base/atomic_file.h"
 #include "base/error.h"

@@ -1,7 +1,7 @@
+#include "io/image_codec.h"
 #include "mvs/undistort.h"
 
 #include <cmath>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "base/atomic_file.h"
@@ -46,8 +46,7 @@ Reconstruction undistortedModel(const Reconstruction& rec, int max_size) {
 }
 
 void undistortImage(const Camera& src, const Camera& dst, const fs::path& in, const fs::path& out) {
-  cv::Mat img = cv::imread(in.string(), cv::IMREAD_COLOR | cv::IMREAD_IGNORE_ORIENTATION);
-  if (img.empty()) throw Error(in.string(), "cannot read the image (missing or not an image)");
+  cv::Mat img = readImage(in, ImageMode::Colour);  // upright, as the features and the camera saw it
   if (img.cols != src.width || img.rows != src.height)
     throw Error(in.string(), "is " + std::to_string(img.cols) + "x" + std::to_string(img.rows) + ", its camera expects " +
                                  std::to_string(src.width) + "x" + std::to_string(src.height));
@@ -72,16 +71,12 @@ void undistortImage(const Camera& src, const Camera& dst, const fs::path& in, co
   ensureWritableDir(out.parent_path());
   const std::string ext = out.extension().string();
   const fs::path tmp = out.parent_path() / ("." + out.stem().string() + ".tmp" + ext);
-  std::vector<int> flags;
-  if (ext == ".jpg" || ext == ".jpeg" || ext == ".JPG" || ext == ".JPEG") flags = {cv::IMWRITE_JPEG_QUALITY, 97};
-  if (!cv::imwrite(tmp.string(), und, flags)) throw Error(out.string(), "cannot write the undistorted image");
+  writeImage(tmp, und, 97);
   commitAtomic(tmp, out);
 }
 
 cv::Mat readUndistortedPhoto(const std::filesystem::path& p) {
-  cv::Mat m = cv::imread(p.string(), cv::IMREAD_COLOR | cv::IMREAD_IGNORE_ORIENTATION);
-  if (m.empty()) throw Error(p.string(), "cannot read the undistorted image");
-  return m;
+  return readImage(p, ImageMode::Colour);
 }
 
 }  // namespace parallax

@@ -2,9 +2,9 @@
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/ximgproc/disparity_filter.hpp>
 
 #include "base/error.h"
+#include "stereo/wls_api.h"
 
 namespace parallax {
 
@@ -34,15 +34,11 @@ cv::Mat computeDisparity(const cv::Mat& left, const cv::Mat& right, const Dispar
   if (!o.wls) {
     fixed(inside).convertTo(disparity, CV_32F, 1.0 / 16.0);
   } else {
-    auto right_matcher = cv::ximgproc::createRightMatcher(sgbm);
-    cv::Mat fixed_right, filtered;
-    right_matcher->compute(padded_right, padded_left, fixed_right);
-    auto wls = cv::ximgproc::createDisparityWLSFilter(sgbm);
-    wls->setLambda(o.wls_lambda);
-    wls->setSigmaColor(o.wls_sigma);
-    wls->filter(fixed, padded_left, filtered, fixed_right);
+    cv::Mat filtered, confidence;
+    if (const std::string e = wlsApi().filter(sgbm, padded_left, padded_right, fixed, o.wls_lambda, o.wls_sigma, filtered, confidence);
+        !e.empty())
+      throw Error("disparity filter (weighted least squares)", e);
     filtered(inside).convertTo(disparity, CV_32F, 1.0 / 16.0);
-    const cv::Mat confidence = wls->getConfidenceMap();  // 0..255
     if (!confidence.empty() && o.wls_min_confidence > 0) disparity.setTo(0, confidence(inside) < o.wls_min_confidence * 255.0);
   }
   cv::threshold(disparity, disparity, 0, 0, cv::THRESH_TOZERO);

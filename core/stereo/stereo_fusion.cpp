@@ -1,3 +1,4 @@
+#include "io/image_codec.h"
 #include "stereo/stereo_fusion.h"
 
 #include <algorithm>
@@ -6,7 +7,6 @@
 #include <map>
 #include <memory>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "base/error.h"
@@ -35,19 +35,15 @@ struct KeyView {
   double ms_stereo = 0, ms_normalise = 0;
 };
 
-cv::Mat readPhoto(const fs::path& p, int flags) {
-  cv::Mat m = cv::imread(p.string(), flags);
-  if (m.empty()) throw Error(p.string(), "cannot read this photo");
-  return m;
-}
+cv::Mat readPhoto(const fs::path& p, ImageMode mode) { return readImage(p, mode); }
 
 std::unique_ptr<KeyView> makeView(const StereoSequence& seq, const StereoFrame& f, const StereoFusionOptions& o) {
   auto v = std::make_unique<KeyView>();
   v->R = f.R;
   v->t = f.t;
   const fs::path lp = seq.left_dir / f.left, rp = seq.right_dir / f.right;
-  v->colour = readPhoto(lp, cv::IMREAD_COLOR);
-  const cv::Mat right = readPhoto(rp, cv::IMREAD_GRAYSCALE);
+  v->colour = readPhoto(lp, ImageMode::Colour);
+  const cv::Mat right = readPhoto(rp, ImageMode::Grey);
   cv::Mat grey;
   cv::cvtColor(v->colour, grey, cv::COLOR_BGR2GRAY);
   if (grey.size() != right.size() || grey.cols != seq.rig.width || grey.rows != seq.rig.height)

@@ -491,13 +491,14 @@ TEST_F(HostileInput, MemoryLimitTheBalancedPresetCannotMeetSuggestsFast) {
                           " --until features",
                       o);
   };
-  long limit = 0;
-  for (long kb = 1300000; kb <= 4000000; kb += 50000)
-    if (attempt("fast", kb, &out) == 0) {
-      limit = kb;
-      break;
-    }
-  ASSERT_GT(limit, 0) << "the fast preset did not fit under 4 GB\n" << out;
+  // Bisection over 50 MB steps between 200 MB and 4 GB (what fits is monotonic in the limit).
+  long lo = 4, hi = 80;  // in 50 MB steps: lo does not fit (assumed), hi must
+  ASSERT_EQ(attempt("fast", hi * 50000, &out), 0) << "the fast preset did not fit under 4 GB\n" << out;
+  while (hi - lo > 1) {
+    const long mid = (lo + hi) / 2;
+    (attempt("fast", mid * 50000, &out) == 0 ? hi : lo) = mid;
+  }
+  const long limit = hi * 50000;
   EXPECT_EQ(attempt("balanced", limit, &out), 1) << out;
   EXPECT_NE(out.find("stage 'features': ran out of memory; the balanced preset needs more than this computer (or its limit) gives: "
                      "try the fast preset"),

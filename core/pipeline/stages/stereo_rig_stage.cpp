@@ -6,8 +6,8 @@
 #include <algorithm>
 #include <filesystem>
 
-#include <opencv2/imgcodecs.hpp>
 
+#include "io/image_codec.h"
 #include "base/atomic_file.h"
 #include "base/error.h"
 #include "base/log.h"
@@ -39,9 +39,13 @@ double metricScale(const StereoSequence& seq, const Reconstruction& rec, const s
     const StereoFrame& f = seq.frames[keys[s * keys.size() / samples]];
     auto it = by_name.find(f.left);
     if (it == by_name.end()) continue;
-    const cv::Mat l = cv::imread((seq.left_dir / f.left).string(), cv::IMREAD_GRAYSCALE);
-    const cv::Mat r = cv::imread((seq.right_dir / f.right).string(), cv::IMREAD_GRAYSCALE);
-    if (l.empty() || r.empty()) continue;
+    cv::Mat l, r;
+    try {
+      l = readImage(seq.left_dir / f.left, ImageMode::Grey);
+      r = readImage(seq.right_dir / f.right, ImageMode::Grey);
+    } catch (const Error&) {
+      continue;  // a sample less for the scale
+    }
     const cv::Mat d = computeDisparity(l, r, o);
     const Image& img = *it->second;
     for (size_t i = 0; i < img.points2d.size() && i < img.point3d_ids.size(); ++i) {

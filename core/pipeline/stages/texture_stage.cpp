@@ -3,8 +3,8 @@
 // colours too) and texture/texture_N.png. The folder is written beside and swapped in whole.
 #include <fstream>
 #include <map>
-#include <opencv2/imgcodecs.hpp>
 
+#include "io/image_codec.h"
 #include "base/atomic_file.h"
 #include "base/error.h"
 #include "base/hash.h"
@@ -145,8 +145,7 @@ class TextureStage : public Stage {
     const auto model = project.denseDir() / "sparse";
     return [dir, model, sizes](const std::string& name) {
       const auto path = dir / name;
-      cv::Mat image = cv::imread(path.string(), cv::IMREAD_COLOR);
-      if (image.empty()) throw Error(path.string(), "cannot read this undistorted photo");
+      cv::Mat image = readImage(path, ImageMode::Colour);
       const auto it = sizes.find(name);
       if (it != sizes.end() && (image.cols != it->second.first || image.rows != it->second.second))
         throw Error(path.string(), "its size does not match the camera in " + model.string());
@@ -164,8 +163,7 @@ class TextureStage : public Stage {
       throw Error(file.string(), "is not the layout this texture plan was made with (run texture again)");
     const TexturePage page = parseTexturePage(bytes, file.string());
     const cv::Mat image = drawTexturePage(page, photoSource(project, nullptr), progress);
-    std::vector<uchar> png;
-    if (!cv::imencode(".png", image, png)) throw Error(file.string(), "cannot encode its texture page as PNG");
+    const std::vector<unsigned char> png = encodeImage(image, ".png");
     writeFileAtomic(taskOutput(project, kPagesPlan, index, ".png"),
                     [&](std::ostream& os) { os.write(reinterpret_cast<const char*>(png.data()), std::streamsize(png.size())); });
   }
