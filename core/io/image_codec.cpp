@@ -1,5 +1,6 @@
 #include "io/image_codec.h"
 
+#include <cctype>
 #include <csetjmp>
 #include <cstdio>
 #include <cstring>
@@ -10,6 +11,7 @@
 #include <tiffio.h>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "base/error.h"
 
@@ -257,6 +259,53 @@ cv::Mat decodeTiff(const unsigned char* data, size_t size, ImageMode mode, const
   return out;
 }
 
+// ---- PNM (PGM and PPM, binary and text: stereo benchmarks' ground truth) ----
+
+cv::Mat decodePnm(const unsigned char* data, size_t size, ImageMode mode, const std::string& name) {
+  const char kind = static_cast<char>(data[1]);
+  const bool text = kind == '2' || kind == '3', colour_file = kind == '3' || kind == '6';
+  size_t at = 2;
+  auto skip = [&] {
+    while (at < size && (std::isspace(data[at]) || data[at] == '#')) {
+      if (data[at] == '#')
+        while (at < size && data[at] != '\n') ++at;
+      else
+        ++at;
+    }
+  };
+  auto number = [&]() -> long {
+    skip();
+    long v = 0;
+    int digits = 0;
+    while (at < size && std::isdigit(data[at]) && digits < 10) v = v * 10 + (data[at++] - '0'), ++digits;
+    return digits ? v : -1;
+  };
+  const long w = number(), h = number(), maxval = number();
+  if (w <= 0 || h <= 0 || maxval <= 0 || maxval > 65535) throw Error(name, "not a readable image (a damaged PNM header)");
+  checkSize(static_cast<double>(w), static_cast<double>(h), name);
+  if (!text) ++at;  // the one whitespace byte before the pixels
+  const int channels = colour_file ? 3 : 1, bytes = maxval > 255 ? 2 : 1;
+  const size_t count = static_cast<size_t>(w) * static_cast<size_t>(h) * channels;
+  if (!text && (at > size || size - at < count * bytes)) throw Error(name, "cannot decode PNM (the file ends inside the picture)");
+  cv::Mat raw(static_cast<int>(h), static_cast<int>(w), CV_8UC(channels));
+  uint8_t* out = raw.ptr<uint8_t>();
+  for (size_t i = 0; i < count; ++i) {
+    long v;
+    if (text) {
+      v = number();
+      if (v < 0) throw Error(name, "cannot decode PNM (the file ends inside the picture)");
+    } else {
+      v = bytes == 2 ? (long(data[at]) << 8) | data[at + 1] : data[at];
+      at += bytes;
+    }
+    out[i] = static_cast<uint8_t>(std::min<long>(bytes == 2 ? v >> 8 : v, 255));  // 16 bits to 8, as OpenCV
+  }
+  if (colour_file) cv::cvtColor(raw, raw, cv::COLOR_RGB2BGR);
+  if (mode == ImageMode::Colour && !colour_file) cv::cvtColor(raw, raw, cv::COLOR_GRAY2BGR);
+  if (mode == ImageMode::Grey && colour_file) cv::cvtColor(raw, raw, cv::COLOR_BGR2GRAY);
+  return raw;
+}
+
 // ---- EXIF orientation ----
 
 uint32_t readUint(const unsigned char* p, int n, bool little) {
@@ -416,7 +465,8 @@ cv::Mat decodeImage(const unsigned char* data, size_t size, ImageMode mode, cons
     return applyOrientation(decodeJpeg(data, size, mode, name), jpegExifOrientation(data, size));
   if (size >= 8 && std::memcmp(data, "\x89PNG\r\n\x1a\n", 8) == 0) return decodePng(data, size, mode, name);
   if (size >= 4 && (std::memcmp(data, "II*\0", 4) == 0 || std::memcmp(data, "MM\0*", 4) == 0)) return decodeTiff(data, size, mode, name);
-  throw Error(name, "not a readable image (not JPEG, PNG or TIFF)");
+  if (size >= 3 && data[0] == 'P' && std::strchr("2356", data[1]) && data[1] && std::isspace(data[2])) return decodePnm(data, size, mode, name);
+  throw Error(name, "not a readable image (not JPEG, PNG, TIFF or PNM)");
 }
 
 cv::Mat readImage(const fs::path& path, ImageMode mode) {

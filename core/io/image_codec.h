@@ -1,5 +1,5 @@
 #pragma once
-// Photos (JPEG, PNG, TIFF) and the images Parallax writes, through libjpeg-turbo, libpng and
+// Photos (JPEG, PNG, TIFF; PGM/PPM for stereo ground truth) and the images Parallax writes, through libjpeg-turbo, libpng and
 // libtiff directly. OpenCV's imgcodecs does the same with these very libraries, but it links GDAL
 // and with it about 120 shared libraries, which every parallax-cli command paid for at start
 // (0.15 s of the temple's 2.7 s sparse run, measured).

@@ -14,7 +14,10 @@ if(CCACHE_PROGRAM)
 endif()
 get_filename_component(CORE ${CMAKE_CURRENT_SOURCE_DIR}/../../core ABSOLUTE)
 find_package(Threads REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc)
+find_package(PNG REQUIRED)
+find_package(JPEG REQUIRED)
+find_package(TIFF REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json REQUIRED)
 find_package(PkgConfig REQUIRED)
@@ -27,14 +30,14 @@ add_library(loaders STATIC
   ${CORE}/base/atomic_file.cpp ${CORE}/base/log.cpp ${CORE}/camera/camera.cpp
   ${CORE}/scene/point_cloud.cpp ${CORE}/scene/reconstruction.cpp ${CORE}/mesh/triangle_mesh.cpp
   ${CORE}/io/model_io.cpp ${CORE}/io/ply_cloud.cpp ${CORE}/io/ply_mesh.cpp ${CORE}/io/known_cameras.cpp
-  ${CORE}/io/database.cpp ${CORE}/io/image_metadata.cpp ${CORE}/io/sensor_table.cpp ${CORE}/project/project.cpp
+  ${CORE}/io/database.cpp ${CORE}/io/image_metadata.cpp ${CORE}/io/image_codec.cpp ${CORE}/io/sensor_table.cpp ${CORE}/project/project.cpp
   ${CORE}/stereo/stereo_rig.cpp)
 target_include_directories(loaders PUBLIC ${CORE} ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(loaders PUBLIC PARALLAX_VERSION="fuzz")
 target_compile_options(loaders PUBLIC ${SAN} -fsanitize=fuzzer-no-link)
 target_link_options(loaders PUBLIC ${SAN})
 target_link_libraries(loaders PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json ${OpenCV_LIBS} Threads::Threads
-  PkgConfig::SQLITE3 PkgConfig::EXIV2 PkgConfig::XXHASH)
+  PkgConfig::SQLITE3 PkgConfig::EXIV2 PkgConfig::XXHASH PNG::PNG JPEG::JPEG TIFF::TIFF)
 
 set(HARNESSES fuzz_project_json fuzz_colmap_text fuzz_ply fuzz_known_cameras fuzz_database fuzz_image)
 foreach(h ${HARNESSES})

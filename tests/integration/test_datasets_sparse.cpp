@@ -33,6 +33,39 @@ Result reconstruct(const fs::path& images, const std::string& tag) {
   return r;
 }
 
+// Each point's colour against the mean of its observations' pixels, found here again with OpenCV's
+// decoder (bilinear, as the pipeline samples): the points whose colour is off by more than one level.
+int pointsWithWrongColour(const Reconstruction& rec, const fs::path& image_dir) {
+  std::map<int, cv::Mat> photos;
+  for (const auto& [id, img] : rec.images)
+    if (img.registered) photos[id] = cv::imread((image_dir / img.name).string(), cv::IMREAD_COLOR);
+  int wrong = 0;
+  for (const auto& [pid, p] : rec.points) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (const auto& el : p.track) {
+      const cv::Mat& m = photos.at(el.image_id);
+      const Eigen::Vector2d& x = rec.images.at(el.image_id).points2d[el.point2d_idx];
+      const int x0 = static_cast<int>(std::floor(x.x())), y0 = static_cast<int>(std::floor(x.y()));
+      if (x0 < 0 || y0 < 0 || x0 + 1 >= m.cols || y0 + 1 >= m.rows) continue;
+      const double fx = x.x() - x0, fy = x.y() - y0;
+      for (int dy = 0; dy < 2; ++dy)
+        for (int dx = 0; dx < 2; ++dx) {
+          const cv::Vec3b v = m.at<cv::Vec3b>(y0 + dy, x0 + dx);
+          sum += (dx ? fx : 1 - fx) * (dy ? fy : 1 - fy) * Eigen::Vector3d(v[2], v[1], v[0]);
+        }
+      ++n;
+    }
+    if (n == 0) continue;
+    for (int c = 0; c < 3; ++c)
+      if (std::abs(sum[c] / n - p.color[c]) > 1.0) {
+        ++wrong;
+        break;
+      }
+  }
+  return wrong;
+}
+
 void report(const std::string& tag, const PoseEvaluation& ev) {
   std::cout << "[ MEASURED ] " << tag << ": rotation mean " << ev.rotation_mean_deg << " deg, max " << ev.rotation_max_deg
             << " deg, centre RMS " << ev.centre_rms << " (" << ev.centre_rms_percent << " % of extent)\n";
@@ -46,6 +79,7 @@ TEST(DatasetSparse, MiddleburyTempleSparseRing) {
   EXPECT_EQ(r.summary["models"].get<int>(), 1);
   const PoseEvaluation ev = evaluatePoses(r.rec, readGroundTruth(d / "templeSR_par.txt", "middlebury"));
   report("temple", ev);
+  EXPECT_EQ(pointsWithWrongColour(r.rec, d), 0) << "of " << r.rec.points.size() << " points";
   EXPECT_EQ(ev.registered, 16);
   EXPECT_LE(ev.rotation_mean_deg, 0.3);
   EXPECT_LE(ev.centre_rms_percent, 0.3);

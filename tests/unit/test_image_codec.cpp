@@ -56,6 +56,7 @@ TEST(ImageCodec, DecodesWhatOpenCvDecodesInEveryLayout) {
   const std::vector<Case> cases = {
       {"c.png", bgr, 0, 1}, {"g.png", grey, 0, 0}, {"a.png", bgra, 0, 1}, {"c16.png", bgr16, 0, 1}, {"g16.png", grey16, 0, 0},
       {"c.jpg", bgr, 0, 0}, {"g.jpg", grey, 0, 0}, {"c.tif", bgr, 0, 1}, {"g.tif", grey, 0, 1}, {"c16.tif", bgr16, 0, 1},
+      {"c.ppm", bgr, 0, 1}, {"g.pgm", grey, 0, 0}, {"g16.pgm", grey16, 0, 0},
   };
   for (const auto& c : cases) {
     const fs::path p = dir / c.file;

@@ -129,14 +129,18 @@ class SfmStage : public Stage {
       for (const auto& [key, g] : db.readAllTwoViewGeometries()) input.graph.addPair(key.first, key.second, g.inliers, g.config);
     }
     const int total = static_cast<int>(input.images.size());
+    std::vector<PhotoKeypoints> photos;
+    for (const auto& im : input.images) photos.push_back({im.image_id, im.name, im.points2d});
+    KeypointColourSampler colours(project.imageDir(), std::move(photos));  // on its own thread, from here
     IncrementalMapper mapper(std::move(input), mo);
     const bool global = params.at("mapper").get<std::string>() == "global";
     std::vector<Reconstruction> models = global ? mapper.runGlobal(progress.sub(0.0, 0.9)) : mapper.run(progress.sub(0.0, 0.9));
     if (models.empty())
       throw Error(project.dir().string(), "no model could be built: the images share too few verified matches "
                                           "(too little overlap, or no texture)");
+    progress.report(0.9, "colouring points");
     for (auto& m : models) {
-      colorizePoints(m, project.imageDir(), progress.sub(0.9, 0.98));
+      colorizePoints(m, colours.colours());
       m.updatePointErrors();
     }
 
