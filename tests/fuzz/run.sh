@@ -39,6 +39,21 @@ if [ ! -d "$SEEDS/fuzz_image" ]; then
   cp "$P/database.db" "$SEEDS/fuzz_database/"
   cp "$OUT"/sample/tiny/images/*.png "$SEEDS/fuzz_image/"
   [ -f "$DATA/bundler_kermit/kermit010.jpg" ] && cp "$DATA/bundler_kermit/kermit010.jpg" "$SEEDS/fuzz_image/"
+  # PGM (text and binary) and a little TIFF: the other formats the image codec reads.
+  printf 'P2\n# grey\n3 2\n255\n0 128 255\n64 32 16\n' > "$SEEDS/fuzz_image/text.pgm"
+  printf 'P6\n2 2\n255\n\377\0\0\0\377\0\0\0\377\200\200\200' > "$SEEDS/fuzz_image/colour.ppm"
+  python3 - "$SEEDS/fuzz_image/grey.tif" <<'PY'
+import struct, sys
+w, h = 8, 4
+pixels = bytes((x * 32 + y * 8) % 256 for y in range(h) for x in range(w))
+tags = [(256, 3, 1, w), (257, 3, 1, h), (258, 3, 1, 8), (259, 3, 1, 1), (262, 3, 1, 1), (273, 4, 1, 8),
+        (277, 3, 1, 1), (278, 3, 1, h), (279, 4, 1, len(pixels))]
+ifd = 8 + len(pixels)
+out = b"II*\0" + struct.pack("<I", ifd) + pixels + struct.pack("<H", len(tags))
+for tag, kind, count, value in tags:
+    out += struct.pack("<HHI", tag, kind, count) + (struct.pack("<HH", value, 0) if kind == 3 else struct.pack("<I", value))
+open(sys.argv[1], "wb").write(out + struct.pack("<I", 0))
+PY
   if [ -f "$DATA/middlebury_temple_sparse_ring/templeSR_par.txt" ]; then
     { printf '\x00'; head -n 4 "$DATA/middlebury_temple_sparse_ring/templeSR_par.txt"; } > "$SEEDS/fuzz_known_cameras/middlebury"
   fi
