@@ -26,6 +26,7 @@ test -f /usr/share/applications/parallax.desktop
 test -f /usr/share/icons/hicolor/scalable/apps/parallax.svg
 test -f /usr/lib/parallax/libparallax_open3d.so
 test -x /usr/lib/parallax/parallax-render
+test -f /usr/lib/parallax/libparallax_wls.so
 # The installed CLI finds its meshing module (/usr/lib/parallax) and meshes a sphere of points.
 tmp=$(mktemp -d); trap '$SUDO apt-get remove -y -qq parallax >/dev/null || true; rm -rf "$tmp"' EXIT
 python3 - "$tmp/sphere.ply" <<'PY'
