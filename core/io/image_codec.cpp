@@ -319,7 +319,7 @@ int tiffOrientation(const unsigned char* t, size_t n) {
   if (n < 8) return 1;
   const bool little = t[0] == 'I' && t[1] == 'I';
   if (!little && !(t[0] == 'M' && t[1] == 'M')) return 1;
-  const uint32_t ifd = readUint(t + 4, 4, little);
+  const size_t ifd = readUint(t + 4, 4, little);  // size_t: an offset near 4 G must not wrap around
   if (ifd + 2 > n) return 1;
   const uint32_t count = readUint(t + ifd, 2, little);
   for (uint32_t i = 0; i < count; ++i) {

@@ -137,6 +137,13 @@ TEST(ImageCodec, DamagedOrForeignBytesAreRefusedWithTheNameGiven) {
       }
     }
   }
+  // An EXIF block whose first directory lies 4 GB away (an offset that wraps 32-bit arithmetic).
+  std::vector<unsigned char> jpeg;
+  ASSERT_TRUE(cv::imencode(".jpg", bgr, jpeg));
+  const unsigned char app1[] = {0xFF, 0xE1, 0x00, 0x10, 'E', 'x', 'i', 'f', 0, 0, 'I', 'I', 42, 0, 0xFF, 0xFF, 0xFF, 0xFF};
+  jpeg.insert(jpeg.begin() + 2, std::begin(app1), std::end(app1));
+  EXPECT_EQ(jpegExifOrientation(jpeg.data(), jpeg.size()), 1);
+  EXPECT_EQ(decodeImage(jpeg.data(), jpeg.size(), ImageMode::Colour, "far.jpg").size(), bgr.size());
   const std::string text = "not a picture at all";
   try {
     decodeImage(reinterpret_cast<const unsigned char*>(text.data()), text.size(), ImageMode::Colour, "notes.png");
