@@ -1,11 +1,10 @@
-#include "io/image_codec.h"
 #include "eval/disparity_eval.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-
+#include "io/image_codec.h"
 #include "stereo/disparity.h"
 
 #include "base/error.h"

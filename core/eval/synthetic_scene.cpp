@@ -1,4 +1,3 @@
-#include "io/image_codec.h"
 #include "eval/synthetic_scene.h"
 
 #include <Eigen/Geometry>
@@ -13,6 +12,7 @@
 #include "base/atomic_file.h"
 #include "base/error.h"
 #include "base/thread_pool.h"
+#include "io/image_codec.h"
 #include "io/model_io.h"
 
 namespace parallax {

@@ -8,8 +8,8 @@
 #include <exiv2/exiv2.hpp>
 
 #include "base/error.h"
-#include "io/image_codec.h"
 #include "base/log.h"
+#include "io/image_codec.h"
 
 namespace parallax {
 
@@ -180,8 +180,7 @@ cv::Mat decode(const std::vector<unsigned char>& bytes, const fs::path& path) {
     throw Error(path.string(), "image is " + std::to_string(w) + " x " + std::to_string(h) + " pixels (" +
                                    std::to_string(static_cast<long long>(double(w) * h / 1e6)) + " megapixels); Parallax reads up to " +
                                    std::to_string(static_cast<long long>(kMaxImagePixels / 1e6)) + " megapixels: scale it down first");
-  const cv::Mat img = decodeImage(bytes.data(), bytes.size(), ImageMode::Colour, path.string());
-  if (img.empty()) throw Error(path.string(), "not a readable image (corrupt, truncated, or not JPEG/PNG/TIFF)");
+  const cv::Mat img = decodeImage(bytes.data(), bytes.size(), ImageMode::Colour, path.string());  // throws, never empty
   if (img.cols < 16 || img.rows < 16) throw Error(path.string(), "image is too small (" + std::to_string(img.cols) + "x" + std::to_string(img.rows) + ")");
   return img;
 }

@@ -1,4 +1,3 @@
-#include "io/image_codec.h"
 #include "mvs/undistort.h"
 
 #include <cmath>
@@ -6,6 +5,7 @@
 
 #include "base/atomic_file.h"
 #include "base/error.h"
+#include "io/image_codec.h"
 
 namespace parallax {
 

@@ -1,4 +1,3 @@
-#include "io/image_codec.h"
 #include "stereo/stereo_fusion.h"
 
 #include <algorithm>
@@ -12,6 +11,7 @@
 #include "base/error.h"
 #include "base/thread_pool.h"
 #include "base/timer.h"
+#include "io/image_codec.h"
 #include "mvs/fusion.h"
 
 namespace parallax {
@@ -35,15 +35,13 @@ struct KeyView {
   double ms_stereo = 0, ms_normalise = 0;
 };
 
-cv::Mat readPhoto(const fs::path& p, ImageMode mode) { return readImage(p, mode); }
-
 std::unique_ptr<KeyView> makeView(const StereoSequence& seq, const StereoFrame& f, const StereoFusionOptions& o) {
   auto v = std::make_unique<KeyView>();
   v->R = f.R;
   v->t = f.t;
   const fs::path lp = seq.left_dir / f.left, rp = seq.right_dir / f.right;
-  v->colour = readPhoto(lp, ImageMode::Colour);
-  const cv::Mat right = readPhoto(rp, ImageMode::Grey);
+  v->colour = readImage(lp, ImageMode::Colour);
+  const cv::Mat right = readImage(rp, ImageMode::Grey);
   cv::Mat grey;
   cv::cvtColor(v->colour, grey, cv::COLOR_BGR2GRAY);
   if (grey.size() != right.size() || grey.cols != seq.rig.width || grey.rows != seq.rig.height)

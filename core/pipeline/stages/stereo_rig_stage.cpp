@@ -6,11 +6,10 @@
 #include <algorithm>
 #include <filesystem>
 
-
-#include "io/image_codec.h"
 #include "base/atomic_file.h"
 #include "base/error.h"
 #include "base/log.h"
+#include "io/image_codec.h"
 #include "io/model_io.h"
 #include "io/ply_cloud.h"
 #include "mvs/dense_reconstructor.h"

@@ -4,12 +4,12 @@
 #include <fstream>
 #include <map>
 
-#include "io/image_codec.h"
 #include "base/atomic_file.h"
 #include "base/error.h"
 #include "base/hash.h"
 #include "base/log.h"
 #include "base/timer.h"
+#include "io/image_codec.h"
 #include "io/model_io.h"
 #include "io/ply_mesh.h"
 #include "pipeline/executor.h"
