@@ -32,9 +32,9 @@ void KeypointColourSampler::sample() {
       continue;
     }
     std::vector<Eigen::Vector3f>& out = colours_[photo.image_id];
-    out.assign(photo.points.size(), Eigen::Vector3f::Constant(-1.0f));  // -1: outside the picture
-    for (size_t i = 0; i < photo.points.size(); ++i) {
-      const double x = photo.points[i].x(), y = photo.points[i].y();
+    out.assign(photo.points->size(), Eigen::Vector3f::Constant(-1.0f));  // -1: outside the picture
+    for (size_t i = 0; i < photo.points->size(); ++i) {
+      const double x = (*photo.points)[i].x(), y = (*photo.points)[i].y();
       const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
       if (x0 < 0 || y0 < 0 || x0 + 1 >= bgr.cols || y0 + 1 >= bgr.rows) continue;
       const double fx = x - x0, fy = y - y0;

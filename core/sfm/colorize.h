@@ -17,7 +17,7 @@ namespace parallax {
 struct PhotoKeypoints {
   int image_id;
   std::string name;
-  std::vector<Eigen::Vector2d> points;
+  const std::vector<Eigen::Vector2d>* points;  // not a copy (8,000 a photo): must outlive the sampler
 };
 
 // Colour (RGB, 0..255) at every keypoint of every photo, sampled on a thread of its own from the

@@ -63,6 +63,7 @@ class IncrementalMapper {
   // Focal lengths found by self-calibration, per camera (for the summary).
   const std::map<int, double>& selfCalibratedFocals() const { return self_calibrated_; }
   const std::map<std::string, double>& timing() const { return timing_; }
+  const MapperInput& input() const { return in_; }  // as given; run() reads it and never changes it
 
  private:
   Reconstruction emptyModel() const;

@@ -129,10 +129,12 @@ class SfmStage : public Stage {
       for (const auto& [key, g] : db.readAllTwoViewGeometries()) input.graph.addPair(key.first, key.second, g.inliers, g.config);
     }
     const int total = static_cast<int>(input.images.size());
-    std::vector<PhotoKeypoints> photos;
-    for (const auto& im : input.images) photos.push_back({im.image_id, im.name, im.points2d});
-    KeypointColourSampler colours(project.imageDir(), std::move(photos));  // on its own thread, from here
     IncrementalMapper mapper(std::move(input), mo);
+    // The keypoints the mapper holds, read by the sampler's thread meanwhile (declared after the
+    // mapper: it stops before the mapper goes).
+    std::vector<PhotoKeypoints> photos;
+    for (const auto& im : mapper.input().images) photos.push_back({im.image_id, im.name, &im.points2d});
+    KeypointColourSampler colours(project.imageDir(), std::move(photos));  // on its own thread, from here
     const bool global = params.at("mapper").get<std::string>() == "global";
     std::vector<Reconstruction> models = global ? mapper.runGlobal(progress.sub(0.0, 0.9)) : mapper.run(progress.sub(0.0, 0.9));
     if (models.empty())
