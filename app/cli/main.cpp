@@ -19,7 +19,7 @@ using namespace parallax::cli;
 
 int main(int argc, char** argv) {
   restartWithPassiveOpenMpWait();
-  tuneMemoryAllocator();
+  tuneMemoryAllocator(ProcessLife::Batch);
   installInterruptHandler();
   Pipeline pipeline;
   CLI::App app{"Parallax: photos to 3D models (batch tool)"};

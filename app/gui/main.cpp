@@ -14,7 +14,7 @@
 
 int main(int argc, char** argv) {
   parallax::restartWithPassiveOpenMpWait();
-  parallax::tuneMemoryAllocator();
+  parallax::tuneMemoryAllocator(parallax::ProcessLife::Interactive);
   // VTK's widget needs its OpenGL format before the application exists.
   QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
   QApplication app(argc, argv);

@@ -22,10 +22,13 @@ namespace parallax {
 
 namespace {
 
-constexpr size_t kReserve = size_t(512) << 20;     // heap reserved ahead, in huge pages
+// Heap reserved ahead, in huge pages: the sceaux castle's features stage peaks at 1.2 GB (two
+// photos' SIFT pyramids side by side); with 512 MB reserved the rest came in 4 KB pages (148,000
+// faults; 1.5 GB: 2,600 faults, the stage 4.4 -> 3.8 s). M_TOP_PAD is an int: below 2 GB.
+constexpr size_t kReserve = size_t(1536) << 20;
 constexpr size_t kHugePage = size_t(2) << 20;
-constexpr size_t kLargestFromHeap = size_t(32) << 20;  // glibc's ceiling; larger blocks are mapped on their own
 bool g_tuned = false;
+bool g_release_after_stage = true;
 
 uintptr_t alignUp(uintptr_t v, size_t a) { return (v + a - 1) & ~(uintptr_t(a) - 1); }
 uintptr_t alignDown(uintptr_t v, size_t a) { return v & ~(uintptr_t(a) - 1); }
@@ -62,9 +65,13 @@ void tuneBeforeLibrariesStart(int, char**, char** env) {
   if (hasVariable(env, "PARALLAX_DEFAULT_MALLOC")) return;
   mallopt(M_ARENA_MAX, 1);
   if (addressSpaceLimited()) return;
-  // Fixed thresholds (glibc adapts them otherwise, starting at 128 KB): blocks up to 32 MB come
-  // from the heap, and the reserved part of the heap is not handed back when it empties.
-  mallopt(M_MMAP_THRESHOLD, static_cast<int>(kLargestFromHeap));
+  // Every block from the heap, none mapped on its own (glibc maps blocks above its threshold, at
+  // most 32 MB, and unmaps them when freed): a pyramid level of a 1800-pixel photo upsampled is
+  // 39 MB, and a fresh mapping is zeroed by the kernel on every first touch, for every photo.
+  // Without it: sceaux castle features 5.5 -> 4.4 s, 333,000 -> 139,000 page faults. (Where the
+  // heap cannot grow, glibc still maps the block instead.) The reserved part of the heap is not
+  // handed back when it empties.
+  mallopt(M_MMAP_MAX, 0);
   mallopt(M_TRIM_THRESHOLD, static_cast<int>(kReserve + (size_t(64) << 20)));
   reserveHeap();
   g_tuned = true;
@@ -77,10 +84,13 @@ void tuneBeforeLibrariesStart(int, char**, char** env) {
 __attribute__((section(".preinit_array"), used)) void (*const kTuneMemoryPreinit)(int, char**, char**) =
     &tuneBeforeLibrariesStart;
 
-bool tuneMemoryAllocator() { return g_tuned; }
+bool tuneMemoryAllocator(ProcessLife life) {
+  g_release_after_stage = life == ProcessLife::Interactive;
+  return g_tuned;
+}
 
 void releaseFreeMemory() {
-  if (!g_tuned) return;
+  if (!g_tuned || !g_release_after_stage) return;
   // Everything free goes back (the top of the heap included, which shrinks the reservation), then
   // the reservation is made again: the next stage faults its pages in once more, 2 MB at a time.
   malloc_trim(0);

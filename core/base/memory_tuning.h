@@ -9,17 +9,24 @@
 // So, before any library starts (from the executable's .preinit_array): one arena for every
 // thread (each thread keeps its own cache of small blocks, so they rarely wait for each other), the
 // heap reserved ahead in one piece and marked for transparent huge pages (2 MB pages: a 5 MB buffer
-// is three faults instead of 1,200), and kept rather than given back after every photo. Skipped
+// is three faults instead of 1,200), every block from the heap (none mapped on its own), and kept
+// rather than given back after every photo. Skipped
 // under a sanitizer (it brings its own allocator), when the address space is limited (ulimit -v:
 // a reservation would count against it), or when PARALLAX_DEFAULT_MALLOC is set.
 
 namespace parallax {
 
+// What the program does after a stage: a batch run goes on to the next stage, which reuses what the
+// last one freed (handing it back and faulting it in again cost the temple's sparse run 0.13 s of
+// 1.95), then ends; an interactive program waits for its user holding whatever it kept.
+enum class ProcessLife { Batch, Interactive };
+
 // Links the tuning into the program (call it first thing in main); the work itself has run by
 // then, from .preinit_array. Returns whether the tuning is in effect.
-bool tuneMemoryAllocator();
+bool tuneMemoryAllocator(ProcessLife life);
 
-// Hands free memory above the reserved heap back to the system (after a long stage).
+// After a stage, in an interactive program: hands free memory back to the system, and reserves
+// the heap again. Does nothing in a batch program.
 void releaseFreeMemory();
 
 }  // namespace parallax

@@ -101,7 +101,7 @@ int runCommand(const std::string& cmd, std::string* output) {
 
 // Test binaries mesh in-process: the same OpenMP wait policy as the applications (base/openmp_wait.h).
 [[maybe_unused]] const bool kPassiveOpenMp = (restartWithPassiveOpenMpWait(), true);
-[[maybe_unused]] const bool kMemoryTuned = tuneMemoryAllocator();
+[[maybe_unused]] const bool kMemoryTuned = tuneMemoryAllocator(ProcessLife::Interactive);
 
 std::string cliPath() { return PARALLAX_CLI; }
 
