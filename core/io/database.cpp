@@ -34,6 +34,8 @@ CREATE TABLE IF NOT EXISTS matches (pair_id INTEGER PRIMARY KEY NOT NULL, rows I
 CREATE TABLE IF NOT EXISTS two_view_geometries (pair_id INTEGER PRIMARY KEY NOT NULL, rows INTEGER NOT NULL,
   cols INTEGER NOT NULL, data BLOB, config INTEGER NOT NULL, F BLOB, E BLOB, H BLOB, qvec BLOB, tvec BLOB);
 CREATE TABLE IF NOT EXISTS parallax_stamps (stage TEXT PRIMARY KEY NOT NULL, stamp TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS parallax_keypoint_colours (image_id INTEGER PRIMARY KEY NOT NULL, rows INTEGER NOT NULL,
+  data BLOB, FOREIGN KEY(image_id) REFERENCES images(image_id) ON DELETE CASCADE);
 )SQL";
 
 // The columns Parallax reads and writes, per table: a database from another COLMAP version that
@@ -249,11 +251,13 @@ void Database::rollback() {
 
 void Database::clearAll() {
   exec("DELETE FROM two_view_geometries; DELETE FROM matches; DELETE FROM descriptors; DELETE FROM keypoints;"
-       "DELETE FROM images; DELETE FROM cameras; DELETE FROM sqlite_sequence;");
+       "DELETE FROM parallax_keypoint_colours; DELETE FROM images; DELETE FROM cameras; DELETE FROM sqlite_sequence;");
 }
 void Database::clearFeatures() {
-  exec("DELETE FROM two_view_geometries; DELETE FROM matches; DELETE FROM descriptors; DELETE FROM keypoints;");
+  exec("DELETE FROM two_view_geometries; DELETE FROM matches; DELETE FROM descriptors; DELETE FROM keypoints;"
+       "DELETE FROM parallax_keypoint_colours;");
 }
+void Database::clearKeypointColours() { exec("DELETE FROM parallax_keypoint_colours;"); }
 void Database::clearMatches() { exec("DELETE FROM two_view_geometries; DELETE FROM matches;"); }
 
 int Database::addCamera(const Camera& c) {
@@ -362,6 +366,32 @@ cv::Mat Database::readDescriptors(int image_id) const {
   cv::Mat m(rows, cols, CV_8U);
   if (!data.empty()) std::memcpy(m.data, data.data(), data.size());
   return m;
+}
+
+void Database::writeKeypointColours(int image_id, const std::vector<KeypointColour>& colours) {
+  static_assert(sizeof(KeypointColour) == 4, "stored as 4 bytes a keypoint");
+  Stmt st(db_, "INSERT OR REPLACE INTO parallax_keypoint_colours(image_id, rows, data) VALUES(?,?,?);", path_);
+  st.bindInt(1, image_id);
+  st.bindInt(2, static_cast<int64_t>(colours.size()));
+  st.bindBlob(3, colours.data(), colours.size() * sizeof(KeypointColour));
+  st.step();
+}
+
+std::vector<KeypointColour> Database::readKeypointColours(int image_id) const {
+  if (!hasTable("parallax_keypoint_colours")) return {};
+  Stmt st(db_, "SELECT rows, data FROM parallax_keypoint_colours WHERE image_id = ?;", path_);
+  st.bindInt(1, image_id);
+  if (!st.step()) return {};
+  const auto rows = static_cast<size_t>(st.colInt(0));
+  auto data = st.colBlob<KeypointColour>(1);
+  if (data.size() != rows) throw Error(path_, "keypoint colours of image " + std::to_string(image_id) + " are damaged");
+  return data;
+}
+
+bool Database::hasTable(const std::string& table) const {
+  Stmt st(db_, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = ?;", path_);
+  st.bindText(1, table);
+  return st.step();
 }
 
 void Database::writeMatches(int id1, int id2, const std::vector<FeatureMatch>& matches) {

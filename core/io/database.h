@@ -22,6 +22,13 @@ struct Keypoint {
   float x = 0, y = 0, scale = 1, orientation = 0;
 };
 
+// A keypoint's colour in its photo (bilinear, rounded); valid = 0 where the photo has no 2 x 2
+// neighbourhood around it (its last row or column). Kept in a table of Parallax's own, which COLMAP
+// ignores, so that the sparse points are coloured without reading the photos again.
+struct KeypointColour {
+  uint8_t r = 0, g = 0, b = 0, valid = 0;
+};
+
 using FeatureMatch = std::pair<uint32_t, uint32_t>;  // indices into image 1 and image 2 features
 
 // COLMAP's two-view configuration codes.
@@ -67,6 +74,7 @@ class Database {
   void clearAll();
   void clearFeatures();  // keypoints, descriptors and everything downstream
   void clearMatches();   // matches and two-view geometries
+  void clearKeypointColours();
 
   int addCamera(const Camera& camera);
   std::map<int, Camera> readCameras() const;
@@ -77,6 +85,9 @@ class Database {
   std::vector<Keypoint> readKeypoints(int image_id) const;
   void writeDescriptors(int image_id, const cv::Mat& desc);  // N x 128 CV_8U
   cv::Mat readDescriptors(int image_id) const;
+  void writeKeypointColours(int image_id, const std::vector<KeypointColour>& colours);
+  // Empty where none were stored (a database from COLMAP or from an older Parallax).
+  std::vector<KeypointColour> readKeypointColours(int image_id) const;
 
   // matches are ordered (feature in image1, feature in image2); stored in COLMAP's min-id-first order
   void writeMatches(int image_id1, int image_id2, const std::vector<FeatureMatch>& matches);
@@ -98,6 +109,7 @@ class Database {
 
  private:
   void exec(const std::string& sql) const;
+  bool hasTable(const std::string& table) const;
   void checkColumns() const;
   sqlite3* db_ = nullptr;
   Mode mode_ = Mode::Durable;

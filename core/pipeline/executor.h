@@ -34,6 +34,9 @@ struct TaskPlan {
   // The local executor runs the tasks in turn, each using every core itself (dense depth maps:
   // two at once would need twice the memory for no gain). Not part of the plan's content.
   bool one_at_a_time = false;
+  // A stage's single-machine step as one task (the mapper): a cluster gives it every core of a
+  // node (sbatch --exclusive) instead of the cores per task. Not part of the plan's content.
+  bool whole_node = false;
 };
 
 std::filesystem::path taskDir(const Project& project, const std::string& stage);

@@ -275,7 +275,8 @@ class SlurmExecutor : public Executor {
        << "\": it must be on a file system every node shares\" >&2\n"
        << "  exit 3\n"
        << "fi\n"
-       << "exec " << shellQuote(cliForJobs()) << " -q --threads " << s_.at("cpus").get<int>() << " task " << proj << " --stage "
+       << "exec " << shellQuote(cliForJobs()) << " -q --threads " << (plan.whole_node ? 0 : s_.at("cpus").get<int>()) << " task " << proj
+       << " --stage "
        << shellQuote(plan.stage) << " --index \"$SLURM_ARRAY_TASK_ID\"\n";
     return sh.str();
   }
@@ -285,15 +286,16 @@ class SlurmExecutor : public Executor {
   std::string submit(const TaskPlan& plan, const fs::path& script, const std::vector<size_t>& todo, const std::string& after) const {
     std::string array = arrayRanges(todo);
     if (const int k = s_.at("max_running").get<int>(); k > 0) array += "%" + std::to_string(k);
-    std::vector<std::string> argv = {"sbatch",
-                                     "--parsable",
-                                     "--job-name=parallax-" + plan.stage,
-                                     "--array=" + array,
-                                     "--cpus-per-task=" + std::to_string(s_.at("cpus").get<int>()),
-                                     "--mem=" + std::to_string(s_.at("mem").get<int>()),
-                                     "--time=" + std::to_string(s_.at("time").get<int>()),
-                                     "--open-mode=append",
-                                     "--output=" + (script.parent_path() / "logs" / "task_%a.log").string()};
+    std::vector<std::string> argv = {"sbatch", "--parsable", "--job-name=parallax-" + plan.stage, "--array=" + array};
+    if (plan.whole_node) {
+      // A single-machine step: a node of its own, all its cores and memory.
+      argv.insert(argv.end(), {"--exclusive", "--mem=0"});
+    } else {
+      argv.push_back("--cpus-per-task=" + std::to_string(s_.at("cpus").get<int>()));
+      argv.push_back("--mem=" + std::to_string(s_.at("mem").get<int>()));
+    }
+    argv.insert(argv.end(), {"--time=" + std::to_string(s_.at("time").get<int>()), "--open-mode=append",
+                             "--output=" + (script.parent_path() / "logs" / "task_%a.log").string()});
     const std::string partition = s_.at("partition").get<std::string>();
     if (!partition.empty()) argv.push_back("--partition=" + partition);
     if (!after.empty()) {

@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "eval/pose_eval.h"
+#include "io/database.h"
 #include "io/known_cameras.h"
 #include "io/model_io.h"
 #include "pipeline/known_cameras_project.h"
@@ -99,6 +100,18 @@ TEST(DatasetSparse, MiddleburyTempleGlobalMapper) {
   EXPECT_EQ(ev.registered, 16);
   EXPECT_LE(ev.rotation_mean_deg, 1.0);   // measured 0.49 deg
   EXPECT_LE(ev.centre_rms_percent, 0.7);  // measured 0.35 %
+  EXPECT_EQ(pointsWithWrongColour(readColmapText(dir / "p" / "sparse"), d), 0);
+
+  // A database without the features stage's keypoint colours (COLMAP's own, or an older
+  // Parallax's): the photos are read again for them, and the colours are as right.
+  {
+    Database db(p.databasePath());
+    db.clearKeypointColours();
+  }
+  Pipeline().runStage(p, "sfm", {}, Progress(), /*force=*/true);
+  const Reconstruction again = readColmapText(dir / "p" / "sparse");
+  EXPECT_GT(again.points.size(), 1000u);
+  EXPECT_EQ(pointsWithWrongColour(again, d), 0) << "of " << again.points.size() << " points";
 }
 
 // SfM from the known (calibrated) intrinsics, kept fixed: the poses only.

@@ -58,6 +58,20 @@ std::pair<std::string, std::string> timeSpan(const fs::path& jobcomp, const std:
   return {first, last};
 }
 
+// A field of the last completed job of a name in the job-completion log ("" when none).
+std::string fieldOf(const fs::path& jobcomp, const std::string& name, const std::string& field) {
+  std::ifstream in(jobcomp);
+  std::string line, value;
+  while (std::getline(in, line)) {
+    if (line.find("Name=" + name + " ") == std::string::npos || line.find("JobState=COMPLETED") == std::string::npos) continue;
+    const size_t at = line.find(" " + field + "=");
+    if (at == std::string::npos) continue;
+    const size_t from = at + field.size() + 2;
+    value = line.substr(from, line.find(' ', from) - from);
+  }
+  return value;
+}
+
 pid_t spawn(const std::string& cmd, const fs::path& log) {
   const pid_t pid = fork();
   if (pid == 0) {
@@ -171,6 +185,11 @@ TEST_F(Slurm, SameModelAsLocalWithTasksRunAsArrayJobs) {
   // 16 photos in tasks of 3: 6 array tasks; 120 pairs in tasks of 25: 5.
   EXPECT_EQ(arrayTasksLogged(cluster_ / "jobcomp.log", "parallax-features"), 6);
   EXPECT_EQ(arrayTasksLogged(cluster_ / "jobcomp.log", "parallax-match"), 5);
+  // The mapper, a single-machine step, as a job of its own on a whole node (every core, where a
+  // features task asked for one).
+  EXPECT_EQ(arrayTasksLogged(cluster_ / "jobcomp.log", "parallax-sfm"), 1);
+  EXPECT_EQ(fieldOf(cluster_ / "jobcomp.log", "parallax-features", "ProcCnt"), "1");
+  EXPECT_EQ(fieldOf(cluster_ / "jobcomp.log", "parallax-sfm", "ProcCnt"), std::to_string(std::thread::hardware_concurrency()));
   EXPECT_FALSE(fs::exists(p / "tasks")) << "the task outputs are removed once merged";
   const Project proj = Project::open(p);
   EXPECT_EQ(proj.executor.value("type", ""), "slurm");

@@ -55,6 +55,43 @@ TEST(Database, RoundTripWithColmapPixelConvention) {
   EXPECT_EQ(db.countRows("images"), 2);
 }
 
+// Keypoint colours live in a table of Parallax's own: stored and read back byte for byte, gone with
+// the features, and simply absent (no error) in a database that never had the table (COLMAP's own).
+TEST(Database, KeypointColoursRoundTripAndAbsentInColmapsDatabase) {
+  TempDir dir("db_colours");
+  const fs::path path = dir / "database.db";
+  {
+    Database db(path);
+    const int cam = db.addCamera(Camera::makeRadial(640, 480, 700));
+    const int a = db.addImage("a.jpg", cam);
+    db.writeKeypoints(a, {{10.f, 20.f, 2.f, 0.5f}, {639.5f, 40.f, 1.f, 0.f}});
+    db.writeKeypointColours(a, {{200, 100, 50, 1}, {0, 0, 0, 0}});
+  }
+  {
+    Database db(path, Database::Mode::ReadOnly);
+    const auto c = db.readKeypointColours(1);
+    ASSERT_EQ(c.size(), 2u);
+    EXPECT_EQ(c[0].r, 200);
+    EXPECT_EQ(c[0].g, 100);
+    EXPECT_EQ(c[0].b, 50);
+    EXPECT_EQ(c[0].valid, 1);
+    EXPECT_EQ(c[1].valid, 0);
+    EXPECT_TRUE(db.readKeypointColours(2).empty());  // no such image
+  }
+  {
+    Database db(path);
+    db.clearFeatures();
+    EXPECT_TRUE(db.readKeypointColours(1).empty());
+    db.writeKeypointColours(1, {{1, 2, 3, 1}});
+  }
+  sqlite3* raw = nullptr;
+  ASSERT_EQ(sqlite3_open(path.string().c_str(), &raw), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(raw, "DROP TABLE parallax_keypoint_colours;", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(raw);
+  const Database db(path, Database::Mode::ReadOnly);
+  EXPECT_TRUE(db.readKeypointColours(1).empty());
+}
+
 TEST(Database, RollbackLeavesDataUntouched) {
   TempDir dir("dbrb");
   Database db(dir / "database.db");

@@ -1,6 +1,7 @@
 // features: detects and describes local features in every usable image, as tasks of a few
-// photos each (on this computer's cores or a cluster's jobs); then writes every task's keypoints
-// and descriptors into database.db inside one transaction (rolled back on cancel).
+// photos each (on this computer's cores or a cluster's jobs); then writes every task's keypoints,
+// descriptors and keypoint colours (for the sparse points' colours, sfm/colorize.h) into
+// database.db inside one transaction (rolled back on cancel).
 #include <algorithm>
 
 #include "base/atomic_file.h"
@@ -11,6 +12,7 @@
 #include "io/image_metadata.h"
 #include "pipeline/stage.h"
 #include "pipeline/task_record.h"
+#include "sfm/colorize.h"
 
 namespace parallax {
 
@@ -53,11 +55,13 @@ class FeaturesStage : public Stage {
           logWarn("features: ", e.what());
           tdb.writeKeypoints(id, {});
           tdb.writeDescriptors(id, cv::Mat(0, 128, CV_8U));
+          tdb.writeKeypointColours(id, {});
           continue;
         }
         const ImageFeatures f = extractFeatures(img, opt);
         tdb.writeKeypoints(id, f.keypoints);
         tdb.writeDescriptors(id, f.descriptors);
+        tdb.writeKeypointColours(id, keypointColours(img, f.keypoints));
       }
     });
   }
@@ -95,10 +99,13 @@ class FeaturesStage : public Stage {
           const int id = todo[k]->image_id;
           const auto kps = tdb.readKeypoints(id);
           const cv::Mat desc = tdb.readDescriptors(id);
-          if (kps.size() != static_cast<size_t>(desc.rows))
-            throw Error(output(t).string(), "keypoints and descriptors of " + todo[k]->name + " disagree");
+          // (A task kept from an older Parallax has no colours: sfm then reads the photo for them.)
+          const auto colours = tdb.readKeypointColours(id);
+          if (kps.size() != static_cast<size_t>(desc.rows) || (!colours.empty() && kps.size() != colours.size()))
+            throw Error(output(t).string(), "keypoints, descriptors and colours of " + todo[k]->name + " disagree");
           db.writeKeypoints(id, kps);
           db.writeDescriptors(id, desc);
+          if (!colours.empty()) db.writeKeypointColours(id, colours);
           total += kps.size();
           if (kps.size() < 50) empty.push_back(todo[k]->name);
         }

@@ -1,10 +1,11 @@
 // sfm: incremental structure from motion on the verified matches; writes sparse/ (COLMAP text
-// model, coloured sparse.ply, bundle.out + list.txt, model.nvm, summary.json). The new sparse/
-// is assembled in a temporary folder and swapped in whole.
-#include <random>
-
+// model, coloured sparse.ply, bundle.out + list.txt, model.nvm, summary.json). The mapper is one
+// task (pipeline/executor.h) that assembles the new sparse/ as tasks/sfm/task_0.sparse/: on this
+// computer it runs in this process; on a cluster it is a job of its own on a whole node, and the
+// submitting machine only moves the finished folder in. Either way the folder is swapped in whole.
 #include "base/atomic_file.h"
 #include "base/error.h"
+#include "base/hash.h"
 #include "base/log.h"
 #include "base/timer.h"
 #include "io/database.h"
@@ -81,6 +82,52 @@ class SfmStage : public Stage {
   }
 
   nlohmann::json run(Project& project, const nlohmann::json& params, const Progress& progress) const override {
+    TaskPlan plan;
+    plan.stage = "sfm";
+    plan.count = 1;
+    plan.one_at_a_time = true;  // here: in this thread, its progress reported as it goes
+    plan.whole_node = true;     // on a cluster: every core of a node
+    // What the mapper reads, so that a model kept from an interrupted run is reused only when its
+    // inputs are the same: the database as the earlier stages left it, the known intrinsics.
+    const auto stamp = [&](const std::string& stage) {
+      const auto it = project.stages.find(stage);
+      return it == project.stages.end() ? std::string() : it->second.stamp;
+    };
+    plan.data = {{"params", params},
+                 {"inputs", {stamp("import"), stamp("features"), stamp("match")}},
+                 {"known_intrinsics", hexHash(fnv1a(externalFingerprint(project, params)))}};
+    const fs::path out = taskOutput(project, "sfm", 0, ".sparse");
+    runTasks(project, plan, [&](size_t i, const Progress& p) { runTask(project, plan, i, p); }, [&](size_t) { return out; },
+             progress.sub(0.0, 0.99));
+    const nlohmann::json summary = readJsonFile(out / "summary.json", "the structure-from-motion task's summary");
+    swapInDirectory(out, project.sparseDir());
+    clearTasks(project, "sfm");
+    logInfo("sfm: registered ", summary["registered"].get<int>(), " / ", summary["images"].get<int>(), " images, ",
+            summary["points"].get<size_t>(), " points, mean track ", summary["mean_track_length"].get<double>(),
+            ", mean reprojection error ", summary["mean_reprojection_error_px"].get<double>(), " px");
+    return summary;
+  }
+
+  // The mapper: the model (and every other model found) into tasks/sfm/task_0.sparse/, written under
+  // a temporary name and renamed when whole.
+  void runTask(const Project& project, const TaskPlan& plan, size_t, const Progress& progress) const override {
+    const fs::path out = taskOutput(project, "sfm", 0, ".sparse");
+    const fs::path tmp = tempPathFor(out);
+    try {
+      ensureWritableDir(tmp);
+      reconstruct(project, plan.data.at("params"), tmp, progress);
+      std::error_code ec;
+      fs::remove_all(out, ec);
+      fs::rename(tmp, out);
+    } catch (...) {
+      std::error_code ec;
+      fs::remove_all(tmp, ec);
+      throw;
+    }
+  }
+
+ private:
+  void reconstruct(const Project& project, const nlohmann::json& params, const fs::path& tmp, const Progress& progress) const {
     MapperOptions mo;
     mo.max_reproj_error = params.at("max_reproj_error").get<double>();
     mo.min_tri_angle_deg = params.at("min_tri_angle").get<double>();
@@ -105,6 +152,7 @@ class SfmStage : public Stage {
     }
     Timer timer;
     MapperInput input;
+    std::map<int, std::vector<KeypointColour>> stored_colours;  // from the features stage
     {
       Database db(project.databasePath());
       input.cameras = db.readCameras();
@@ -123,6 +171,8 @@ class SfmStage : public Stage {
           mi.camera_id = c.camera_id;
         }
         for (const auto& k : db.readKeypoints(im.image_id)) mi.points2d.emplace_back(k.x, k.y);
+        auto colours = db.readKeypointColours(im.image_id);
+        if (!colours.empty() && colours.size() == mi.points2d.size()) stored_colours[im.image_id] = std::move(colours);
         input.graph.addImage(im.image_id, static_cast<int>(mi.points2d.size()));
         input.images.push_back(std::move(mi));
       }
@@ -130,28 +180,26 @@ class SfmStage : public Stage {
     }
     const int total = static_cast<int>(input.images.size());
     IncrementalMapper mapper(std::move(input), mo);
-    // The keypoints the mapper holds, read by the sampler's thread meanwhile (declared after the
-    // mapper: it stops before the mapper goes).
+    // Photos whose keypoint colours the database lacks are read on the sampler's thread meanwhile,
+    // at the keypoints the mapper holds (declared after the mapper: it stops before the mapper goes).
     std::vector<PhotoKeypoints> photos;
-    for (const auto& im : mapper.input().images) photos.push_back({im.image_id, im.name, &im.points2d});
-    KeypointColourSampler colours(project.imageDir(), std::move(photos));  // on its own thread, from here
+    for (const auto& im : mapper.input().images)
+      if (!stored_colours.count(im.image_id) && !im.points2d.empty()) photos.push_back({im.image_id, im.name, &im.points2d});
+    KeypointColourSampler sampler(project.imageDir(), std::move(photos));  // on its own thread, from here
     const bool global = params.at("mapper").get<std::string>() == "global";
     std::vector<Reconstruction> models = global ? mapper.runGlobal(progress.sub(0.0, 0.9)) : mapper.run(progress.sub(0.0, 0.9));
     if (models.empty())
       throw Error(project.dir().string(), "no model could be built: the images share too few verified matches "
                                           "(too little overlap, or no texture)");
     progress.report(0.9, "colouring points");
+    stored_colours.merge(sampler.takeColours());
     for (auto& m : models) {
-      colorizePoints(m, colours.colours());
+      colorizePoints(m, stored_colours);
       m.updatePointErrors();
     }
 
-    // Assemble the new sparse/ beside the old one, then swap.
-    const fs::path out = project.sparseDir();
-    const fs::path tmp = project.dir() / (".sparse.tmp-" + std::to_string(std::random_device{}()));
     nlohmann::json summary;
-    try {
-      ensureWritableDir(tmp);
+    {
       const Reconstruction& best = models.front();
       writeModel(best, tmp);
       writeBundler(best, tmp / "bundle.out", tmp / "list.txt");
@@ -176,16 +224,7 @@ class SfmStage : public Stage {
       summary["stage_seconds"] = times;
       writeTextAtomic(tmp / "summary.json", summary.dump(2) + "\n");
       progress.check();
-    } catch (...) {
-      std::error_code ec;
-      fs::remove_all(tmp, ec);
-      throw;
     }
-    swapInDirectory(tmp, out);
-    logInfo("sfm: registered ", summary["registered"].get<int>(), " / ", total, " images, ",
-            summary["points"].get<size_t>(), " points, mean track ", summary["mean_track_length"].get<double>(),
-            ", mean reprojection error ", summary["mean_reprojection_error_px"].get<double>(), " px");
-    return summary;
   }
 };
 
