@@ -1,5 +1,7 @@
 #include "base/file_digest.h"
 
+#include <sys/stat.h>
+
 #include <fstream>
 #include <vector>
 
@@ -24,10 +26,11 @@ FileDigest FileDigest::fromJson(const nlohmann::json& j) {
 }
 
 int64_t modificationTimeNs(const fs::path& path) {
-  std::error_code ec;
-  const auto t = fs::last_write_time(path, ec);
-  if (ec) return 0;
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
+  // From stat(), in nanoseconds since 1970 (std::filesystem's clock counts from 2174 in libstdc++:
+  // every time in project.json was negative).
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return 0;
+  return static_cast<int64_t>(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec;
 }
 
 std::string hashFileContent(const fs::path& path) {

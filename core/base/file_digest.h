@@ -21,7 +21,7 @@ struct FileDigest {
 
 FileDigest digestFile(const std::filesystem::path& path);  // throws Error naming the file
 std::string hashFileContent(const std::filesystem::path& path);
-int64_t modificationTimeNs(const std::filesystem::path& path);  // 0 when unreadable
+int64_t modificationTimeNs(const std::filesystem::path& path);  // since 1970; 0 when unreadable
 
 // Empty when path still holds what `recorded` describes, else why not (in words). full: always
 // compare content hashes; otherwise only when size or time differ.

@@ -3,11 +3,13 @@
 #include <fstream>
 #include <sys/stat.h>
 
-#include "base/atomic_file.h"
 #include <atomic>
+#include <chrono>
 #include <mutex>
 
+#include "base/atomic_file.h"
 #include "base/error.h"
+#include "base/file_digest.h"
 #include "pipeline/executor.h"
 #include "project/project.h"
 #include "project/project_lock.h"
@@ -15,6 +17,20 @@
 
 using namespace parallax;
 using namespace parallax::test;
+
+// The times recorded in project.json are wall-clock times (nanoseconds since 1970), and a file
+// rewritten with the same size is still found changed, by its content.
+TEST(FileDigest, TimesSince1970AndChangesFoundByContent) {
+  TempDir dir("digest");
+  const fs::path f = dir / "a.txt";
+  writeTextAtomic(f, "first");
+  const FileDigest d = digestFile(f);
+  const auto now_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  EXPECT_NEAR(static_cast<double>(d.mtime_ns), static_cast<double>(now_ns), 60e9);
+  EXPECT_EQ(fileChangedReason(f, d, false), "");
+  writeTextAtomic(f, "other");  // same size
+  EXPECT_NE(fileChangedReason(f, d, true).find("content differs"), std::string::npos);
+}
 
 TEST(Project, SaveOpenRoundTrip) {
   TempDir dir("proj");
