@@ -3,8 +3,10 @@
 #   tests/sanitize/run.sh        AddressSanitizer + UndefinedBehaviorSanitizer into build-asan/, and
 #                                the subset CI affords: the unit tests, bad input, and the sample's
 #                                sparse run with the hostile project files, databases, links, full
-#                                disk and read-only folder, and the kill harness on the sparse stages
-#                                (4 kills each instead of 20: about 2.5 minutes).
+#                                disk and read-only folder, the kill harness on the sparse stages
+#                                (4 kills each instead of 20: about 2 minutes), and three real photo
+#                                sets to their sparse models (temple PNGs, kermit and Herz-Jesu
+#                                JPEGs: 70 s).
 #   tests/sanitize/run.sh all    the same build, every test of it (ctest: the whole suite but the
 #                                GUI's; the data-set tests take hours under ASan on 2 cores).
 #   tests/sanitize/run.sh tsan   ThreadSanitizer into build-tsan/: the thread pool and the stage
@@ -29,7 +31,7 @@ if [ ! -f "$OUT/build.ninja" ]; then
 fi
 t0=$SECONDS
 case $MODE in
-  ci) cmake --build "$OUT" -j "$(nproc)" --target parallax-cli unit_tests bad_input_test hostile_input_test crash_safety_test ;;
+  ci) cmake --build "$OUT" -j "$(nproc)" --target parallax-cli unit_tests bad_input_test hostile_input_test crash_safety_test dataset_sparse_test ;;
   tsan) cmake --build "$OUT" -j "$(nproc)" --target parallax-cli unit_tests sample_sfm_test dense_test ;;
   all) cmake --build "$OUT" -j "$(nproc)" ;;
   *) echo "usage: $0 [all|tsan]" >&2; exit 2 ;;
@@ -63,7 +65,8 @@ case $MODE in
     # The sparse stages killed at random moments and run again (the kill harness, its
     # files' recovery and the project lock), under ASan: 2 kills a stage took 103 s.
     PARALLAX_KILL_TRIALS=4 run crash_safety_test "$OUT/tests/crash_safety_test" \
-      --gtest_filter=*Import*:*Features*:*Match*:*Sfm*:*OneWriter*:*StaleLock*:*CheckFinds* ;;
+      --gtest_filter=*Import*:*Features*:*Match*:*Sfm*:*OneWriter*:*StaleLock*:*CheckFinds*
+    run dataset_sparse_test "$OUT/tests/dataset_sparse_test" --gtest_filter=*TempleSparseRing:*Kermit*:*HerzJesus* ;;
   tsan)
     run unit_tests "$OUT/tests/unit_tests"
     # The cancel test runs the whole sparse pipeline on the pool, then cancels features, match and
