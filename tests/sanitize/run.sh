@@ -56,8 +56,8 @@ run() {
 }
 case $MODE in
   ci)
-    # What fits CI's time (about 2 minutes on 2 cores): what runs a whole reconstruction under ASan
-    # takes 5 to 20 times as long, and those tests run in `all`.
+    # What fits CI's time (about 6 minutes on 2 cores): a reconstruction under ASan takes 5 to 10
+    # times as long; the dense stages' tests and the rest of the data sets run in `all`.
     run unit_tests "$OUT/tests/unit_tests"
     run bad_input_test "$OUT/tests/bad_input_test" --gtest_filter=-*BrokenFiles*
     run hostile_input_test "$OUT/tests/hostile_input_test" \
