@@ -135,6 +135,7 @@ Database::Database(const std::filesystem::path& path, Mode mode) : path_(path.st
       exec(kSchema);
     }
     checkColumns();
+    has_colours_ = hasTable("parallax_keypoint_colours");
   } catch (...) {
     sqlite3_close(db_);
     db_ = nullptr;
@@ -378,7 +379,7 @@ void Database::writeKeypointColours(int image_id, const std::vector<KeypointColo
 }
 
 std::vector<KeypointColour> Database::readKeypointColours(int image_id) const {
-  if (!hasTable("parallax_keypoint_colours")) return {};
+  if (!has_colours_) return {};
   Stmt st(db_, "SELECT rows, data FROM parallax_keypoint_colours WHERE image_id = ?;", path_);
   st.bindInt(1, image_id);
   if (!st.step()) return {};

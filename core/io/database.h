@@ -110,6 +110,7 @@ class Database {
  private:
   void exec(const std::string& sql) const;
   bool hasTable(const std::string& table) const;
+  bool has_colours_ = false;  // parallax_keypoint_colours exists (looked up once, at open)
   void checkColumns() const;
   sqlite3* db_ = nullptr;
   Mode mode_ = Mode::Durable;

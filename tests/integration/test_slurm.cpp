@@ -4,6 +4,7 @@
 // next run keeps the finished tasks, and bad settings get clear messages with the project unchanged.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <fstream>
@@ -41,35 +42,34 @@ int arrayTasksLogged(const fs::path& jobcomp, const std::string& name) {
   return n;
 }
 
+// A field's values over the completed jobs of a name in the job-completion log, in the log's order.
+std::vector<std::string> completedFields(const fs::path& jobcomp, const std::string& name, const std::string& field) {
+  std::ifstream in(jobcomp);
+  std::string line;
+  std::vector<std::string> values;
+  while (std::getline(in, line)) {
+    if (line.find("Name=" + name + " ") == std::string::npos || line.find("JobState=COMPLETED") == std::string::npos) continue;
+    const size_t at = line.find(" " + field + "=");
+    if (at == std::string::npos) continue;
+    const size_t from = at + field.size() + 2;
+    values.push_back(line.substr(from, line.find(' ', from) - from));
+  }
+  return values;
+}
+
 // The earliest and the latest value of a time field ("SubmitTime", "StartTime", "EndTime", as
 // 2026-12-18T06:01:02, which sorts as text) over the completed array tasks of a job name.
 std::pair<std::string, std::string> timeSpan(const fs::path& jobcomp, const std::string& name, const std::string& field) {
-  std::ifstream in(jobcomp);
-  std::string line, first, last;
-  while (std::getline(in, line)) {
-    if (line.find("Name=" + name + " ") == std::string::npos || line.find("JobState=COMPLETED") == std::string::npos) continue;
-    const size_t at = line.find(" " + field + "=");
-    if (at == std::string::npos) continue;
-    const size_t from = at + field.size() + 2;
-    const std::string value = line.substr(from, line.find(' ', from) - from);
-    if (first.empty() || value < first) first = value;
-    if (last.empty() || value > last) last = value;
-  }
-  return {first, last};
+  const auto values = completedFields(jobcomp, name, field);
+  if (values.empty()) return {};
+  const auto [lo, hi] = std::minmax_element(values.begin(), values.end());
+  return {*lo, *hi};
 }
 
-// A field of the last completed job of a name in the job-completion log ("" when none).
+// A field of the last completed job of a name ("" when none).
 std::string fieldOf(const fs::path& jobcomp, const std::string& name, const std::string& field) {
-  std::ifstream in(jobcomp);
-  std::string line, value;
-  while (std::getline(in, line)) {
-    if (line.find("Name=" + name + " ") == std::string::npos || line.find("JobState=COMPLETED") == std::string::npos) continue;
-    const size_t at = line.find(" " + field + "=");
-    if (at == std::string::npos) continue;
-    const size_t from = at + field.size() + 2;
-    value = line.substr(from, line.find(' ', from) - from);
-  }
-  return value;
+  const auto values = completedFields(jobcomp, name, field);
+  return values.empty() ? "" : values.back();
 }
 
 pid_t spawn(const std::string& cmd, const fs::path& log) {

@@ -116,9 +116,7 @@ class SfmStage : public Stage {
     try {
       ensureWritableDir(tmp);
       reconstruct(project, plan.data.at("params"), tmp, progress);
-      std::error_code ec;
-      fs::remove_all(out, ec);
-      fs::rename(tmp, out);
+      swapInDirectory(tmp, out);
     } catch (...) {
       std::error_code ec;
       fs::remove_all(tmp, ec);
