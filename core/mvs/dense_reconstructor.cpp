@@ -89,6 +89,15 @@ void finishCloud(PointCloud& cloud, const fs::path& workspace, const DenseOption
 
 }  // namespace
 
+FusedCloudOptions fusedCloudOptionsOf(const DenseOptions& options) {
+  FusedCloudOptions o;
+  o.fusion = options.fusion;
+  o.outlier_std = options.outlier_std;
+  o.outlier_neighbours = options.outlier_neighbours;
+  o.voxel_size = options.voxel_size;
+  return o;
+}
+
 PmvsOptions pmvsOptionsOf(const DenseOptions& options) {
   PmvsOptions o = options.pmvs;
   o.min_views = options.fusion.min_views;
@@ -272,17 +281,7 @@ DenseReport reconstructDense(const Reconstruction& sparse, const fs::path& image
     }
     geometric["views"].push_back(viewTask(i, hexHash(fnv1a(key)), usable));
   }
-  const std::vector<DensePhase> phases = {phaseOf(photometric, pm_share), phaseOf(geometric, 0.8 - pm_share)};
-  const Progress maps_progress = progress.sub(0.05, 0.85);
-  if (opt.run_tasks) opt.run_tasks(phases, maps_progress);
-  else runDensePhasesHere(phases, maps_progress);
-  for (const DensePhase& phase : phases)
-    for (size_t k = 0; k < phase.items; ++k)
-      if (!phase.done(k)) throw Error(phase.output(k).string(), "the depth map's task finished without writing it");
-  report.seconds["depth_maps"] = step.seconds();
-
-  // 5. Fusion.
-  step = Timer();
+  // 5. The fusion of every view's final maps, a task of its own after the geometric phase.
   std::vector<int> done;
   for (int i = 0; i < n; ++i)
     if (problem[i].empty()) done.push_back(i);
@@ -293,26 +292,50 @@ DenseReport reconstructDense(const Reconstruction& sparse, const fs::path& image
       logWarn("dense: view ", views[i].name, " skipped: ", problem[i]);
     }
   if (done.size() < 2) throw Error(workspace.string(), "fewer than 2 views could be processed; see the messages above");
-  std::vector<DepthMap> depths(n);
-  std::vector<NormalMap> normals(n);
-  std::vector<cv::Mat> colours(n);
+  const FusedCloudOptions fused_options = fusedCloudOptionsOf(opt);
   std::vector<int> slot(n, -1);
-  for (int i : done) {
-    depths[i] = readDepthMap(ws.depth(views[i].name, final_kind));
-    normals[i] = readNormalMap(ws.normal(views[i].name, final_kind));
-    colours[i] = readUndistortedPhoto(ws.images() / views[i].name);
-  }
-  std::vector<FusionInput> inputs;
-  for (int i : done) {
-    slot[i] = static_cast<int>(inputs.size());
-    inputs.push_back({&views[i], &depths[i], &normals[i], &colours[i], {}});
-  }
-  for (int i : done)
+  for (size_t k = 0; k < done.size(); ++k) slot[done[k]] = static_cast<int>(k);
+  nlohmann::json fusion = {{"phase", "fusion"}, {"kind", final_kind}, {"views", nlohmann::json::array()}};
+  std::string fusion_key = "fusion|" + fusedCloudKey(fused_options) + "|" + final_kind;
+  for (size_t k = 0; k < done.size(); ++k) {
+    const int i = done[k];
+    std::vector<int> srcs;
     for (int s : sources[i])
-      if (slot[s] >= 0) inputs[slot[i]].sources.push_back(slot[s]);
-  PointCloud cloud = fuseDepthMaps(inputs, opt.fusion, progress.sub(0.85, 0.95));
-  report.seconds["fusion"] = step.seconds();
-  finishCloud(cloud, workspace, opt, report, progress);
+      if (slot[s] >= 0) srcs.push_back(slot[s]);
+    fusion["views"].push_back({{"view", i}, {"name", views[i].name}, {"sources", srcs}});
+    fusion_key += "|" + geometric["views"][k]["fp"].get<std::string>();
+    for (int s : srcs) fusion_key += "," + std::to_string(s);
+  }
+  fusion["fp"] = hexHash(fnv1a(fusion_key));
+  DensePhase fuse;
+  fuse.plan = fusion;
+  fuse.items = 1;
+  fuse.per_task = 1;
+  fuse.whole_node = true;
+  fuse.weight = 0.1;
+  fuse.local = [&ctx, &fused_options, fusion](size_t, const Progress& pr) { runFusionTask(ctx, fusion, fused_options, pr); };
+  fuse.done = [&workspace, fusion](size_t) { return fusionTaskDone(workspace, fusion); };
+  fuse.output = [&workspace](size_t) { return fusionReportPath(workspace); };
+  const bool fused_before = fusionTaskDone(workspace, fusion);
+
+  const std::vector<DensePhase> phases = {phaseOf(photometric, pm_share), phaseOf(geometric, 0.8 - pm_share), fuse};
+  const Progress tasks_progress = progress.sub(0.05, 0.95);
+  if (opt.run_tasks) opt.run_tasks(phases, tasks_progress);
+  else runDensePhasesHere(phases, tasks_progress);
+  for (const DensePhase& phase : phases)
+    for (size_t k = 0; k < phase.items; ++k)
+      if (!phase.done(k)) throw Error(phase.output(k).string(), "the dense task finished without writing it");
+
+  // The fusion task's own figures (it may have run on another machine).
+  const nlohmann::json fused = readJsonFile(fusionReportPath(workspace), "the fusion task's report");
+  const double fusion_s = fused_before ? 0.0 : fused["seconds"].value("fusion", 0.0) + fused["seconds"].value("filter", 0.0);
+  report.seconds["depth_maps"] = std::max(0.0, step.seconds() - fusion_s);
+  report.seconds["fusion"] = fused_before ? 0.0 : fused["seconds"].value("fusion", 0.0);
+  report.seconds["filter"] = fused_before ? 0.0 : fused["seconds"].value("filter", 0.0);
+  report.points = fused.at("points").get<size_t>();
+  report.peak_memory_mb = std::max(peakMemoryMb(), fused.value("peak_memory_mb", 0.0));
+  writeTextAtomic(workspace / "summary.json", report.toJson().dump(2) + "\n");
+  progress.report(1.0, std::to_string(report.points) + " points");
   return report;
 }
 

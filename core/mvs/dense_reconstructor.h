@@ -9,8 +9,9 @@
 //   summary.json  points, views, time per step, peak memory, views that failed and why
 // Every view's undistortion and depth map is a task that reads only workspace/project files and
 // writes only its own, recorded in .tasks/ with a fingerprint of its inputs and parameters, so a
-// cancelled or killed run reuses the finished ones. The depth maps (mvs/depth_map_tasks.h) can run
-// on an executor: two phases, photometric then geometric, each a set of per-view tasks.
+// cancelled or killed run reuses the finished ones. The depth maps (mvs/depth_map_tasks.h) and the
+// fusion (mvs/fusion_task.h) can run on an executor: three phases, photometric then geometric, each
+// a set of per-view tasks, then the fusion, one task.
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -20,6 +21,7 @@
 
 #include "base/progress.h"
 #include "mvs/fusion.h"
+#include "mvs/fusion_task.h"
 #include "mvs/patch_match.h"
 #include "mvs/pmvs.h"
 #include "mvs/view_selection.h"
@@ -40,6 +42,7 @@ struct DensePhase {
   std::function<std::filesystem::path(size_t)> output;
   size_t per_task = 0;  // items per task (0: as the executor finds best)
   double weight = 1.0;  // its share of the progress, relative to the other phases
+  bool whole_node = false;  // one task that needs every core and the memory of a machine (the fusion)
 };
 // Runs the phases in order, each only once every task of the one before is done. An executor may
 // run them elsewhere instead (a cluster's job arrays, queued together) and returns once every task
@@ -66,6 +69,8 @@ struct DenseOptions {
 
 // The PMVS options a dense run uses (its min_views is the fusion's).
 PmvsOptions pmvsOptionsOf(const DenseOptions& options);
+// The fusion task's options (mvs/fusion_task.h) a PatchMatch run uses.
+FusedCloudOptions fusedCloudOptionsOf(const DenseOptions& options);
 
 struct DenseReport {
   size_t points = 0;

@@ -193,6 +193,39 @@ void runTaskChain(const Project& project, const std::vector<ChainedPlan>& chain,
   executor->runChain(project, links, progress);
 }
 
+fs::path runWholeNodeTask(const Project& project, const std::string& stage, const nlohmann::json& data, const WholeNodeWork& work,
+                          const Progress& progress, const std::string& first_moved) {
+  TaskPlan plan;
+  plan.stage = stage;
+  plan.count = 1;
+  plan.one_at_a_time = true;  // here: in this thread, its progress reported as it goes
+  plan.whole_node = true;     // on a cluster: every core of a node
+  plan.data = data;
+  const fs::path out = taskOutput(project, stage, 0, ".out");
+  runTasks(project, plan, [&](size_t, const Progress& p) { runWholeNodeTaskHere(project, stage, work, p); },
+           [&](size_t) { return first_moved.empty() ? out : out / first_moved; }, progress);
+  return out;
+}
+
+void runWholeNodeTaskHere(const Project& project, const std::string& stage, const WholeNodeWork& work, const Progress& progress) {
+  const fs::path out = taskOutput(project, stage, 0, ".out");
+  const fs::path tmp = tempPathFor(out);
+  try {
+    ensureWritableDir(tmp);
+    work(tmp, progress);
+    swapInDirectory(tmp, out);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove_all(tmp, ec);
+    throw;
+  }
+}
+
+std::string stageStamp(const Project& project, const std::string& stage) {
+  const auto it = project.stages.find(stage);
+  return it == project.stages.end() ? std::string() : it->second.stamp;
+}
+
 void Stage::runTask(const Project&, const TaskPlan& plan, size_t, const Progress&) const {
   throw Error("stage '" + name() + "'", "has no tasks to run (plan of '" + plan.stage + "')");
 }

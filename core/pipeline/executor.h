@@ -108,6 +108,22 @@ struct ChainedPlan {
   std::function<void()> on_finished;   // optional: called once every task of the plan is finished
 };
 void runTaskChain(const Project& project, const std::vector<ChainedPlan>& chain, const Progress& progress);
+// A stage's single-machine step as one task (the mapper, the Poisson solver): the task fills the
+// folder tasks/STAGE/task_0.out/ (under a temporary name, renamed when whole). On this computer it
+// runs in this thread; on a cluster it is a job of its own on a whole node (TaskPlan::whole_node).
+// `data` names the step's inputs (its parameters, the stamps of the stages it reads), so a folder
+// kept from an interrupted run is reused only when they are the same. Returns the finished folder:
+// the stage moves it, or `first_moved` (a file in it) and then what else it needs, into place, then
+// calls clearTasks. Once that is gone from the folder the task counts as not done (a kill after
+// the move: the rerun computes it again rather than trust a folder that lacks it).
+using WholeNodeWork = std::function<void(const std::filesystem::path& dir, const Progress& progress)>;
+std::filesystem::path runWholeNodeTask(const Project& project, const std::string& stage, const nlohmann::json& data,
+                                       const WholeNodeWork& work, const Progress& progress, const std::string& first_moved = "");
+// What the task does wherever it runs (a stage's runTask calls it with the same work).
+void runWholeNodeTaskHere(const Project& project, const std::string& stage, const WholeNodeWork& work, const Progress& progress);
+// The stamp a stage recorded in project.json ("" when it has not run): an input's fingerprint.
+std::string stageStamp(const Project& project, const std::string& stage);
+
 // The stage a plan belongs to: a stage's plans are named STAGE or STAGE.PHASE (dense.photometric).
 std::string planStage(const std::string& plan_name);
 // The plans under tasks/ that belong to `stage`.

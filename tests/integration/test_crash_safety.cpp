@@ -220,12 +220,13 @@ class CrashSafety : public ::testing::Test {
     const std::vector<std::string> chain(ref.stages.begin(), std::find(ref.stages.begin(), ref.stages.end(), stage) + 1);
     const std::string force = cliPath() + " " + stage + " " + proj.string() + " --force -q --threads 2";
     // Half the trials start as if the stage had never run (a kill leaves it all to do), half force
-    // a rerun over its finished result. Dense's depth maps, a cache it resumes from, are cleared
-    // first, so that kills land in their computation.
+    // a rerun over its finished result. Dense's depth maps and its fusion's record, a cache it
+    // resumes from, are cleared first, so that kills land in their computation.
     auto prepare = [&](bool fresh) {
       if (stage == "dense") {
         fs::remove_all(proj / "dense" / "stereo" / "depth_maps");
         fs::remove_all(proj / "dense" / "stereo" / "normal_maps");
+        fs::remove(proj / "dense" / ".tasks" / "fusion.json");
       }
       if (fresh) {  // never run, with the parameters a user set for it
         Project p = Project::open(proj);

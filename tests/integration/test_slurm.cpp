@@ -317,7 +317,7 @@ TEST_F(Slurm, BadSettingsGetClearMessagesAndLeaveTheProjectAsItWas) {
   EXPECT_EQ(contentOf(p / "project.json"), before);
 }
 
-TEST_F(Slurm, DenseDepthMapsAndTextureRunAsArraysWithTheLocalResults) {
+TEST_F(Slurm, DenseMeshAndTextureRunAsJobsWithTheLocalResults) {
   const fs::path here = dir_->path() / "dense-local", there = dir_->path() / "dense-slurm";
   fs::copy(local_, here, fs::copy_options::recursive);
   fs::copy(local_, there, fs::copy_options::recursive);
@@ -328,6 +328,7 @@ TEST_F(Slurm, DenseDepthMapsAndTextureRunAsArraysWithTheLocalResults) {
   ASSERT_EQ(runCommand(slurmRun(there, "dense", small + blocks), &out), 0) << out;
   EXPECT_NE(out.find("dense.photometric: submitted 6 task(s) as Slurm job array"), std::string::npos) << out;
   EXPECT_NE(out.find("dense.geometric: submitted 6 task(s) as Slurm job array"), std::string::npos) << out;
+  EXPECT_NE(out.find("dense.fusion: submitted 1 task(s) as Slurm job array"), std::string::npos) << out;
   EXPECT_NE(out.find(" (to start when job "), std::string::npos) << "the geometric array queued after the photometric one:\n" << out;
   // Every block of 3 views was an array task of its phase, on the cluster's node.
   const fs::path jobcomp = cluster_ / "jobcomp.log";
@@ -341,6 +342,13 @@ TEST_F(Slurm, DenseDepthMapsAndTextureRunAsArraysWithTheLocalResults) {
   ASSERT_FALSE(photometric_end.second.empty() || geometric_submit.first.empty() || geometric_start.first.empty()) << contentOf(jobcomp);
   EXPECT_LT(geometric_submit.first, photometric_end.second) << "submitted when the photometric array ended";
   EXPECT_GE(geometric_start.first, photometric_end.second) << "a geometric task started before the photometric maps were all there";
+  // The fusion, which holds every map at once, as one job on a whole node, after the geometric maps.
+  EXPECT_EQ(arrayTasksLogged(jobcomp, "parallax-dense.fusion"), 1);
+  EXPECT_EQ(fieldOf(jobcomp, "parallax-dense.fusion", "ProcCnt"), std::to_string(std::thread::hardware_concurrency()));
+  const auto geometric_end = timeSpan(jobcomp, "parallax-dense.geometric", "EndTime");
+  const auto fusion_start = timeSpan(jobcomp, "parallax-dense.fusion", "StartTime");
+  ASSERT_FALSE(fusion_start.first.empty()) << contentOf(jobcomp);
+  EXPECT_GE(fusion_start.first, geometric_end.second) << "the fusion started before the geometric maps were all there";
   // The same maps, to the bit, and so the same fused cloud.
   size_t maps = 0;
   for (const auto& e : fs::directory_iterator(here / "dense" / "stereo" / "depth_maps")) {
@@ -357,6 +365,17 @@ TEST_F(Slurm, DenseDepthMapsAndTextureRunAsArraysWithTheLocalResults) {
   // the atlas pages (small ones here: several) as another, a page per array task.
   const fs::path textured = dir_->path() / "texture-slurm";
   ASSERT_EQ(runCommand(cliPath() + " -q run --project " + q(here) + " --until holes --mesh.depth 7", &out), 0) << out;
+  // The Poisson solver, a single-machine step, as one job on a whole node; its surface is the
+  // local one within the solver's run-to-run differences (threaded sums).
+  ASSERT_EQ(runCommand(slurmRun(there, "mesh", small + " --mesh.depth 7"), &out), 0) << out;
+  EXPECT_NE(out.find("mesh: submitted 1 task(s) as Slurm job array"), std::string::npos) << out;
+  EXPECT_EQ(arrayTasksLogged(jobcomp, "parallax-mesh"), 1);
+  EXPECT_EQ(fieldOf(jobcomp, "parallax-mesh", "ProcCnt"), std::to_string(std::thread::hardware_concurrency()));
+  const nlohmann::json mesh_here = Project::open(here).stages.at("mesh").summary, mesh_there = Project::open(there).stages.at("mesh").summary;
+  for (const char* k : {"vertices", "faces"})
+    EXPECT_NEAR(mesh_there.at(k).get<double>(), mesh_here.at(k).get<double>(), 0.005 * mesh_here.at(k).get<double>()) << k;
+  EXPECT_GT(mesh_there.at("faces").get<int>(), 10000);
+  EXPECT_FALSE(fs::exists(there / "tasks"));
   fs::copy(here, textured, fs::copy_options::recursive);
   const std::string pages = " --texture.max_page_size 256";  // the photos are 240 px here
   ASSERT_EQ(runCommand(cliPath() + " -q run --project " + q(here) + " --until texture" + pages, &out), 0) << out;

@@ -1,7 +1,7 @@
 // dense: PatchMatch depth and normal maps for every registered view, geometric consistency, and
 // fusion into dense/fused.ply, in COLMAP's workspace layout (see mvs/dense_reconstructor.h); or,
 // with method pmvs, PMVS patches (mvs/pmvs.h), view cluster by view cluster (mvs/dense_pmvs.h).
-// Depth maps and clusters are tasks kept across runs, so a cancelled or killed run resumes.
+// Depth maps, the fusion and clusters are tasks kept across runs, so a cancelled or killed run resumes.
 #include "base/error.h"
 #include "base/log.h"
 #include "io/model_io.h"
@@ -66,14 +66,17 @@ class DenseStage : public Stage {
   }
 
   // Task i of a plan: "dense.photometric" or "dense.geometric", the depth maps of a block of
-  // views; "dense.pmvs", one view cluster's patches. From the dense workspace's files only.
+  // views; "dense.fusion", the one task that fuses them all; "dense.pmvs", one view cluster's
+  // patches. From the dense workspace's files only.
   void runTask(const Project& project, const TaskPlan& plan, size_t index, const Progress& progress) const override {
     const nlohmann::json& params = plan.data.at("params");
     const DenseOptions o = options(params);
     const DepthMapContext context = loadDepthMapContext(project.denseDir());
     const nlohmann::json& work = plan.data.at("work");
     const size_t per = plan.data.at("per_task").get<size_t>(), items = plan.data.at("items").get<size_t>();
-    if (work.at("phase") == "pmvs") {
+    if (work.at("phase") == "fusion") {
+      runFusionTask(context, work, fusedCloudOptionsOf(o), progress);
+    } else if (work.at("phase") == "pmvs") {
       const PmvsOptions po = pmvsOptionsOf(o);
       runBlock(per, items, index, [&](size_t k) { return pmvsClusterDone(project.denseDir(), work, k); },
                [&](size_t k, const Progress& p) { runPmvsClusterTask(context, work, k, po, p); }, progress);
@@ -86,8 +89,8 @@ class DenseStage : public Stage {
   nlohmann::json run(Project& project, const nlohmann::json& params, const Progress& progress) const override {
     DenseOptions o = options(params);
     // The depth maps (PMVS clusters) as tasks on the project's executor: this computer, or a
-    // cluster's job arrays (the photometric phase, and the geometric one queued to start when it
-    // is done).
+    // cluster's job arrays (the photometric phase, the geometric one queued to start when it is
+    // done, and the fusion, a whole-node job queued behind that).
     o.run_tasks = [&](const std::vector<DensePhase>& phases, const Progress& p) {
       std::vector<ChainedPlan> chain;
       const auto executor = makeExecutor(project);  // Slurm's asks sinfo for the partition's size
@@ -100,6 +103,7 @@ class DenseStage : public Stage {
         plan.count = (items + per - 1) / per;
         plan.data = {{"params", params}, {"per_task", per}, {"items", items}, {"work", phase.plan}};
         plan.one_at_a_time = true;  // each uses every core itself
+        plan.whole_node = phase.whole_node;  // the fusion: on a cluster, a node of its own
         // A block whose items an earlier run left (recorded in the workspace) is not a task again.
         for (size_t i = 0; i < plan.count; ++i) {
           const auto [first, last] = taskItems(per, items, i);

@@ -1,6 +1,6 @@
 // mesh: screened Poisson surface from the dense cloud (dense/fused.ply), trimmed where no input point
 // is near, then cleaned (manifold repair, small pieces dropped, optional decimation and smoothing).
-// Writes mesh/mesh.ply atomically.
+// Writes mesh/mesh.ply atomically; on a cluster the solver runs as a whole-node job.
 #include <filesystem>
 
 #include "base/atomic_file.h"
@@ -40,7 +40,31 @@ class MeshStage : public Stage {
     return {project.meshDir() / "mesh.ply"};
   }
 
+  // The Poisson solver and the cleanup as one task (pipeline/executor.h): here in this thread, on a
+  // cluster a job on a whole node (the solver's memory grows eightfold with each depth level). It
+  // writes tasks/mesh/task_0.out/{mesh.ply, summary.json}; mesh.ply is then renamed into mesh/.
   nlohmann::json run(Project& project, const nlohmann::json& params, const Progress& progress) const override {
+    // What the task reads: the dense cloud and the cameras (from whichever stages made them).
+    const nlohmann::json data = {
+        {"params", params}, {"inputs", {stageStamp(project, "sfm"), stageStamp(project, "dense"), stageStamp(project, "stereo-rig")}}};
+    const std::filesystem::path out = runWholeNodeTask(
+        project, "mesh", data, [&](const std::filesystem::path& dir, const Progress& p) { meshProject(project, params, dir, p); },
+        progress.sub(0.0, 0.99), "mesh.ply");
+    const nlohmann::json summary = readJsonFile(out / "summary.json", "the mesh task's summary");
+    ensureWritableDir(project.meshDir());
+    std::filesystem::rename(out / "mesh.ply", project.meshDir() / "mesh.ply");
+    clearTasks(project, "mesh");
+    return summary;
+  }
+
+  void runTask(const Project& project, const TaskPlan& plan, size_t, const Progress& progress) const override {
+    runWholeNodeTaskHere(
+        project, "mesh", [&](const std::filesystem::path& dir, const Progress& p) { meshProject(project, plan.data.at("params"), dir, p); },
+        progress);
+  }
+
+  // The project's dense cloud meshed into dir/mesh.ply, its summary in dir/summary.json.
+  static void meshProject(const Project& project, const nlohmann::json& params, const std::filesystem::path& dir, const Progress& progress) {
     const auto cloud_path = project.denseDir() / "fused.ply";
     if (!std::filesystem::exists(cloud_path)) throw Error(cloud_path.string(), "no dense cloud (run dense first)");
     PointCloud cloud = readCloudPly(cloud_path);
@@ -51,7 +75,8 @@ class MeshStage : public Stage {
       for (const auto& [id, img] : sparse.images)
         if (img.registered) centres.push_back(img.center()), axes.push_back(img.R().row(2).transpose());
     }
-    return meshCloud(cloud, centres, axes, params, project.meshDir() / "mesh.ply", progress);
+    const nlohmann::json summary = meshCloud(cloud, centres, axes, params, dir / "mesh.ply", progress);
+    writeTextAtomic(dir / "summary.json", summary.dump(1) + "\n");
   }
 
   static nlohmann::json meshCloud(PointCloud& cloud, const std::vector<Eigen::Vector3d>& centres,

@@ -1,6 +1,6 @@
 // sfm: incremental structure from motion on the verified matches; writes sparse/ (COLMAP text
 // model, coloured sparse.ply, bundle.out + list.txt, model.nvm, summary.json). The mapper is one
-// task (pipeline/executor.h) that assembles the new sparse/ as tasks/sfm/task_0.sparse/: on this
+// task (pipeline/executor.h) that assembles the new sparse/ as tasks/sfm/task_0.out/: on this
 // computer it runs in this process; on a cluster it is a job of its own on a whole node, and the
 // submitting machine only moves the finished folder in. Either way the folder is swapped in whole.
 #include "base/atomic_file.h"
@@ -82,23 +82,13 @@ class SfmStage : public Stage {
   }
 
   nlohmann::json run(Project& project, const nlohmann::json& params, const Progress& progress) const override {
-    TaskPlan plan;
-    plan.stage = "sfm";
-    plan.count = 1;
-    plan.one_at_a_time = true;  // here: in this thread, its progress reported as it goes
-    plan.whole_node = true;     // on a cluster: every core of a node
     // What the mapper reads, so that a model kept from an interrupted run is reused only when its
     // inputs are the same: the database as the earlier stages left it, the known intrinsics.
-    const auto stamp = [&](const std::string& stage) {
-      const auto it = project.stages.find(stage);
-      return it == project.stages.end() ? std::string() : it->second.stamp;
-    };
-    plan.data = {{"params", params},
-                 {"inputs", {stamp("import"), stamp("features"), stamp("match")}},
-                 {"known_intrinsics", hexHash(fnv1a(externalFingerprint(project, params)))}};
-    const fs::path out = taskOutput(project, "sfm", 0, ".sparse");
-    runTasks(project, plan, [&](size_t i, const Progress& p) { runTask(project, plan, i, p); }, [&](size_t) { return out; },
-             progress.sub(0.0, 0.99));
+    const nlohmann::json data = {{"params", params},
+                                 {"inputs", {stageStamp(project, "import"), stageStamp(project, "features"), stageStamp(project, "match")}},
+                                 {"known_intrinsics", hexHash(fnv1a(externalFingerprint(project, params)))}};
+    const fs::path out = runWholeNodeTask(
+        project, "sfm", data, [&](const fs::path& dir, const Progress& p) { reconstruct(project, params, dir, p); }, progress.sub(0.0, 0.99));
     const nlohmann::json summary = readJsonFile(out / "summary.json", "the structure-from-motion task's summary");
     swapInDirectory(out, project.sparseDir());
     clearTasks(project, "sfm");
@@ -108,20 +98,10 @@ class SfmStage : public Stage {
     return summary;
   }
 
-  // The mapper: the model (and every other model found) into tasks/sfm/task_0.sparse/, written under
-  // a temporary name and renamed when whole.
+  // The mapper on a cluster's node: the model (and every other model found) into tasks/sfm/task_0.out/.
   void runTask(const Project& project, const TaskPlan& plan, size_t, const Progress& progress) const override {
-    const fs::path out = taskOutput(project, "sfm", 0, ".sparse");
-    const fs::path tmp = tempPathFor(out);
-    try {
-      ensureWritableDir(tmp);
-      reconstruct(project, plan.data.at("params"), tmp, progress);
-      swapInDirectory(tmp, out);
-    } catch (...) {
-      std::error_code ec;
-      fs::remove_all(tmp, ec);
-      throw;
-    }
+    runWholeNodeTaskHere(
+        project, "sfm", [&](const fs::path& dir, const Progress& p) { reconstruct(project, plan.data.at("params"), dir, p); }, progress);
   }
 
  private:
