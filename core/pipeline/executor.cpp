@@ -193,18 +193,24 @@ void runTaskChain(const Project& project, const std::vector<ChainedPlan>& chain,
   executor->runChain(project, links, progress);
 }
 
+ChainedPlan wholeNodePlan(const Project& project, const std::string& stage, const nlohmann::json& data, const WholeNodeWork& work,
+                          const std::string& first_moved) {
+  ChainedPlan c;
+  c.plan.stage = stage;
+  c.plan.count = 1;
+  c.plan.one_at_a_time = true;  // here: in this thread, its progress reported as it goes
+  c.plan.whole_node = true;     // on a cluster: every core of a node
+  c.plan.data = data;
+  const fs::path out = taskOutput(project, stage, 0, ".out");
+  c.local = [&project, stage, work](size_t, const Progress& p) { runWholeNodeTaskHere(project, stage, work, p); };
+  c.output = [out, first_moved](size_t) { return first_moved.empty() ? out : out / first_moved; };
+  return c;
+}
+
 fs::path runWholeNodeTask(const Project& project, const std::string& stage, const nlohmann::json& data, const WholeNodeWork& work,
                           const Progress& progress, const std::string& first_moved) {
-  TaskPlan plan;
-  plan.stage = stage;
-  plan.count = 1;
-  plan.one_at_a_time = true;  // here: in this thread, its progress reported as it goes
-  plan.whole_node = true;     // on a cluster: every core of a node
-  plan.data = data;
-  const fs::path out = taskOutput(project, stage, 0, ".out");
-  runTasks(project, plan, [&](size_t, const Progress& p) { runWholeNodeTaskHere(project, stage, work, p); },
-           [&](size_t) { return first_moved.empty() ? out : out / first_moved; }, progress);
-  return out;
+  runTaskChain(project, {wholeNodePlan(project, stage, data, work, first_moved)}, progress);
+  return taskOutput(project, stage, 0, ".out");
 }
 
 void runWholeNodeTaskHere(const Project& project, const std::string& stage, const WholeNodeWork& work, const Progress& progress) {

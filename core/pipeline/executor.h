@@ -119,6 +119,9 @@ void runTaskChain(const Project& project, const std::vector<ChainedPlan>& chain,
 using WholeNodeWork = std::function<void(const std::filesystem::path& dir, const Progress& progress)>;
 std::filesystem::path runWholeNodeTask(const Project& project, const std::string& stage, const nlohmann::json& data,
                                        const WholeNodeWork& work, const Progress& progress, const std::string& first_moved = "");
+// The same task as a plan of a chain (queued behind the plans before it): texture's layout.
+ChainedPlan wholeNodePlan(const Project& project, const std::string& stage, const nlohmann::json& data, const WholeNodeWork& work,
+                          const std::string& first_moved = "");
 // What the task does wherever it runs (a stage's runTask calls it with the same work).
 void runWholeNodeTaskHere(const Project& project, const std::string& stage, const WholeNodeWork& work, const Progress& progress);
 // The stamp a stage recorded in project.json ("" when it has not run): an input's fingerprint.

@@ -361,8 +361,9 @@ TEST_F(Slurm, DenseMeshAndTextureRunAsJobsWithTheLocalResults) {
   EXPECT_GT(Project::open(there).stages.at("dense").summary.value("points", 0), 10000);
   EXPECT_FALSE(fs::exists(there / "tasks")) << "the phases' plans are removed once the cloud is fused";
   // On to the textured model, on a copy of the same hole-filled mesh (meshing is not the same to
-  // the bit from run to run): texture's data term (the faces each photo sees) as one array, then
-  // the atlas pages (small ones here: several) as another, a page per array task.
+  // the bit from run to run): texture's data term (the faces each photo sees) as one array, the
+  // layout as one job, then the atlas pages (small ones here: several) as another array, a page per
+  // array task.
   const fs::path textured = dir_->path() / "texture-slurm";
   ASSERT_EQ(runCommand(cliPath() + " -q run --project " + q(here) + " --until holes --mesh.depth 7", &out), 0) << out;
   // The Poisson solver, a single-machine step, as one job on a whole node; its surface is the
@@ -386,6 +387,12 @@ TEST_F(Slurm, DenseMeshAndTextureRunAsJobsWithTheLocalResults) {
   EXPECT_NE(out.find("texture.pages: submitted " + std::to_string(page_count) + " task(s) as Slurm job array"), std::string::npos) << out;
   EXPECT_EQ(arrayTasksLogged(cluster_ / "jobcomp.log", "parallax-texture.visibility"), 6);
   EXPECT_EQ(arrayTasksLogged(cluster_ / "jobcomp.log", "parallax-texture.pages"), page_count);
+  // Between them the layout (a photo per face, charts, pages, seams: the whole mesh at once) as one
+  // job on a whole node, queued behind the visibility array.
+  EXPECT_NE(out.find("texture.layout: submitted 1 task(s) as Slurm job array"), std::string::npos) << out;
+  EXPECT_EQ(arrayTasksLogged(jobcomp, "parallax-texture.layout"), 1);
+  EXPECT_EQ(fieldOf(jobcomp, "parallax-texture.layout", "ProcCnt"), std::to_string(std::thread::hardware_concurrency()));
+  EXPECT_GE(timeSpan(jobcomp, "parallax-texture.layout", "StartTime").first, timeSpan(jobcomp, "parallax-texture.visibility", "EndTime").second);
   size_t files = 0;
   for (const auto& e : fs::directory_iterator(here / "texture")) {
     const fs::path other = textured / "texture" / e.path().filename();

@@ -42,11 +42,20 @@ class TextureStage : public Stage {
   }
   std::vector<std::filesystem::path> outputFolders(const Project& project) const override { return {project.textureDir()}; }
 
-  // Two kinds of task. texture.visibility, task i: which faces each photo of its block sees, and how
-  // well (the data term), from the mesh and the cameras alone. texture.pages, task i: atlas page i,
-  // drawn from its layout (tasks/texture.pages/page_i.layout) and the photos its charts use only.
+  // Three kinds of task. texture.visibility, task i: which faces each photo of its block sees, and
+  // how well (the data term), from the mesh and the cameras alone. texture.layout, one task: the
+  // photo per face, charts, pages and seams (tasks/texture.layout/task_0.out/). texture.pages,
+  // task i: atlas page i, drawn from its layout (page_i.layout there) and the photos its charts use only.
   void runTask(const Project& project, const TaskPlan& plan, size_t index, const Progress& progress) const override {
     if (plan.stage == kPagesPlan) return drawPage(project, plan, index, progress);
+    if (plan.stage == kLayoutPlan) {
+      const TaskPlan visibility = readTaskPlan(project, kVisibilityPlan);
+      if (hexHash(fnv1a(visibility.data.dump())) != plan.data.at("visibility").get<std::string>())
+        throw Error(taskDir(project, kVisibilityPlan).string(), "holds another visibility plan than the layout was planned with (run texture again)");
+      return runWholeNodeTaskHere(
+          project, kLayoutPlan,
+          [&](const std::filesystem::path& dir, const Progress& p) { layoutTask(project, plan.data.at("params"), visibility, dir, p); }, progress);
+    }
     const TriangleMesh mesh = readMeshPly(project.meshDir() / "mesh_filled.ply");
     const std::vector<DenseView> views = denseViewsOf(readColmapText(project.denseDir() / "sparse"));
     writeSeen(project, plan, index, views, mesh, progress);
@@ -65,7 +74,8 @@ class TextureStage : public Stage {
     // 1. The data term as tasks of a block of photos each (pipeline/executor.h): the part that grows
     // with photos x faces.
     Timer timer;
-    TaskPlan plan;
+    ChainedPlan visibility;
+    TaskPlan& plan = visibility.plan;
     plan.stage = kVisibilityPlan;
     const size_t per = makeExecutor(project)->itemsPerTask(cameras.size(), "views");
     plan.count = (cameras.size() + per - 1) / per;
@@ -76,63 +86,86 @@ class TextureStage : public Stage {
                  {"cameras", fileStamp(model / "images.txt") + "|" + fileStamp(model / "cameras.txt")},
                  {"holes", project.stage("holes").stamp},
                  {"dense", project.stage("dense").stamp}};
-    const auto output = [&](size_t i) { return taskOutput(project, kVisibilityPlan, i, ".bin"); };
-    runTasks(project, plan, [&](size_t i, const Progress& p) { writeSeen(project, plan, i, cameras, mesh, p); }, output,
-             progress.sub(0.0, 0.25));
-    std::vector<FacesSeen> seen(cameras.size());
-    for (size_t t = 0; t < plan.count; ++t) readSeen(output(t), plan, t, mesh, seen);
-    // 2. Here: a photo per face, the charts, the atlas layout and the seam offsets (each photo read
-    // once, for the colours at its charts' corners).
+    visibility.local = [&](size_t i, const Progress& p) { writeSeen(project, plan, i, cameras, mesh, p); };
+    visibility.output = [&](size_t i) { return taskOutput(project, kVisibilityPlan, i, ".bin"); };
+    visibility.weight = 0.25;
+    // 2. A photo per face, the charts, the atlas layout and the seam offsets: one task that needs
+    // the whole mesh (on a cluster, a node of its own, queued behind the visibility array).
+    ChainedPlan layout = wholeNodePlan(
+        project, kLayoutPlan, {{"params", params}, {"visibility", hexHash(fnv1a(plan.data.dump()))}},
+        [&](const std::filesystem::path& dir, const Progress& p) { layoutTask(project, params, plan, dir, p); }, "model.ply");
+    layout.weight = 0.2;
+    runTaskChain(project, {visibility, layout}, progress.sub(0.0, 0.45));
+    const std::filesystem::path laid = taskOutput(project, kLayoutPlan, 0, ".out");
+    const nlohmann::json laid_out = readJsonFile(laid / "layout.json", "the texture layout task's summary");
+    const double layout_s = timer.seconds();
+    // 3. Each page a task: it reads its layout and the photos on it, and writes the page's PNG.
+    TaskPlan pages;
+    pages.stage = kPagesPlan;
+    pages.count = laid_out.at("layouts").size();
+    pages.one_at_a_time = true;  // a page uses every core itself (and one page's photos at a time in memory)
+    pages.data = {{"layouts", laid_out.at("layouts")}};
+    const auto page_output = [&](size_t i) { return taskOutput(project, kPagesPlan, i, ".png"); };
+    runTasks(project, pages, [&](size_t i, const Progress& p) { drawPage(project, pages, i, p); }, page_output, progress.sub(0.45, 0.95));
+    const double pages_s = timer.seconds();
+    // 4. The merge: the pages and the model into a folder beside texture/, swapped in whole.
+    const std::vector<std::string> names = laid_out.at("page_names").get<std::vector<std::string>>();
+    if (names.size() != pages.count) throw Error((laid / "layout.json").string(), "names a different number of pages than it lays out");
+    const auto staged = project.dir() / ".texture.staged";
+    std::filesystem::remove_all(staged);
+    std::filesystem::create_directories(staged);
+    for (size_t p = 0; p < pages.count; ++p) std::filesystem::rename(page_output(p), staged / names[p]);
+    std::filesystem::rename(laid / "model.ply", staged / "model.ply");
+    swapInDirectory(staged, project.textureDir());
+    clearTasks(project, "texture");
+    const nlohmann::json report = laid_out.at("report");
+    logDebug("texture: visibility and layout ", layout_s, " s, pages ", pages_s - layout_s, " s, merge ", timer.seconds() - pages_s, " s");
+    logInfo("texture: ", report.at("charts").get<size_t>(), " charts on ", report.at("pages").get<size_t>(), " page(s) of ",
+            report.at("page_width").get<int>(), " px, ", report.at("unseen_faces").get<size_t>(), " faces no photo sees");
+    return report;
+  }
+
+ private:
+  static constexpr const char* kVisibilityPlan = "texture.visibility";
+  static constexpr const char* kLayoutPlan = "texture.layout";
+  static constexpr const char* kPagesPlan = "texture.pages";
+
+  static std::filesystem::path layoutPath(const Project& project, size_t i) {
+    return taskOutput(project, kLayoutPlan, 0, ".out") / ("page_" + std::to_string(i) + ".layout");
+  }
+
+  static TextureOptions options(const nlohmann::json& params) {
     TextureOptions o;
     o.smoothness = params.at("smoothness").get<double>();
     o.smoothing_rounds = params.at("smoothing_rounds").get<int>();
     o.page_size = params.at("max_page_size").get<int>();
     o.padding = params.at("padding").get<int>();
     o.level_seams = params.at("level_seams").get<bool>();
+    return o;
+  }
+
+  // The layout task: from the mesh, the cameras and the visibility tasks' outputs, into `dir`: each
+  // page's layout (page_I.layout), the mesh with its texture coordinates and vertex colours
+  // (model.ply) and layout.json (the report, the pages' names and the layouts' hashes).
+  static void layoutTask(const Project& project, const nlohmann::json& params, const TaskPlan& visibility, const std::filesystem::path& dir,
+                         const Progress& progress) {
+    TriangleMesh mesh = readMeshPly(project.meshDir() / "mesh_filled.ply");
+    const std::vector<DenseView> cameras = denseViewsOf(readColmapText(project.denseDir() / "sparse"));
+    if (cameras.size() != visibility.data.at("views").get<size_t>())
+      throw Error((project.denseDir() / "sparse").string(), "has other cameras than the texture's visibility plan");
+    std::vector<FacesSeen> seen(cameras.size());
+    for (size_t t = 0; t < visibility.count; ++t) readSeen(taskOutput(project, kVisibilityPlan, t, ".bin"), visibility, t, mesh, seen);
     TextureReport report;
-    const double visibility_s = timer.seconds();
-    const std::vector<TexturePage> layout = layoutTexture(mesh, cameras, seen, o, photoSource(project, &cameras), progress.sub(0.25, 0.45), report);
+    const std::vector<TexturePage> layout = layoutTexture(mesh, cameras, seen, options(params), photoSource(project, &cameras), progress, report);
     seen.clear();
-    const double layout_s = timer.seconds();
-    // 3. Each page a task: it reads its layout and the photos on it, and writes the page's PNG.
-    TaskPlan pages;
-    pages.stage = kPagesPlan;
-    pages.count = layout.size();
-    pages.one_at_a_time = true;  // a page uses every core itself (and one page's photos at a time in memory)
-    std::filesystem::create_directories(taskDir(project, kPagesPlan));
     nlohmann::json hashes = nlohmann::json::array();
     for (size_t i = 0; i < layout.size(); ++i) {
       const std::string bytes = serializeTexturePage(layout[i]);
-      const auto file = layoutPath(project, i);
-      // Rewritten only when it changed (a run that follows page jobs still queued sees the same file).
-      if (!std::filesystem::exists(file) || readTextFile(file) != bytes) writeTextAtomic(file, bytes);
+      writeTextAtomic(dir / ("page_" + std::to_string(i) + ".layout"), bytes);
       hashes.push_back(hexHash(fnv1a(bytes)));
     }
-    pages.data = {{"layouts", hashes}};
-    const auto page_output = [&](size_t i) { return taskOutput(project, kPagesPlan, i, ".png"); };
-    runTasks(project, pages, [&](size_t i, const Progress& p) { drawPage(project, pages, i, p); }, page_output, progress.sub(0.45, 0.95));
-    const double pages_s = timer.seconds();
-    // 4. The merge: the pages and the model into a folder beside texture/, swapped in whole.
-    const auto staged = project.dir() / ".texture.staged";
-    std::filesystem::remove_all(staged);
-    std::filesystem::create_directories(staged);
-    for (size_t p = 0; p < layout.size(); ++p) std::filesystem::rename(page_output(p), staged / mesh.pages[p]);
-    writeMeshPly(mesh, staged / "model.ply");
-    swapInDirectory(staged, project.textureDir());
-    clearTasks(project, "texture");
-    logDebug("texture: visibility ", visibility_s, " s, layout ", layout_s - visibility_s, " s, pages ", pages_s - layout_s, " s, merge ",
-             timer.seconds() - pages_s, " s");
-    logInfo("texture: ", report.charts, " charts on ", report.pages, " page(s) of ", report.page_width, " px, ",
-            report.unseen_faces, " faces no photo sees");
-    return report.toJson();
-  }
-
- private:
-  static constexpr const char* kVisibilityPlan = "texture.visibility";
-  static constexpr const char* kPagesPlan = "texture.pages";
-
-  static std::filesystem::path layoutPath(const Project& project, size_t i) {
-    return taskDir(project, kPagesPlan) / ("page_" + std::to_string(i) + ".layout");
+    writeMeshPly(mesh, dir / "model.ply");
+    writeTextAtomic(dir / "layout.json", nlohmann::json{{"report", report.toJson()}, {"page_names", mesh.pages}, {"layouts", hashes}}.dump(1) + "\n");
   }
 
   // The undistorted photos of the dense workspace, by name; with the cameras, each checked against
