@@ -520,6 +520,8 @@ class GuiTest : public QObject {
     writeTextAtomic(project_ / "tasks" / "features" / "slurm_job", "4242 0123456789abcdef\n");
     fs::create_directories(project_ / "tasks" / "texture.pages");
     writeTextAtomic(project_ / "tasks" / "texture.pages" / "slurm_job", "4243 0123456789abcdef\n");
+    fs::create_directories(project_ / "tasks" / "dense.fusion");
+    writeTextAtomic(project_ / "tasks" / "dense.fusion" / "slurm_job", "4244 0123456789abcdef\n");
     MainWindow w;
     w.resize(1200, 800);
     w.show();
@@ -529,6 +531,7 @@ class GuiTest : public QObject {
              qPrintable(w.statusText()));
     QVERIFY2(w.statusText().contains("Texture: texture images (Slurm job 4243)") && !w.statusText().contains("texture.pages"),
              qPrintable(w.statusText()));
+    QVERIFY2(w.statusText().contains("Dense cloud: one cloud from the depth maps (Slurm job 4244)"), qPrintable(w.statusText()));
     fs::remove_all(project_ / "tasks");
     auto* act = w.findChild<QAction*>("executorSettings");
     QVERIFY(act);

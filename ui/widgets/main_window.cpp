@@ -354,8 +354,10 @@ QString MainWindow::planInWords(const std::string& plan) const {
   const std::string phase = plan.find('.') == std::string::npos ? "" : plan.substr(plan.find('.') + 1);
   static const std::map<std::string, const char*> phases = {{"photometric", "depth maps, first pass"},
                                                              {"geometric", "depth maps, second pass"},
+                                                             {"fusion", "one cloud from the depth maps"},
                                                              {"pmvs", "groups of photos"},
                                                              {"visibility", "what each photo sees"},
+                                                             {"layout", "a photo per face, texture layout"},
                                                              {"pages", "texture images"}};
   if (phase.empty()) return title;
   const auto it = phases.find(phase);
