@@ -4,6 +4,8 @@
 #include <mutex>
 #include <sstream>
 
+#include <opencv2/core.hpp>
+
 #include "base/atomic_file.h"
 #include "base/error.h"
 #include "base/hash.h"
@@ -87,6 +89,18 @@ TaskPlan readTaskPlan(const Project& project, const std::string& stage) {
 
 namespace {
 
+// OpenCV's threads off while it lives (restored to what they were).
+class OpenCvThreadsOff {
+ public:
+  OpenCvThreadsOff() : before_(cv::getNumThreads()) { cv::setNumThreads(1); }
+  ~OpenCvThreadsOff() { cv::setNumThreads(before_); }
+  OpenCvThreadsOff(const OpenCvThreadsOff&) = delete;
+  OpenCvThreadsOff& operator=(const OpenCvThreadsOff&) = delete;
+
+ private:
+  int before_;
+};
+
 class LocalExecutor : public Executor {
  public:
   std::string name() const override { return "local"; }
@@ -118,6 +132,10 @@ class LocalExecutor : public Executor {
     }
     std::mutex m;
     size_t done = plan.count - todo.size();
+    // The tasks fill every core between them, so OpenCV's own parallel loops inside a task (SIFT's
+    // pyramid, its extrema, descriptors) would only add threads that compete for the same cores
+    // (the temple, medians of 5 runs side by side: features 0.684 -> 0.660 s, match 0.286 -> 0.268 s).
+    const OpenCvThreadsOff opencv_off;
     ThreadPool::global().parallelFor(todo.size(), [&](size_t k) {
       progress.check();
       local(todo[k], Progress(nullptr, progress.token()));  // cancellable inside a task, reporting here
