@@ -40,6 +40,9 @@ print(f"{n} views, slurm flags: --slurm.cpus 1 {extra}")
 print(f"{'stage':<9} {'local s':>8} {'slurm s':>8} {'ratio':>6}")
 for st in ["import", "features", "match", "sfm"] + (["dense"] if until == "dense" else []):
     print(f"{st:<9} {L[st]['seconds']:>8.1f} {S[st]['seconds']:>8.1f} {S[st]['seconds'] / max(L[st]['seconds'], 1e-9):>6.2f}")
+for st in ["features", "match"]:  # what stays on the submitting node: the merge into database.db
+    m = lambda R: R[st]["summary"].get("merge_seconds", float("nan"))
+    print(f"  {st} merge {m(L):>8.1f} {m(S):>8.1f}")
 wl, ws = t1 - t0, t2 - t1
 print(f"{'total':<9} {wl:>8.1f} {ws:>8.1f} {ws / wl:>6.2f}   (target <= 1.3)")
 same = all(digest("local", t) == digest("slurm", t) for t in ["keypoints", "descriptors", "matches", "two_view_geometries"])

@@ -7,6 +7,7 @@
 #include "base/atomic_file.h"
 #include "base/error.h"
 #include "base/log.h"
+#include "base/timer.h"
 #include "features/feature_extractor.h"
 #include "io/database.h"
 #include "io/image_metadata.h"
@@ -82,7 +83,9 @@ class FeaturesStage : public Stage {
     const auto output = [&](size_t i) { return taskOutput(project, "features", i, ".db"); };
     runTasks(project, plan, [&](size_t i, const Progress& p) { runTask(project, plan, i, p); }, output, progress.sub(0, 0.95));
 
-    // Merge: every task's rows into database.db, in one transaction, in photo order.
+    // Merge: every task's rows into database.db, in one transaction, in photo order (timed apart:
+    // on a cluster it is the part that stays on the submitting node).
+    const Timer merge;
     progress.report(0.95, "gathering the features of " + std::to_string(plan.count) + " tasks");
     Database db(project.databasePath());
     db.begin();
@@ -119,7 +122,8 @@ class FeaturesStage : public Stage {
     for (const auto& n : empty) logWarn("features: ", n, " has almost no features (blurred, flat or dark?)");
     const double mean = todo.empty() ? 0 : static_cast<double>(total) / todo.size();
     logInfo("features: ", todo.size(), " images, ", mean, " features per image");
-    return {{"images", todo.size()}, {"features_total", total}, {"features_per_image", mean}, {"few_features", empty}};
+    return {{"images", todo.size()}, {"features_total", total}, {"features_per_image", mean}, {"few_features", empty},
+            {"merge_seconds", merge.seconds()}};
   }
 
  private:

@@ -7,6 +7,7 @@
 #include "base/atomic_file.h"
 #include "base/error.h"
 #include "base/log.h"
+#include "base/timer.h"
 #include "io/database.h"
 #include "matching/descriptor_matcher.h"
 #include "matching/image_retrieval.h"
@@ -134,7 +135,9 @@ class MatchStage : public Stage {
     const auto output = [&](size_t t) { return taskOutput(project, "match", t, ".db"); };
     runTasks(project, plan, [&](size_t t, const Progress& p) { matchBlock(project, plan, t, in, p); }, output, progress.sub(0.05, 0.95));
 
-    // Merge: every task's matches and geometries into database.db, in one transaction.
+    // Merge: every task's matches and geometries into database.db, in one transaction (timed apart:
+    // on a cluster it is the part that stays on the submitting node).
+    const Timer merge;
     progress.report(0.95, "gathering the matches of " + std::to_string(plan.count) + " tasks");
     int verified = 0;
     size_t total_inliers = 0;
@@ -171,7 +174,9 @@ class MatchStage : public Stage {
         logWarn("match: ", images[i].name, " shares no verified matches with any other image");
       }
     logInfo("match: ", pairs.size(), " pairs (", mode_used, "), ", verified, " verified");
-    return {{"mode", mode_used}, {"pairs", pairs.size()}, {"verified_pairs", verified}, {"verified_matches", total_inliers}, {"isolated_images", isolated}, {"sequence_gaps", gaps}};
+    return {{"mode", mode_used},         {"pairs", pairs.size()},        {"verified_pairs", verified},
+            {"verified_matches", total_inliers}, {"isolated_images", isolated}, {"sequence_gaps", gaps},
+            {"merge_seconds", merge.seconds()}};
   }
 
  private:
