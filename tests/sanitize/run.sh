@@ -4,7 +4,8 @@
 #                                the subset CI affords: the unit tests, bad input, and the sample's
 #                                sparse run with the hostile project files, databases, links, full
 #                                disk and read-only folder, the kill harness on the sparse stages
-#                                (4 kills each instead of 20: about 2 minutes), and three real photo
+#                                and on mesh, holes, texture and export (4 kills each instead of
+#                                20: about 4 minutes), and three real photo
 #                                sets to their sparse models (temple PNGs, kermit and Herz-Jesu
 #                                JPEGs: 70 s).
 #   tests/sanitize/run.sh all    the same build, every test of it (ctest: the whole suite but the
@@ -56,16 +57,19 @@ run() {
 }
 case $MODE in
   ci)
-    # What fits CI's time (about 6 minutes on 2 cores): a reconstruction under ASan takes 5 to 10
-    # times as long; the dense stages' tests and the rest of the data sets run in `all`.
+    # What fits CI's time (about 8 minutes on 2 cores): a reconstruction under ASan takes 5 to 10
+    # times as long, PatchMatch 24 times (dense_test: 25 minutes); the dense stages' tests and the
+    # rest of the data sets run in `all`.
     run unit_tests "$OUT/tests/unit_tests"
     run bad_input_test "$OUT/tests/bad_input_test" --gtest_filter=-*BrokenFiles*
     run hostile_input_test "$OUT/tests/hostile_input_test" \
       --gtest_filter=*ProjectFile*:*DatabaseFrom*:*SymbolicLinks*:*FullDisk*:*ReadOnly*
-    # The sparse stages killed at random moments and run again (the kill harness, its
-    # files' recovery and the project lock), under ASan: 2 kills a stage took 103 s.
+    # The stages killed at random moments and run again (the kill harness, its files' recovery
+    # and the project lock), under ASan: the sparse ones (2 kills a stage took 103 s) and mesh,
+    # holes, texture and export (2 kills each: 41 s, after the small reference project they start
+    # from). Dense's harness (54 s a run under ASan: 343 s for 2 kills) runs in `all`.
     PARALLAX_KILL_TRIALS=4 run crash_safety_test "$OUT/tests/crash_safety_test" \
-      --gtest_filter=*Import*:*Features*:*Match*:*Sfm*:*OneWriter*:*StaleLock*:*CheckFinds*
+      --gtest_filter=*Import*:*Features*:*Match*:*Sfm*:*Mesh*:*Holes*:*Texture*:*Export*:*OneWriter*:*StaleLock*:*CheckFinds*
     run dataset_sparse_test "$OUT/tests/dataset_sparse_test" --gtest_filter=*TempleSparseRing:*Kermit*:*HerzJesus* ;;
   tsan)
     run unit_tests "$OUT/tests/unit_tests"
