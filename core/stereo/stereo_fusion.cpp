@@ -260,15 +260,18 @@ PointCloud fuseStereoSequence(const StereoSequence& seq, const std::vector<int>&
             const KeyView& v = *nb[k];
             const Eigen::Vector3d hk = v.R * Y + v.t;
             if (hk.z() <= 0) continue;
-            const double uk = rig.fx * hk.x() / hk.z() + rig.cx, vk = rig.fy * hk.y() / hk.z() + rig.cy;
+            // Checked as the floats the window is sampled at: a double just inside the last
+            // column or row can round up onto it, and the bilinear sample would read past it.
+            const double ud = rig.fx * hk.x() / hk.z() + rig.cx, vd = rig.fy * hk.y() / hk.z() + rig.cy;
+            const float uk = static_cast<float>(ud), vk = static_cast<float>(vd);
             if (!(uk >= half && vk >= half && uk < W - half - 1 && vk < H - half - 1)) continue;
-            const int ix = static_cast<int>(std::lround(uk)), iy = static_cast<int>(std::lround(vk));
+            const int ix = static_cast<int>(std::lround(ud)), iy = static_cast<int>(std::lround(vd));
             const float trk = v.trace.at<float>(iy, ix);
             if (!(trk <= t_cov)) continue;
             const cv::Vec3f q = v.point.at<cv::Vec3f>(iy, ix);
             const Eigen::Vector3d Yk = v.R.transpose() * (Eigen::Vector3d(q[0], q[1], q[2]) - v.t);
             if ((Yk - Y).squaredNorm() > t_dist2) continue;
-            hits.push_back({k, static_cast<float>(uk), static_cast<float>(vk), ix, iy, Yk, 1.0 / std::max(1e-12, double(trk))});
+            hits.push_back({k, uk, vk, ix, iy, Yk, 1.0 / std::max(1e-12, double(trk))});
           }
           if (1 + static_cast<int>(hits.size()) < o.min_views) continue;
           ++c.geometric;

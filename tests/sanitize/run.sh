@@ -5,7 +5,8 @@
 #                                sparse run with the hostile project files, databases, links, full
 #                                disk and read-only folder, the kill harness on the sparse stages
 #                                and on mesh, holes, texture and export (4 kills each instead of
-#                                20: about 4 minutes), and three real photo
+#                                20: about 4 minutes), the stereo rig on the Middlebury and KITTI
+#                                frames (3 minutes), and three real photo
 #                                sets to their sparse models (temple PNGs, kermit and Herz-Jesu
 #                                JPEGs: 70 s).
 #   tests/sanitize/run.sh all    the same build, every test of it (ctest: the whole suite but the
@@ -32,7 +33,8 @@ if [ ! -f "$OUT/build.ninja" ]; then
 fi
 t0=$SECONDS
 case $MODE in
-  ci) cmake --build "$OUT" -j "$(nproc)" --target parallax-cli unit_tests bad_input_test hostile_input_test crash_safety_test dataset_sparse_test ;;
+  ci) cmake --build "$OUT" -j "$(nproc)" --target parallax-cli unit_tests bad_input_test hostile_input_test crash_safety_test dataset_sparse_test \
+        dataset_stereo_test ;;
   tsan) cmake --build "$OUT" -j "$(nproc)" --target parallax-cli unit_tests sample_sfm_test dense_test ;;
   all) cmake --build "$OUT" -j "$(nproc)" ;;
   *) echo "usage: $0 [all|tsan]" >&2; exit 2 ;;
@@ -57,7 +59,7 @@ run() {
 }
 case $MODE in
   ci)
-    # What fits CI's time (about 8 minutes on 2 cores): a reconstruction under ASan takes 5 to 10
+    # What fits CI's time (about 11 minutes on 2 cores): a reconstruction under ASan takes 5 to 10
     # times as long, PatchMatch 24 times (dense_test: 25 minutes); the dense stages' tests and the
     # rest of the data sets run in `all`.
     run unit_tests "$OUT/tests/unit_tests"
@@ -70,7 +72,10 @@ case $MODE in
     # from). Dense's harness (54 s a run under ASan: 343 s for 2 kills) runs in `all`.
     PARALLAX_KILL_TRIALS=4 run crash_safety_test "$OUT/tests/crash_safety_test" \
       --gtest_filter=*Import*:*Features*:*Match*:*Sfm*:*Mesh*:*Holes*:*Texture*:*Export*:*OneWriter*:*StaleLock*:*CheckFinds*
-    run dataset_sparse_test "$OUT/tests/dataset_sparse_test" --gtest_filter=*TempleSparseRing:*Kermit*:*HerzJesus* ;;
+    run dataset_sparse_test "$OUT/tests/dataset_sparse_test" --gtest_filter=*TempleSparseRing:*Kermit*:*HerzJesus*
+    # The stereo rig on real frames (Middlebury, KITTI: about 3 minutes under ASan); it found a
+    # read past the last row in the fusion's photometric check (stereo_fusion.cpp, 2026-12-19).
+    run dataset_stereo_test "$OUT/tests/dataset_stereo_test" --gtest_filter=-DatasetStereoLong.* ;;
   tsan)
     run unit_tests "$OUT/tests/unit_tests"
     # The cancel test runs the whole sparse pipeline on the pool, then cancels features, match and
