@@ -75,6 +75,11 @@ void markTaskFinished(const Project& project, const TaskPlan& plan, size_t index
   markTaskDone(recordPath(project, plan.stage, index), taskFingerprint(plan, index));
 }
 
+void forgetTaskFinished(const Project& project, const TaskPlan& plan, size_t index) {
+  std::error_code ec;
+  fs::remove(recordPath(project, plan.stage, index), ec);
+}
+
 TaskPlan readTaskPlan(const Project& project, const std::string& stage) {
   const fs::path path = planPath(project, stage);
   if (!fs::exists(path)) throw Error(path.string(), "no task plan here (the stage is not running its tasks)");

@@ -47,6 +47,9 @@ bool taskFinished(const Project& project, const TaskPlan& plan, size_t index, co
 // Task `index` left its record (written after its output; what `check` counts).
 bool taskRecorded(const Project& project, const TaskPlan& plan, size_t index);
 void markTaskFinished(const Project& project, const TaskPlan& plan, size_t index);
+// Removes task `index`'s record: its outputs are no longer all there (a stage that checks its own
+// files finds one gone), so the task must run again.
+void forgetTaskFinished(const Project& project, const TaskPlan& plan, size_t index);
 TaskPlan readTaskPlan(const Project& project, const std::string& stage);  // throws Error naming the file
 
 // Runs one task in this process (what the local executor does per task, and a cluster job once).

@@ -104,7 +104,10 @@ class DenseStage : public Stage {
         plan.data = {{"params", params}, {"per_task", per}, {"items", items}, {"work", phase.plan}};
         plan.one_at_a_time = true;  // each uses every core itself
         plan.whole_node = phase.whole_node;  // the fusion: on a cluster, a node of its own
-        // A block whose items an earlier run left (recorded in the workspace) is not a task again.
+        // A block whose items an earlier run left (recorded in the workspace) is not a task again;
+        // a block recorded by an earlier run whose maps are no longer all there (deleted, or
+        // rewritten part way by a run killed since) is one again: the executor's record alone
+        // would only see its last map.
         for (size_t i = 0; i < plan.count; ++i) {
           const auto [first, last] = taskItems(per, items, i);
           bool all = true;
@@ -112,6 +115,8 @@ class DenseStage : public Stage {
           if (all && !taskRecorded(project, plan, i)) {
             fs::create_directories(taskDir(project, plan.stage));
             markTaskFinished(project, plan, i);
+          } else if (!all && taskRecorded(project, plan, i)) {
+            forgetTaskFinished(project, plan, i);
           }
         }
         // Here the block's items one after another (the same function as a job's); the block's
