@@ -4,9 +4,8 @@
 #                                the subset CI affords: the unit tests, bad input, and the sample's
 #                                sparse run with the hostile project files, databases, links, full
 #                                disk and read-only folder, the kill harness on the sparse stages
-#                                and on mesh, holes, texture and export (4 kills each instead of
-#                                20: about 4 minutes), the stereo rig on the Middlebury and KITTI
-#                                frames (3 minutes), and three real photo
+#                                (4 kills each instead of 20: about 2 minutes), the stereo rig on
+#                                the Middlebury and KITTI frames (2 minutes), and three real photo
 #                                sets to their sparse models (temple PNGs, kermit and Herz-Jesu
 #                                JPEGs: 70 s).
 #   tests/sanitize/run.sh all    the same build, every test of it (ctest: the whole suite but the
@@ -59,23 +58,25 @@ run() {
 }
 case $MODE in
   ci)
-    # What fits CI's time (about 11 minutes on 2 cores): a reconstruction under ASan takes 5 to 10
+    # What fits CI's time (about 9 minutes on 2 cores): a reconstruction under ASan takes 5 to 10
     # times as long, PatchMatch 24 times (dense_test: 25 minutes); the dense stages' tests and the
     # rest of the data sets run in `all`.
     run unit_tests "$OUT/tests/unit_tests"
     run bad_input_test "$OUT/tests/bad_input_test" --gtest_filter=-*BrokenFiles*
     run hostile_input_test "$OUT/tests/hostile_input_test" \
       --gtest_filter=*ProjectFile*:*DatabaseFrom*:*SymbolicLinks*:*FullDisk*:*ReadOnly*
-    # The stages killed at random moments and run again (the kill harness, its files' recovery
-    # and the project lock), under ASan: the sparse ones (2 kills a stage took 103 s) and mesh,
-    # holes, texture and export (2 kills each: 41 s, after the small reference project they start
-    # from). Dense's harness (54 s a run under ASan: 343 s for 2 kills) runs in `all`.
+    # The sparse stages killed at random moments and run again (the kill harness, its files'
+    # recovery and the project lock), under ASan: 2 kills a stage took 103 s. The later stages'
+    # harness runs in `all` (measured clean 2026-12-19, 2 kills each: dense 343 s, mesh, holes,
+    # texture and export 41 s after their reference project, about 2 minutes more: CI's 45
+    # minutes do not hold it).
     PARALLAX_KILL_TRIALS=4 run crash_safety_test "$OUT/tests/crash_safety_test" \
-      --gtest_filter=*Import*:*Features*:*Match*:*Sfm*:*Mesh*:*Holes*:*Texture*:*Export*:*OneWriter*:*StaleLock*:*CheckFinds*
+      --gtest_filter=*Import*:*Features*:*Match*:*Sfm*:*OneWriter*:*StaleLock*:*CheckFinds*
     run dataset_sparse_test "$OUT/tests/dataset_sparse_test" --gtest_filter=*TempleSparseRing:*Kermit*:*HerzJesus*
-    # The stereo rig on real frames (Middlebury, KITTI: about 3 minutes under ASan); it found a
-    # read past the last row in the fusion's photometric check (stereo_fusion.cpp, 2026-12-19).
-    run dataset_stereo_test "$OUT/tests/dataset_stereo_test" --gtest_filter=-DatasetStereoLong.* ;;
+    # The stereo rig on real frames (Middlebury, KITTI's 51 frames through the CLI: about 2 minutes
+    # under ASan); it found a read past the last row in the fusion's photometric check
+    # (stereo_fusion.cpp, 2026-12-19). The other KITTI tests run in `all` (clean, 70 s more).
+    run dataset_stereo_test "$OUT/tests/dataset_stereo_test" --gtest_filter=MiddleburyStereo.*:KittiStereo.StageOn*:KittiStereo.Bad* ;;
   tsan)
     run unit_tests "$OUT/tests/unit_tests"
     # The cancel test runs the whole sparse pipeline on the pool, then cancels features, match and
