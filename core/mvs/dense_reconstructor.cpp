@@ -75,12 +75,7 @@ struct Workspace {
 
 // Filters, writes fused.ply and summary.json: the end of either method.
 void finishCloud(PointCloud& cloud, const fs::path& workspace, const DenseOptions& opt, DenseReport& report, const Progress& progress) {
-  Timer step;
-  if (opt.outlier_std > 0) removeStatisticalOutliers(cloud, opt.outlier_neighbours, opt.outlier_std);
-  if (opt.voxel_size > 0) voxelDownsample(cloud, opt.voxel_size);
-  report.seconds["filter"] = step.seconds();
-  if (cloud.size() == 0) throw Error(workspace.string(), "no points survived fusion (too little texture, or views that do not overlap)");
-  writeCloudPly(cloud, workspace / "fused.ply");
+  report.seconds["filter"] = filterAndWriteCloud(cloud, fusedCloudOptionsOf(opt), workspace);
   report.points = cloud.size();
   report.peak_memory_mb = peakMemoryMb();
   writeTextAtomic(workspace / "summary.json", report.toJson().dump(2) + "\n");
@@ -328,10 +323,12 @@ DenseReport reconstructDense(const Reconstruction& sparse, const fs::path& image
 
   // The fusion task's own figures (it may have run on another machine).
   const nlohmann::json fused = readJsonFile(fusionReportPath(workspace), "the fusion task's report");
-  const double fusion_s = fused_before ? 0.0 : fused["seconds"].value("fusion", 0.0) + fused["seconds"].value("filter", 0.0);
-  report.seconds["depth_maps"] = std::max(0.0, step.seconds() - fusion_s);
-  report.seconds["fusion"] = fused_before ? 0.0 : fused["seconds"].value("fusion", 0.0);
-  report.seconds["filter"] = fused_before ? 0.0 : fused["seconds"].value("filter", 0.0);
+  // A cloud kept from an earlier run took no time in this one.
+  const double fusion_s = fused_before ? 0.0 : fused["seconds"].value("fusion", 0.0);
+  const double filter_s = fused_before ? 0.0 : fused["seconds"].value("filter", 0.0);
+  report.seconds["depth_maps"] = std::max(0.0, step.seconds() - fusion_s - filter_s);
+  report.seconds["fusion"] = fusion_s;
+  report.seconds["filter"] = filter_s;
   report.points = fused.at("points").get<size_t>();
   report.peak_memory_mb = std::max(peakMemoryMb(), fused.value("peak_memory_mb", 0.0));
   writeTextAtomic(workspace / "summary.json", report.toJson().dump(2) + "\n");

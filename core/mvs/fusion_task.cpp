@@ -20,6 +20,16 @@ fs::path fusionRecord(const fs::path& workspace) { return workspace / ".tasks" /
 
 }  // namespace
 
+double filterAndWriteCloud(PointCloud& cloud, const FusedCloudOptions& options, const fs::path& workspace) {
+  const Timer step;
+  if (options.outlier_std > 0) removeStatisticalOutliers(cloud, options.outlier_neighbours, options.outlier_std);
+  if (options.voxel_size > 0) voxelDownsample(cloud, options.voxel_size);
+  const double seconds = step.seconds();
+  if (cloud.size() == 0) throw Error(workspace.string(), "no points survived fusion (too little texture, or views that do not overlap)");
+  writeCloudPly(cloud, fusedCloudPath(workspace));
+  return seconds;
+}
+
 std::string fusedCloudKey(const FusedCloudOptions& o) {
   return std::to_string(o.fusion.min_views) + "|" + keyNumber(o.fusion.max_depth_error) + "|" + keyNumber(o.fusion.max_normal_deg) + "|" +
          keyNumber(o.fusion.max_reproj_px) + "|" + keyNumber(o.outlier_std) + "|" + std::to_string(o.outlier_neighbours) + "|" +
@@ -64,12 +74,7 @@ void runFusionTask(const DepthMapContext& c, const nlohmann::json& plan, const F
   }
   PointCloud cloud = fuseDepthMaps(inputs, options.fusion, progress.sub(0.0, 0.9));
   const double fusion_s = step.seconds();
-  step = Timer();
-  if (options.outlier_std > 0) removeStatisticalOutliers(cloud, options.outlier_neighbours, options.outlier_std);
-  if (options.voxel_size > 0) voxelDownsample(cloud, options.voxel_size);
-  const double filter_s = step.seconds();
-  if (cloud.size() == 0) throw Error(c.workspace.string(), "no points survived fusion (too little texture, or views that do not overlap)");
-  writeCloudPly(cloud, fusedCloudPath(c.workspace));
+  const double filter_s = filterAndWriteCloud(cloud, options, c.workspace);
   const nlohmann::json report = {{"points", cloud.size()},
                                  {"seconds", {{"fusion", fusion_s}, {"filter", filter_s}}},
                                  {"peak_memory_mb", peakMemoryMb()}};

@@ -29,6 +29,10 @@ struct FusedCloudOptions {
   double voxel_size = 0;   // 0: no voxel downsampling (scene units)
 };
 
+// The filters on a fused cloud (either method's), then fused.ply in the workspace; returns the
+// filters' seconds. Throws Error naming the workspace when no point is left.
+double filterAndWriteCloud(PointCloud& cloud, const FusedCloudOptions& options, const std::filesystem::path& workspace);
+
 // The text every option of the step adds to its fingerprint.
 std::string fusedCloudKey(const FusedCloudOptions& options);
 
