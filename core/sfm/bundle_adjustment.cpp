@@ -26,11 +26,12 @@ namespace {
 // 6-wide poses, or a subset manifold, falls back to the dynamic eliminator).
 class ReprojectionCost : public ceres::SizedCostFunction<2, 6, 3, 6> {
  public:
-  ReprojectionCost(double u, double v, const std::array<bool, 5>& free) : u_(u), v_(v), free_(free) {}
+  ReprojectionCost(double u, double v, const std::array<bool, 5>& free, PoseRotationCache* cache)
+      : u_(u), v_(v), free_(free), cache_(cache) {}
   bool Evaluate(double const* const* p, double* res, double** J) const override {
     double J_cam[10];
     const bool want_cam = J && J[2];
-    reprojectionResidual(p[0], p[1], p[2], u_, v_, res, J ? J[0] : nullptr, J ? J[1] : nullptr, want_cam ? J_cam : nullptr);
+    reprojectionResidual(p[0], p[1], p[2], u_, v_, res, J ? J[0] : nullptr, J ? J[1] : nullptr, want_cam ? J_cam : nullptr, cache_);
     if (want_cam)
       for (int r = 0; r < 2; ++r) {
         for (int k = 0; k < 5; ++k) J[2][r * 6 + k] = free_[k] ? J_cam[r * 5 + k] : 0.0;
@@ -42,6 +43,7 @@ class ReprojectionCost : public ceres::SizedCostFunction<2, 6, 3, 6> {
  private:
   double u_, v_;
   std::array<bool, 5> free_;
+  PoseRotationCache* cache_;  // the pose's, or null (adjustments on several threads)
 };
 
 // Holds one translation coordinate of the second image where it is (the scale of the gauge) by a
@@ -67,14 +69,17 @@ class GaugeCost : public ceres::SizedCostFunction<1, 6> {
 // every Schur f-block is a 6-vector pose, the case Ceres's SchurEliminator<2, 3, 6> is specialised for.
 class FixedCameraCost : public ceres::SizedCostFunction<2, 6, 3> {
  public:
-  FixedCameraCost(double u, double v, const double* cam) : u_(u), v_(v) { std::copy(cam, cam + 5, cam_); }
+  FixedCameraCost(double u, double v, const double* cam, PoseRotationCache* cache) : u_(u), v_(v), cache_(cache) {
+    std::copy(cam, cam + 5, cam_);
+  }
   bool Evaluate(double const* const* p, double* res, double** J) const override {
-    reprojectionResidual(p[0], p[1], cam_, u_, v_, res, J ? J[0] : nullptr, J ? J[1] : nullptr, nullptr);
+    reprojectionResidual(p[0], p[1], cam_, u_, v_, res, J ? J[0] : nullptr, J ? J[1] : nullptr, nullptr, cache_);
     return true;
   }
 
  private:
   double u_, v_, cam_[5];
+  PoseRotationCache* cache_;
 };
 
 // Pose and intrinsics held (images outside a local window): only the point moves. The rotation
@@ -149,6 +154,15 @@ BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& opt, const 
   popt.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(popt);
 
+  // Threads first: a single-threaded adjustment shares each view's rotation between its residuals.
+  size_t moving = 0;
+  for (int id : variable)
+    if (rec.images.count(id) && rec.images.at(id).registered) ++moving;
+  int num_threads = opt.num_threads > 0 ? opt.num_threads : ThreadPool::global().size();
+  if (static_cast<int>(moving) > opt.threads_above_images) num_threads = ThreadPool::global().size();
+  std::map<int, PoseRotationCache> rotations;
+  auto cacheOf = [&](int image_id) { return num_threads == 1 ? &rotations[image_id] : nullptr; };
+
   std::set<int> used_constant;
   const bool camera_held = !opt.refine_focal && !opt.refine_principal_point && !opt.refine_distortion;
   const std::array<bool, 5> free = {opt.refine_focal, opt.refine_principal_point, opt.refine_principal_point,
@@ -174,10 +188,10 @@ BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& opt, const 
         problem.AddResidualBlock(new FixedViewCost(x.x(), x.y(), it->second.data(), cit->second.data()),
                                  loss, p.xyz.data());
       else if (camera_held)
-        problem.AddResidualBlock(new FixedCameraCost(x.x(), x.y(), cit->second.data()),
+        problem.AddResidualBlock(new FixedCameraCost(x.x(), x.y(), cit->second.data(), cacheOf(el.image_id)),
                                  loss, it->second.data(), p.xyz.data());
       else
-        problem.AddResidualBlock(new ReprojectionCost(x.x(), x.y(), free),
+        problem.AddResidualBlock(new ReprojectionCost(x.x(), x.y(), free, cacheOf(el.image_id)),
                                  loss, it->second.data(), p.xyz.data(), cit->second.data());
       ++summary.residuals;
     }
@@ -201,11 +215,9 @@ BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& opt, const 
       problem.AddResidualBlock(new GaugeCost(k - 3, it->second[k]), nullptr, it->second.data());
     }
   }
-  const size_t moving = std::count_if(poses.begin(), poses.end(), [&](const auto& kv) { return variable.count(kv.first) > 0; });
   ceres::Solver::Options so;
   so.max_num_iterations = opt.max_iterations;
-  so.num_threads = opt.num_threads > 0 ? opt.num_threads : ThreadPool::global().size();
-  if (static_cast<int>(moving) > opt.threads_above_images) so.num_threads = ThreadPool::global().size();
+  so.num_threads = num_threads;
   so.function_tolerance = opt.function_tolerance;
   so.gradient_tolerance = 1e-10;
   so.parameter_tolerance = 1e-8;

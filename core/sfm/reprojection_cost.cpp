@@ -1,6 +1,7 @@
 #include "sfm/reprojection_cost.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 
 namespace parallax {
@@ -53,14 +54,30 @@ Eigen::Matrix3d angleAxisRotation(const double* w_in) {
   return Eigen::Matrix3d::Identity() + skew(w);
 }
 
-void reprojectionResidual(const double* pose, const double* X, const double* cam, double u, double v, double* res,
-                          double* J_pose, double* J_point, double* J_cam) {
-  const Eigen::Map<const Eigen::Vector3d> w(pose), t(pose + 3), Xw(X);
+// The left Jacobian of the exponential map: R(w + dw) = Exp(Jl dw) R(w).
+Eigen::Matrix3d leftJacobian(const double* w_in) {
+  const Eigen::Map<const Eigen::Vector3d> w(w_in);
   const double theta2 = w.squaredNorm();
-  const double theta = std::sqrt(theta2);
   const Eigen::Matrix3d W = skew(w);
-  // Rotation, and below the left Jacobian of the exponential map (R(w + dw) = Exp(J dw) R(w)).
-  const Eigen::Matrix3d R = angleAxisRotation(pose);
+  if (theta2 > 1e-12) {
+    const double theta = std::sqrt(theta2);
+    return Eigen::Matrix3d::Identity() + (1 - std::cos(theta)) / theta2 * W + (theta - std::sin(theta)) / (theta2 * theta) * W * W;
+  }
+  return Eigen::Matrix3d::Identity() + 0.5 * W + W * W / 6.0;
+}
+
+void PoseRotationCache::update(const double* pose) {
+  if (pose[0] == w[0] && pose[1] == w[1] && pose[2] == w[2]) return;
+  R = angleAxisRotation(pose);
+  Jl = leftJacobian(pose);
+  std::copy(pose, pose + 3, w);
+}
+
+void reprojectionResidual(const double* pose, const double* X, const double* cam, double u, double v, double* res,
+                          double* J_pose, double* J_point, double* J_cam, PoseRotationCache* cache) {
+  const Eigen::Map<const Eigen::Vector3d> t(pose + 3), Xw(X);
+  if (cache) cache->update(pose);
+  const Eigen::Matrix3d R = cache ? cache->R : angleAxisRotation(pose);
   const Eigen::Vector3d RX = R * Xw;
   const Eigen::Vector3d p = RX + t;
   const Projection q = projectInCamera(p, cam, u, v, res);
@@ -77,11 +94,7 @@ void reprojectionResidual(const double* pose, const double* X, const double* cam
     J = Dp * R;
   }
   if (J_pose) {
-    Eigen::Matrix3d Jl;
-    if (theta2 > 1e-12)
-      Jl = Eigen::Matrix3d::Identity() + (1 - std::cos(theta)) / theta2 * W + (theta - std::sin(theta)) / (theta2 * theta) * W * W;
-    else
-      Jl = Eigen::Matrix3d::Identity() + 0.5 * W + W * W / 6.0;
+    const Eigen::Matrix3d Jl = cache ? cache->Jl : leftJacobian(pose);
     Eigen::Map<Eigen::Matrix<double, 2, 6, Eigen::RowMajor>> J(J_pose);
     J.leftCols<3>() = -Dp * skew(RX) * Jl;
     J.rightCols<3>() = Dp;

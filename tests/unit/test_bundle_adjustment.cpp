@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include "geometry/pose_estimation.h"
 #include "sfm/bundle_adjustment.h"
 #include "sfm/reprojection_cost.h"
@@ -146,4 +148,28 @@ TEST(ReprojectionCost, AnalyticJacobiansMatchFiniteDifferences) {
     for (int r = 0; r < 2; ++r) EXPECT_NEAR(res_fixed[r], res[r], 1e-9);
     for (int k = 0; k < 6; ++k) EXPECT_NEAR(Jx_fixed[k], Jx[k], 1e-9 * std::max(1.0, std::abs(Jx[k])));
   }
+}
+
+// A view's rotation kept between its residuals gives the same bits as computing it each time, and
+// follows the pose when the pose moves (as between Ceres's trial steps), the small-angle form included.
+TEST(ReprojectionCost, SharedRotationGivesTheSameBits) {
+  const double cam[5] = {900, 310, 245, -0.12, 0.03};
+  const double X[2][3] = {{0.3, -0.2, 4.1}, {-0.5, 0.4, 3.2}};
+  PoseRotationCache cache;
+  int compared = 0;
+  for (const double scale : {1.0, 1.0001, 1e-9, 1.0}) {
+    const double pose[6] = {0.4 * scale, -0.7 * scale, 0.25 * scale, 0.1, -0.05, 0.3};
+    for (const auto& x : X) {
+      double res[2], Jp[12], Jx[6], Jc[10], res_c[2], Jp_c[12], Jx_c[6], Jc_c[10];
+      reprojectionResidual(pose, x, cam, 100, 200, res, Jp, Jx, Jc);
+      reprojectionResidual(pose, x, cam, 100, 200, res_c, Jp_c, Jx_c, Jc_c, &cache);
+      EXPECT_EQ(0, std::memcmp(res, res_c, sizeof res));
+      EXPECT_EQ(0, std::memcmp(Jp, Jp_c, sizeof Jp));
+      EXPECT_EQ(0, std::memcmp(Jx, Jx_c, sizeof Jx));
+      EXPECT_EQ(0, std::memcmp(Jc, Jc_c, sizeof Jc));
+      ++compared;
+    }
+    EXPECT_EQ(cache.w[0], pose[0]);
+  }
+  EXPECT_EQ(compared, 8);
 }
