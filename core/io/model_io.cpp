@@ -1,5 +1,6 @@
 #include "io/model_io.h"
 
+#include <charconv>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -13,6 +14,26 @@ namespace fs = std::filesystem;
 
 namespace {
 constexpr double kColmapShift = kColmapPixelShift;
+
+// A number as iostream writes it at this precision ("%.*g"), without the locale and printf per
+// number: the sparse model's text files (2D points, tracks) took 45 ms of the temple's sfm.
+struct G {
+  double v;
+  int precision;
+};
+std::ostream& operator<<(std::ostream& os, G g) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, g.v, std::chars_format::general, g.precision);
+  return os.write(buf, r.ptr - buf);
+}
+struct I {
+  int64_t v;
+};
+std::ostream& operator<<(std::ostream& os, I i) {
+  char buf[24];
+  const auto r = std::to_chars(buf, buf + sizeof buf, i.v);
+  return os.write(buf, r.ptr - buf);
+}
 
 std::vector<double> paramsForColmap(Camera c) {
   c.shiftPrincipalPoint(kColmapShift);
@@ -40,14 +61,12 @@ void writeColmapText(const Reconstruction& rec, const fs::path& dir) {
       const auto& q = img.q;
       os << id << " " << q.w() << " " << q.x() << " " << q.y() << " " << q.z() << " " << img.t.x() << " "
          << img.t.y() << " " << img.t.z() << " " << img.camera_id << " " << img.name << "\n";
-      std::ostringstream line;
-      line << std::setprecision(10);
       for (size_t i = 0; i < img.points2d.size(); ++i) {
-        if (i) line << " ";
-        line << img.points2d[i].x() + kColmapShift << " " << img.points2d[i].y() + kColmapShift << " "
-             << (img.point3d_ids[i] >= 0 ? img.point3d_ids[i] : -1);
+        if (i) os << ' ';
+        os << G{img.points2d[i].x() + kColmapShift, 10} << ' ' << G{img.points2d[i].y() + kColmapShift, 10} << ' '
+           << I{img.point3d_ids[i] >= 0 ? img.point3d_ids[i] : -1};
       }
-      os << line.str() << "\n";
+      os << '\n';
     }
   });
   writeFileAtomic(dir / "points3D.txt", [&](std::ostream& os) {
@@ -59,9 +78,9 @@ void writeColmapText(const Reconstruction& rec, const fs::path& dir) {
     std::sort(ids.begin(), ids.end());
     for (int64_t id : ids) {
       const Point3D& p = rec.points.at(id);
-      os << id << " " << p.xyz.x() << " " << p.xyz.y() << " " << p.xyz.z() << " " << int(p.color[0]) << " "
-         << int(p.color[1]) << " " << int(p.color[2]) << " " << p.error;
-      for (const auto& el : p.track) os << " " << el.image_id << " " << el.point2d_idx;
+      os << I{id} << ' ' << G{p.xyz.x(), 12} << ' ' << G{p.xyz.y(), 12} << ' ' << G{p.xyz.z(), 12} << ' ' << I{p.color[0]}
+         << ' ' << I{p.color[1]} << ' ' << I{p.color[2]} << ' ' << G{p.error, 12};
+      for (const auto& el : p.track) os << ' ' << I{el.image_id} << ' ' << I{el.point2d_idx};
       os << "\n";
     }
   });
@@ -185,14 +204,14 @@ void writeBundler(const Reconstruction& rec, const fs::path& bundle_out, const f
       os << t.x() << " " << t.y() << " " << t.z() << "\n";
     }
     for (const auto& [pid, p] : rec.points) {
-      os << p.xyz.x() << " " << p.xyz.y() << " " << p.xyz.z() << "\n";
-      os << int(p.color[0]) << " " << int(p.color[1]) << " " << int(p.color[2]) << "\n";
-      os << p.track.size();
+      os << G{p.xyz.x(), 12} << ' ' << G{p.xyz.y(), 12} << ' ' << G{p.xyz.z(), 12} << '\n';
+      os << I{p.color[0]} << ' ' << I{p.color[1]} << ' ' << I{p.color[2]} << '\n';
+      os << I{static_cast<int64_t>(p.track.size())};
       for (const auto& el : p.track) {
         const Image& img = rec.images.at(el.image_id);
         const Camera& c = rec.cameras.at(img.camera_id);
         const Eigen::Vector2d& x = img.points2d[el.point2d_idx];
-        os << " " << index[el.image_id] << " " << el.point2d_idx << " " << (x.x() - c.cx()) << " " << -(x.y() - c.cy());
+        os << ' ' << I{index[el.image_id]} << ' ' << I{el.point2d_idx} << ' ' << G{x.x() - c.cx(), 12} << ' ' << G{-(x.y() - c.cy()), 12};
       }
       os << "\n";
     }
@@ -218,13 +237,13 @@ void writeNvm(const Reconstruction& rec, const fs::path& path) {
     }
     os << "\n" << rec.points.size() << "\n";
     for (const auto& [pid, p] : rec.points) {
-      os << p.xyz.x() << " " << p.xyz.y() << " " << p.xyz.z() << " " << int(p.color[0]) << " " << int(p.color[1])
-         << " " << int(p.color[2]) << " " << p.track.size();
+      os << G{p.xyz.x(), 12} << ' ' << G{p.xyz.y(), 12} << ' ' << G{p.xyz.z(), 12} << ' ' << I{p.color[0]} << ' '
+         << I{p.color[1]} << ' ' << I{p.color[2]} << ' ' << I{static_cast<int64_t>(p.track.size())};
       for (const auto& el : p.track) {
         const Image& img = rec.images.at(el.image_id);
         const Camera& c = rec.cameras.at(img.camera_id);
         const Eigen::Vector2d& x = img.points2d[el.point2d_idx];
-        os << " " << index[el.image_id] << " " << el.point2d_idx << " " << x.x() - c.cx() << " " << x.y() - c.cy();
+        os << ' ' << I{index[el.image_id]} << ' ' << I{el.point2d_idx} << ' ' << G{x.x() - c.cx(), 12} << ' ' << G{x.y() - c.cy(), 12};
       }
       os << "\n";
     }
