@@ -9,6 +9,7 @@
 #include "base/memory_tuning.h"
 #include "base/openmp_wait.h"
 #include "base/thread_pool.h"
+#include "io/photo_handoff.h"
 #include "commands.h"
 #include "pipeline/executor.h"
 #include "progress_printer.h"
@@ -20,6 +21,9 @@ using namespace parallax::cli;
 int main(int argc, char** argv) {
   restartWithPassiveOpenMpWait();
   tuneMemoryAllocator(ProcessLife::Batch);
+  // A batch run decodes each small photo once: import hands what it decoded to features (at most
+  // 64 MB of photos: larger sets decode again, where decoding is a small part of their features).
+  photo_handoff::enable(size_t(64) << 20);
   installInterruptHandler();
   Pipeline pipeline;
   CLI::App app{"Parallax: photos to 3D models (batch tool)"};

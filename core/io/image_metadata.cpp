@@ -187,13 +187,14 @@ cv::Mat decode(const std::vector<unsigned char>& bytes, const fs::path& path) {
 
 }  // namespace
 
-ImageMetadata readImageMetadata(const fs::path& path) {
+ImageMetadata readImageMetadata(const fs::path& path, cv::Mat* decoded) {
   const auto bytes = readBytesChecked(path);
   const cv::Mat img = decode(bytes, path);
   ImageMetadata md;
   md.width = img.cols;
   md.height = img.rows;
   readExif(bytes, md, path);
+  if (decoded) *decoded = img;
   return md;
 }
 

@@ -32,9 +32,10 @@ constexpr double kMaxImagePixels = 250e6;
 
 bool isImageExtension(const std::filesystem::path& p);  // .jpg .jpeg .png .tif .tiff (any case)
 
-// Decodes the file fully (so truncated or corrupt files are caught) and reads EXIF.
-// Throws Error naming the file and the problem.
-ImageMetadata readImageMetadata(const std::filesystem::path& path);
+// Decodes the file fully (so truncated or corrupt files are caught) and reads EXIF; the decoded
+// photo (as loadImageColor gives it) goes to *decoded when asked for. Throws Error naming the file
+// and the problem.
+ImageMetadata readImageMetadata(const std::filesystem::path& path, cv::Mat* decoded = nullptr);
 
 // Loads the image (colour, EXIF orientation applied). Throws Error on failure.
 cv::Mat loadImageColor(const std::filesystem::path& path);

@@ -7,6 +7,7 @@
 #include "base/file_digest.h"
 #include "base/timer.h"
 #include "io/database.h"
+#include "io/photo_handoff.h"
 #include "pipeline/executor.h"
 
 #include <algorithm>
@@ -192,8 +193,13 @@ Pipeline::RunResult Pipeline::runStage(Project& project, const std::string& stag
   next.stage(stage).stamp = newStamp();
   // What the stage freed goes back to the system when it ends (the GUI lives on after it).
   struct ReleaseFreeMemoryAtEnd {
-    ~ReleaseFreeMemoryAtEnd() { releaseFreeMemory(); }
-  } release_at_end;
+    bool keep_photos;
+    ~ReleaseFreeMemoryAtEnd() {
+      // The photos import decoded live until the next stage (features) has ended, whatever its end.
+      if (!keep_photos) photo_handoff::clear();
+      releaseFreeMemory();
+    }
+  } release_at_end{stage == "import"};
   Timer timer;
   try {
     result.summary = s->run(next, params, progress);

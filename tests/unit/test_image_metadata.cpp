@@ -1,11 +1,13 @@
 #include <gtest/gtest.h>
 
 #include <exiv2/exiv2.hpp>
+#include <chrono>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "io/image_metadata.h"
+#include "io/photo_handoff.h"
 #include "support/test_support.h"
 
 using namespace parallax;
@@ -95,4 +97,45 @@ TEST(ImageMetadata, BrokenFilesNameTheProblem) {
       EXPECT_NE(std::string(e.what()).find(problem), std::string::npos) << e.what();
     }
   }
+}
+
+// The import's decoded photos handed to features: the same pixels as decoding again, taken once,
+// refused when the file changed in between or the budget is spent, and nothing kept while off.
+TEST(PhotoHandoff, HandsOverTheSameDecodeOnce) {
+  TempDir dir("handoff");
+  cv::Mat a(64, 80, CV_8UC3, cv::Scalar(10, 20, 30)), b(64, 80, CV_8UC3, cv::Scalar(200, 100, 50));
+  cv::circle(a, {40, 32}, 12, cv::Scalar(250, 250, 250), -1);
+  cv::imwrite((dir / "a.png").string(), a);
+  cv::imwrite((dir / "b.png").string(), b);
+  cv::imwrite((dir / "c.png").string(), b);
+
+  photo_handoff::enable(0);  // off: nothing kept
+  cv::Mat decoded;
+  readImageMetadata(dir / "a.png", &decoded);
+  photo_handoff::put(dir / "a.png", decoded);
+  EXPECT_EQ(photo_handoff::bytesHeld(), 0u);
+
+  photo_handoff::enable(2 * 64 * 80 * 3);  // room for two photos
+  for (const char* n : {"a.png", "b.png", "c.png"}) {
+    readImageMetadata(dir / n, &decoded);
+    photo_handoff::put(dir / n, decoded);
+  }
+  EXPECT_EQ(photo_handoff::bytesHeld(), 2u * 64 * 80 * 3);  // the third did not fit
+  const cv::Mat taken = photo_handoff::take(dir / "./a.png");  // the same file, spelt another way
+  ASSERT_FALSE(taken.empty());
+  EXPECT_EQ(cv::norm(taken, loadImageColor(dir / "a.png"), cv::NORM_INF), 0.0);
+  EXPECT_TRUE(photo_handoff::take(dir / "a.png").empty());  // taken once
+  EXPECT_TRUE(photo_handoff::take(dir / "c.png").empty());  // never kept
+  // b.png rewritten after the import: decoded again, not handed over.
+  cv::imwrite((dir / "b.png").string(), a);
+  fs::last_write_time(dir / "b.png", fs::last_write_time(dir / "b.png") + std::chrono::seconds(2));
+  EXPECT_TRUE(photo_handoff::take(dir / "b.png").empty());
+  EXPECT_EQ(photo_handoff::bytesHeld(), 0u);
+
+  readImageMetadata(dir / "c.png", &decoded);
+  photo_handoff::put(dir / "c.png", decoded);
+  EXPECT_GT(photo_handoff::bytesHeld(), 0u);
+  photo_handoff::clear();
+  EXPECT_EQ(photo_handoff::bytesHeld(), 0u);
+  photo_handoff::enable(0);
 }

@@ -11,6 +11,7 @@
 #include "features/feature_extractor.h"
 #include "io/database.h"
 #include "io/image_metadata.h"
+#include "io/photo_handoff.h"
 #include "pipeline/stage.h"
 #include "pipeline/task_record.h"
 #include "sfm/colorize.h"
@@ -51,7 +52,8 @@ class FeaturesStage : public Stage {
         const int id = images[k].at(1).get<int>();
         cv::Mat img;
         try {
-          img = loadImageColor(project.imageDir() / name);
+          img = photo_handoff::take(project.imageDir() / name);  // decoded by this run's import, if kept
+          if (img.empty()) img = loadImageColor(project.imageDir() / name);
         } catch (const Error& e) {
           logWarn("features: ", e.what());
           tdb.writeKeypoints(id, {});

@@ -12,6 +12,7 @@
 #include "base/thread_pool.h"
 #include "io/database.h"
 #include "io/image_metadata.h"
+#include "io/photo_handoff.h"
 #include "pipeline/stage.h"
 
 namespace parallax {
@@ -118,7 +119,9 @@ class ImportStage : public Stage {
       ProjectImage& im = images[i];
       im.name = files[i].lexically_relative(dir).generic_string();  // "a/b.jpg" for a photo in subfolder a
       try {
-        meta[i] = readImageMetadata(files[i]);
+        cv::Mat decoded;
+        meta[i] = readImageMetadata(files[i], photo_handoff::enabled() ? &decoded : nullptr);
+        photo_handoff::put(files[i], decoded);  // for the features stage of this run (batch runs only)
         im.width = meta[i].width;
         im.height = meta[i].height;
       } catch (const Error& e) {
