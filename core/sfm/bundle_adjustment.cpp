@@ -139,13 +139,19 @@ BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& opt, const 
     for (int id : rec.registeredIds()) variable.insert(id);
   if (variable.empty()) return summary;
 
-  // Everything Ceres touches lives in these arrays; written back at the end.
-  std::map<int, std::array<double, 6>> poses;
-  std::map<int, std::array<double, 6>> cams;  // [f, cx, cy, k1, k2, unused]
+  // Everything Ceres touches lives in these arrays, written back at the end: points in one array,
+  // poses and intrinsics ([f, cx, cy, k1, k2, unused]) in another, each in the order first met.
+  // Ceres orders the blocks of an elimination group by address, so contiguous arrays filled in a
+  // fixed order keep the solve the same from run to run (map nodes would not).
   std::unordered_set<int64_t> point_ids;
   for (int id : variable)
     for (int64_t pid : rec.images.at(id).point3d_ids)
       if (pid >= 0) point_ids.insert(pid);
+  std::vector<std::array<double, 3>> point_store;
+  point_store.reserve(point_ids.size());
+  std::vector<std::array<double, 6>> block_store;
+  block_store.reserve(rec.images.size() + rec.cameras.size());  // never reallocated: the pointers stay
+  std::map<int, double*> poses, cams;
 
   // One loss object shared by all residuals, owned here rather than by the problem.
   std::unique_ptr<ceres::LossFunction> loss_owner(new ceres::CauchyLoss(opt.loss_scale));
@@ -167,32 +173,43 @@ BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& opt, const 
   const bool camera_held = !opt.refine_focal && !opt.refine_principal_point && !opt.refine_distortion;
   const std::array<bool, 5> free = {opt.refine_focal, opt.refine_principal_point, opt.refine_principal_point,
                                     opt.refine_distortion, opt.refine_distortion && opt.refine_k2};
+  std::vector<std::pair<int64_t, double*>> points;
+  points.reserve(point_ids.size());
   for (int64_t pid : point_ids) {
     Point3D& p = rec.points.at(pid);
+    double* X = nullptr;
     for (const auto& el : p.track) {
       const bool is_var = variable.count(el.image_id) > 0;
       if (!is_var && !constant_in.count(el.image_id) && !variable_in.empty()) continue;
       Image& img = rec.images.at(el.image_id);
       if (!img.registered) continue;
       if (!is_var) used_constant.insert(el.image_id);
-      auto [it, inserted] = poses.try_emplace(el.image_id);
-      if (inserted) toArray(img, it->second.data());
-      auto [cit, cinserted] = cams.try_emplace(img.camera_id);
+      if (!X) {
+        point_store.push_back({p.xyz.x(), p.xyz.y(), p.xyz.z()});
+        X = point_store.back().data();
+        points.push_back({pid, X});
+      }
+      auto [it, inserted] = poses.try_emplace(el.image_id, nullptr);
+      if (inserted) {
+        it->second = block_store.emplace_back().data();
+        toArray(img, it->second);
+      }
+      auto [cit, cinserted] = cams.try_emplace(img.camera_id, nullptr);
       if (cinserted) {
         const auto& params = rec.cameras.at(img.camera_id).params;
-        cit->second.fill(0.0);
-        std::copy(params.begin(), params.begin() + 5, cit->second.begin());
+        cit->second = block_store.emplace_back().data();
+        std::fill(cit->second, cit->second + 6, 0.0);
+        std::copy(params.begin(), params.begin() + 5, cit->second);
       }
+      double* pose = it->second;
+      double* cam = cit->second;
       const Eigen::Vector2d& x = img.points2d[el.point2d_idx];
       if (camera_held && !is_var)
-        problem.AddResidualBlock(new FixedViewCost(x.x(), x.y(), it->second.data(), cit->second.data()),
-                                 loss, p.xyz.data());
+        problem.AddResidualBlock(new FixedViewCost(x.x(), x.y(), pose, cam), loss, X);
       else if (camera_held)
-        problem.AddResidualBlock(new FixedCameraCost(x.x(), x.y(), cit->second.data(), cacheOf(el.image_id)),
-                                 loss, it->second.data(), p.xyz.data());
+        problem.AddResidualBlock(new FixedCameraCost(x.x(), x.y(), cam, cacheOf(el.image_id)), loss, pose, X);
       else
-        problem.AddResidualBlock(new ReprojectionCost(x.x(), x.y(), free, cacheOf(el.image_id)),
-                                 loss, it->second.data(), p.xyz.data(), cit->second.data());
+        problem.AddResidualBlock(new ReprojectionCost(x.x(), x.y(), free, cacheOf(el.image_id)), loss, pose, X, cam);
       ++summary.residuals;
     }
   }
@@ -200,19 +217,19 @@ BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& opt, const 
   // Poses of images not in the variable set stay fixed (they are parameter blocks only where the
   // intrinsics move).
   for (auto& [id, pose] : poses)
-    if (!variable.count(id) && problem.HasParameterBlock(pose.data())) problem.SetParameterBlockConstant(pose.data());
+    if (!variable.count(id) && problem.HasParameterBlock(pose)) problem.SetParameterBlockConstant(pose);
 
   if (opt.fix_gauge && variable_in.empty()) {
     // Global adjustment: fix the first registered image, and the largest translation coordinate of
     // the second, which removes the seven-degree gauge freedom.
     auto it = poses.begin();
-    problem.SetParameterBlockConstant(it->second.data());
+    problem.SetParameterBlockConstant(it->second);
     ++it;
     if (it != poses.end()) {
       int k = 3;
       for (int j = 4; j < 6; ++j)
         if (std::abs(it->second[j]) > std::abs(it->second[k])) k = j;
-      problem.AddResidualBlock(new GaugeCost(k - 3, it->second[k]), nullptr, it->second.data());
+      problem.AddResidualBlock(new GaugeCost(k - 3, it->second[k]), nullptr, it->second);
     }
   }
   ceres::Solver::Options so;
@@ -234,6 +251,16 @@ BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& opt, const 
     so.preconditioner_type = ceres::SCHUR_JACOBI;
   }
   so.logging_type = ceres::SILENT;
+  // The elimination order given, not searched for: points first (the Schur complement's
+  // e-blocks), then poses and intrinsics. Ceres's automatic ordering finds the same split with a
+  // graph search at every solve (temple: preprocessing 0.04 -> 0.02 s of 0.5 s of adjustments).
+  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+  for (const auto& [pid, X] : points) ordering->AddElementToGroup(X, 0);
+  for (auto& [id, pose] : poses)
+    if (problem.HasParameterBlock(pose)) ordering->AddElementToGroup(pose, 1);
+  for (auto& [id, cam] : cams)
+    if (problem.HasParameterBlock(cam)) ordering->AddElementToGroup(cam, 1);
+  so.linear_solver_ordering = ordering;
   ceres::Solver::Summary s;
   ceres::Solve(so, &problem, &s);
   summary.converged = s.termination_type == ceres::CONVERGENCE;
@@ -243,8 +270,9 @@ BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& opt, const 
            s.total_time_in_seconds, " s (", s.termination_type == ceres::CONVERGENCE ? "converged" : "stopped", ")");
 
   for (auto& [id, pose] : poses)
-    if (variable.count(id)) fromArray(pose.data(), rec.images.at(id));
-  for (auto& [id, params] : cams) std::copy(params.begin(), params.begin() + 5, rec.cameras.at(id).params.begin());
+    if (variable.count(id)) fromArray(pose, rec.images.at(id));
+  for (auto& [id, params] : cams) std::copy(params, params + 5, rec.cameras.at(id).params.begin());
+  for (const auto& [pid, X] : points) rec.points.at(pid).xyz = Eigen::Vector3d(X[0], X[1], X[2]);
   return summary;
 }
 
