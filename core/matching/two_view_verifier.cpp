@@ -1,5 +1,8 @@
 #include "matching/two_view_verifier.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 
@@ -14,10 +17,10 @@ std::vector<FeatureMatch> masked(const std::vector<FeatureMatch>& m, const cv::M
   return out;
 }
 
-cv::UsacParams usacParams(const VerifyOptions& opt, double threshold) {
+cv::UsacParams usacParams(const VerifyOptions& opt, double threshold, int max_iterations) {
   cv::UsacParams p;
   p.confidence = opt.confidence;
-  p.maxIterations = opt.max_iterations;
+  p.maxIterations = max_iterations;
   p.threshold = threshold;
   p.loMethod = cv::LOCAL_OPTIM_INNER_LO;
   p.score = cv::SCORE_METHOD_MSAC;
@@ -33,6 +36,22 @@ TwoViewGeometry verifyPair(const std::vector<Keypoint>& k1, const std::vector<Ke
   TwoViewGeometry g;
   g.config = TwoViewConfig::Degenerate;
   if (static_cast<int>(matches.size()) < opt.min_inliers) return g;
+  // A pair is kept only with a fundamental matrix supported by at least `need` matches. Were there
+  // one, a random 7-match sample would be all its inliers with odds of at least (need / n)^7 per
+  // draw, and be missed after k draws with odds (1 - (need / n)^7)^k: RANSAC's own confidence rule,
+  // applied to the least support that passes, bounds the draws worth making, times kSlack (with
+  // noisy matches not every all-inlier sample's model gathers that support: 1 lost three of the
+  // temple's marginal pairs, 15 or 16 inliers of 28 to 39; 3 changed no pair of any data set). A
+  // pair that passes stops earlier anyway (its inlier ratio is higher); a hopeless one (78 of the
+  // temple's 120 pairs: 13 to 30 chance matches) stops here instead of at up to 10,000 draws.
+  constexpr double kSlack = 4;
+  const double n = static_cast<double>(matches.size());
+  const double need = std::max<double>(opt.min_inliers, opt.min_inlier_ratio * n);
+  const double p_all_inliers = std::pow(need / n, 7);
+  int draws = opt.max_iterations;
+  if (p_all_inliers >= 1.0) draws = static_cast<int>(kSlack);
+  else if (p_all_inliers > 1e-12)
+    draws = static_cast<int>(std::min<double>(opt.max_iterations, kSlack * std::ceil(std::log(1.0 - opt.confidence) / std::log1p(-p_all_inliers))));
   std::vector<cv::Point2d> p1, p2, n1, n2;
   p1.reserve(matches.size());
   for (const auto& m : matches) {
@@ -42,7 +61,7 @@ TwoViewGeometry verifyPair(const std::vector<Keypoint>& k1, const std::vector<Ke
   cv::Mat maskF;
   cv::Mat F;
   try {
-    F = cv::findFundamentalMat(p1, p2, maskF, usacParams(opt, opt.max_error));
+    F = cv::findFundamentalMat(p1, p2, maskF, usacParams(opt, opt.max_error, draws));
   } catch (const cv::Exception&) {
     return g;
   }
@@ -76,7 +95,7 @@ TwoViewGeometry verifyPair(const std::vector<Keypoint>& k1, const std::vector<Ke
 
   cv::Mat maskH;
   try {
-    cv::Mat H = cv::findHomography(p1, p2, maskH, usacParams(opt, opt.max_error));
+    cv::Mat H = cv::findHomography(p1, p2, maskH, usacParams(opt, opt.max_error, opt.max_iterations));
     if (!H.empty()) cv::cv2eigen(H, g.H);
   } catch (const cv::Exception&) {
   }

@@ -5,6 +5,8 @@
 
 #include "matching/descriptor_matcher.h"
 #include "matching/pair_selection.h"
+#include "matching/two_view_verifier.h"
+#include "unit/synthetic.h"
 
 using namespace parallax;
 
@@ -148,4 +150,46 @@ TEST(PairSelection, ExhaustiveAndSequential) {
   EXPECT_EQ(seq.size(), 7u);  // (0,1)(0,2)(1,2)(1,3)(2,3)(2,4)(3,4)
   const auto ring = selectPairs(5, PairMode::Sequential, 1, true);
   EXPECT_EQ(ring.size(), 5u);
+}
+
+// Two-view verification keeps a weak true pair (16 true matches among 36, 0.7 px noise: the
+// least-support case the bounded RANSAC draws are sized for) for every seed, and rejects pairs of
+// chance matches only.
+TEST(TwoViewVerifier, KeepsWeakTruePairsAndRejectsChanceMatches) {
+  std::mt19937 rng(5);
+  const Camera cam = Camera::makeRadial(640, 480, 800);
+  const test::SynthView a = test::lookAt({0, -4, 0.3}, {0, 0, 0}), b = test::lookAt({1.2, -3.8, 0.5}, {0, 0, 0});
+  std::normal_distribution<double> noise(0, 0.7);
+  std::uniform_real_distribution<double> ux(0, 640), uy(0, 480);
+  auto pixel = [&](const test::SynthView& v, const Eigen::Vector3d& X) {
+    const Eigen::Vector2d px = cam.project(test::projectNormalized(v, X));
+    return Keypoint{static_cast<float>(px.x() + noise(rng)), static_cast<float>(px.y() + noise(rng)), 2.0f, 0.0f};
+  };
+  int kept = 0, chance_kept = 0;
+  for (unsigned seed = 0; seed < 8; ++seed) {
+    std::vector<Keypoint> k1, k2;
+    std::vector<FeatureMatch> m;
+    for (const auto& X : test::randomPoints(16, rng)) {
+      k1.push_back(pixel(a, X));
+      k2.push_back(pixel(b, X));
+    }
+    for (int i = 0; i < 20; ++i) {
+      k1.push_back(Keypoint{static_cast<float>(ux(rng)), static_cast<float>(uy(rng)), 2.0f, 0.0f});
+      k2.push_back(Keypoint{static_cast<float>(ux(rng)), static_cast<float>(uy(rng)), 2.0f, 0.0f});
+    }
+    for (int i = 0; i < 36; ++i) m.push_back({i, i});
+    VerifyOptions opt;
+    opt.seed = seed;
+    const TwoViewGeometry g = verifyPair(k1, k2, cam, cam, m, opt);
+    int true_inliers = 0;
+    for (const auto& f : g.inliers) true_inliers += f.first < 16;
+    if (g.config != TwoViewConfig::Degenerate && true_inliers >= 15) ++kept;
+    // The same photos' chance matches alone.
+    std::vector<FeatureMatch> chance;
+    for (int i = 16; i < 36; ++i) chance.push_back({i, i});
+    for (int i = 0; i < 10; ++i) chance.push_back({16 + i, 16 + (i + 7) % 20});
+    if (verifyPair(k1, k2, cam, cam, chance, opt).config != TwoViewConfig::Degenerate) ++chance_kept;
+  }
+  EXPECT_EQ(kept, 8);
+  EXPECT_EQ(chance_kept, 0);
 }
