@@ -24,11 +24,12 @@ namespace {
 
 constexpr int kDims = 128;
 constexpr int kGroups = kDims / 4;  // 4 bytes per 32-bit lane
+constexpr int kRowBlock = 8;        // rows of one kernel step (the rows are padded to a multiple)
 constexpr int kTileRows = 128;      // rows x columns of scores computed, then scanned, while in L2
 constexpr int kTileCols = 1024;     // a multiple of 32 (two 16-column blocks per kernel step)
 
 struct Prepared {
-  std::vector<uint8_t> a;         // rows padded to a multiple of 4 (zero rows), 128 bytes each
+  std::vector<uint8_t> a;         // rows padded to a multiple of kRowBlock (zero rows), 128 bytes each
   std::vector<float> ia;          // 1 / |a_i| (0 for zero rows)
   std::vector<int32_t> a_shift;   // 128 * sum(a_i)
   std::vector<int8_t> b;          // 16-column blocks: [block][group][column][4 bytes], shifted by -128
@@ -50,7 +51,7 @@ float inverseNorm(const uint8_t* d) {
 void prepare(const cv::Mat& a, const cv::Mat& b, Prepared& p) {
   p.na = a.rows;
   p.nb = b.rows;
-  p.nap = (p.na + 3) / 4 * 4;
+  p.nap = (p.na + kRowBlock - 1) / kRowBlock * kRowBlock;
   p.nbp = (p.nb + 31) / 32 * 32;
   p.a.assign(static_cast<size_t>(p.nap) * kDims, 0);
   p.ia.assign(p.nap, 0.0f);
@@ -75,48 +76,38 @@ void prepare(const cv::Mat& a, const cv::Mat& b, Prepared& p) {
   }
 }
 
-// scores[r][c] = (a_r . b_c) / |b_c| for rows [r0, r0 + rows) (a multiple of 4) and columns
-// [c0, c0 + cols) (a multiple of 32), row stride kTileCols.
+// scores[r][c] = (a_r . b_c) / |b_c| for rows [r0, r0 + rows) (a multiple of kRowBlock) and
+// columns [c0, c0 + cols) (a multiple of 32), row stride kTileCols. Eight rows by 32 columns at a
+// time: 16 accumulators hide the dot-product latency where two VNNI units issue each cycle (Zen 5;
+// four rows by 32 with 8 accumulators took 385-404 ms for the temple's 120 pairs on one thread,
+// eight rows 234-268 ms).
 __attribute__((target("avx512f,avx512bw,avx512vnni"))) void scoreTile(const Prepared& p, int r0, int rows, int c0, int cols,
                                                                     float* scores) {
-  for (int r = 0; r < rows; r += 4) {
+  for (int r = 0; r < rows; r += kRowBlock) {
     const uint8_t* a0 = &p.a[static_cast<size_t>(r0 + r) * kDims];
-    const __m512i sh0 = _mm512_set1_epi32(p.a_shift[r0 + r]), sh1 = _mm512_set1_epi32(p.a_shift[r0 + r + 1]),
-                  sh2 = _mm512_set1_epi32(p.a_shift[r0 + r + 2]), sh3 = _mm512_set1_epi32(p.a_shift[r0 + r + 3]);
+    __m512i sh[kRowBlock];
+    for (int k = 0; k < kRowBlock; ++k) sh[k] = _mm512_set1_epi32(p.a_shift[r0 + r + k]);
     for (int c = 0; c < cols; c += 32) {
       const int8_t* b0 = &p.b[static_cast<size_t>(c0 + c) * kDims];
       const int8_t* b1 = b0 + 16 * kDims;
-      __m512i s00 = sh0, s01 = sh0, s10 = sh1, s11 = sh1, s20 = sh2, s21 = sh2, s30 = sh3, s31 = sh3;
+      __m512i s0[kRowBlock], s1[kRowBlock];
+      for (int k = 0; k < kRowBlock; ++k) s0[k] = s1[k] = sh[k];
       for (int g = 0; g < kGroups; ++g) {
         const __m512i v0 = _mm512_loadu_si512(b0 + g * 64), v1 = _mm512_loadu_si512(b1 + g * 64);
-        int32_t w;
-        std::memcpy(&w, a0 + g * 4, 4);
-        __m512i x = _mm512_set1_epi32(w);
-        s00 = _mm512_dpbusd_epi32(s00, x, v0);
-        s01 = _mm512_dpbusd_epi32(s01, x, v1);
-        std::memcpy(&w, a0 + kDims + g * 4, 4);
-        x = _mm512_set1_epi32(w);
-        s10 = _mm512_dpbusd_epi32(s10, x, v0);
-        s11 = _mm512_dpbusd_epi32(s11, x, v1);
-        std::memcpy(&w, a0 + 2 * kDims + g * 4, 4);
-        x = _mm512_set1_epi32(w);
-        s20 = _mm512_dpbusd_epi32(s20, x, v0);
-        s21 = _mm512_dpbusd_epi32(s21, x, v1);
-        std::memcpy(&w, a0 + 3 * kDims + g * 4, 4);
-        x = _mm512_set1_epi32(w);
-        s30 = _mm512_dpbusd_epi32(s30, x, v0);
-        s31 = _mm512_dpbusd_epi32(s31, x, v1);
+        for (int k = 0; k < kRowBlock; ++k) {
+          int32_t w;
+          std::memcpy(&w, a0 + k * kDims + g * 4, 4);
+          const __m512i x = _mm512_set1_epi32(w);
+          s0[k] = _mm512_dpbusd_epi32(s0[k], x, v0);
+          s1[k] = _mm512_dpbusd_epi32(s1[k], x, v1);
+        }
       }
       const __m512 ib0 = _mm512_loadu_ps(&p.ib[c0 + c]), ib1 = _mm512_loadu_ps(&p.ib[c0 + c + 16]);
       float* out = scores + static_cast<size_t>(r) * kTileCols + c;
-      _mm512_storeu_ps(out, _mm512_mul_ps(_mm512_cvtepi32_ps(s00), ib0));
-      _mm512_storeu_ps(out + 16, _mm512_mul_ps(_mm512_cvtepi32_ps(s01), ib1));
-      _mm512_storeu_ps(out + kTileCols, _mm512_mul_ps(_mm512_cvtepi32_ps(s10), ib0));
-      _mm512_storeu_ps(out + kTileCols + 16, _mm512_mul_ps(_mm512_cvtepi32_ps(s11), ib1));
-      _mm512_storeu_ps(out + 2 * kTileCols, _mm512_mul_ps(_mm512_cvtepi32_ps(s20), ib0));
-      _mm512_storeu_ps(out + 2 * kTileCols + 16, _mm512_mul_ps(_mm512_cvtepi32_ps(s21), ib1));
-      _mm512_storeu_ps(out + 3 * kTileCols, _mm512_mul_ps(_mm512_cvtepi32_ps(s30), ib0));
-      _mm512_storeu_ps(out + 3 * kTileCols + 16, _mm512_mul_ps(_mm512_cvtepi32_ps(s31), ib1));
+      for (int k = 0; k < kRowBlock; ++k) {
+        _mm512_storeu_ps(out + k * kTileCols, _mm512_mul_ps(_mm512_cvtepi32_ps(s0[k]), ib0));
+        _mm512_storeu_ps(out + k * kTileCols + 16, _mm512_mul_ps(_mm512_cvtepi32_ps(s1[k]), ib1));
+      }
     }
   }
 }
