@@ -9,8 +9,9 @@
 // So, before any library starts (from the executable's .preinit_array): one arena for every
 // thread (each thread keeps its own cache of small blocks, so they rarely wait for each other), the
 // heap reserved ahead in one piece and marked for transparent huge pages (2 MB pages: a 5 MB buffer
-// is three faults instead of 1,200), every block from the heap (none mapped on its own), and kept
-// rather than given back after every photo. Skipped
+// is three faults instead of 1,200) except on a virtual machine whose host takes back the guest's
+// free memory (there a huge page's first touch waits for the host: memory_tuning.cpp), every block
+// from the heap (none mapped on its own), and kept rather than given back after every photo. Skipped
 // under a sanitizer (it brings its own allocator), when the address space is limited (ulimit -v:
 // a reservation would count against it), or when PARALLAX_DEFAULT_MALLOC is set.
 
