@@ -250,6 +250,12 @@ BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& opt, const 
     so.linear_solver_type = ceres::ITERATIVE_SCHUR;
     so.preconditioner_type = ceres::SCHUR_JACOBI;
   }
+  // Columns scaled to unit norm only where conjugate gradients need the conditioning. With a
+  // factorisation Levenberg-Marquardt takes the same steps either way (its damping follows the
+  // columns' scale), without Ceres's two passes over the Jacobian per iteration: the temple's points
+  // the same to 2.4e-10 (model units) with the same iterations in each of its 17 solves,
+  // adjustments 0.55 -> 0.51 s; sceaux 3.37 -> 3.24 s, the same model.
+  so.jacobi_scaling = so.linear_solver_type == ceres::ITERATIVE_SCHUR;
   so.logging_type = ceres::SILENT;
   // The elimination order given, not searched for: points first (the Schur complement's
   // e-blocks), then poses and intrinsics. Ceres's automatic ordering finds the same split with a
