@@ -162,34 +162,36 @@ bool IncrementalMapper::initialize(Reconstruction& rec, const std::set<int>& tak
   });
   if (static_cast<int>(cands.size()) > opt_.init_candidates) cands.resize(opt_.init_candidates);
 
-  struct Best {
-    double score = -1;
-    int a = -1, b = -1;
+  // Each candidate's two-view reconstruction on its own (in parallel: each writes only its slot),
+  // then the best chosen in the candidates' order, as one loop would.
+  struct Trial {
+    bool ok = false;
+    double score = -1, median = 0;
     RelativePose pose;
     std::vector<std::pair<FeatureMatch, Eigen::Vector3d>> points;
-  } best;
-  for (const auto& c : cands) {
-    const int a = c.second.first, b = c.second.second;
+  };
+  std::vector<Trial> trials(cands.size());
+  ThreadPool::global().parallelFor(cands.size(), [&](size_t k) {
+    const int a = cands[k].second.first, b = cands[k].second.second;
+    Trial& tr = trials[k];
     const auto& inl = in_.graph.pairInliers(a, b);
     std::vector<Eigen::Vector2d> x1, x2;
     for (const auto& m : inl) {
       x1.push_back(normalized(rec, a, m.first));
       x2.push_back(normalized(rec, b, m.second));
     }
-    RelativePose pose;
     const double thr = 0.5 * (pixelThresholdToNormalized(rec, a, 2.0) + pixelThresholdToNormalized(rec, b, 2.0));
-    if (!estimateRelativePose(x1, x2, thr, &pose)) continue;
+    if (!estimateRelativePose(x1, x2, thr, &tr.pose)) return;
     Matrix34d P1 = Matrix34d::Zero(), P2;
     P1.leftCols<3>().setIdentity();
-    P2.leftCols<3>() = pose.R;
-    P2.col(3) = pose.t;
-    const Eigen::Vector3d c1 = Eigen::Vector3d::Zero(), c2 = -pose.R.transpose() * pose.t;
+    P2.leftCols<3>() = tr.pose.R;
+    P2.col(3) = tr.pose.t;
+    const Eigen::Vector3d c1 = Eigen::Vector3d::Zero(), c2 = -tr.pose.R.transpose() * tr.pose.t;
     const double fa = rec.cameras.at(rec.images.at(a).camera_id).focalX();
     const double fb = rec.cameras.at(rec.images.at(b).camera_id).focalX();
     std::vector<double> angles;
-    std::vector<std::pair<FeatureMatch, Eigen::Vector3d>> pts;
     for (size_t i = 0; i < inl.size(); ++i) {
-      if (!pose.inlier[i]) continue;
+      if (!tr.pose.inlier[i]) continue;
       const Eigen::Vector3d X = triangulateTwoView(P1, P2, x1[i], x2[i]);
       if (pointDepth(P1, X) <= 0 || pointDepth(P2, X) <= 0) continue;
       const Eigen::Vector3d p1 = P1 * X.homogeneous(), p2 = P2 * X.homogeneous();
@@ -198,20 +200,32 @@ bool IncrementalMapper::initialize(Reconstruction& rec, const std::set<int>& tak
       const double ang = triangulationAngle(c1, c2, X);
       if (ang < opt_.min_tri_angle_deg * kDeg) continue;
       angles.push_back(ang);
-      pts.push_back({inl[i], X});
+      tr.points.push_back({inl[i], X});
     }
-    if (static_cast<int>(pts.size()) < opt_.init_min_points) continue;
+    if (static_cast<int>(tr.points.size()) < opt_.init_min_points) return;
     std::nth_element(angles.begin(), angles.begin() + angles.size() / 2, angles.end());
-    const double median = angles[angles.size() / 2] / kDeg;
-    const double score = pts.size() * std::min(1.0, median / opt_.init_tri_angle_deg);
-    logDebug("init candidate ", rec.images.at(a).name, " + ", rec.images.at(b).name, ": ", pts.size(),
-             " points, median angle ", median, " deg, score ", score);
-    if (score > best.score) {
-      best.score = score;
+    tr.median = angles[angles.size() / 2] / kDeg;
+    tr.score = tr.points.size() * std::min(1.0, tr.median / opt_.init_tri_angle_deg);
+    tr.ok = true;
+  });
+  struct Best {
+    double score = -1;
+    int a = -1, b = -1;
+    RelativePose pose;
+    std::vector<std::pair<FeatureMatch, Eigen::Vector3d>> points;
+  } best;
+  for (size_t k = 0; k < cands.size(); ++k) {
+    Trial& tr = trials[k];
+    if (!tr.ok) continue;
+    const int a = cands[k].second.first, b = cands[k].second.second;
+    logDebug("init candidate ", rec.images.at(a).name, " + ", rec.images.at(b).name, ": ", tr.points.size(),
+             " points, median angle ", tr.median, " deg, score ", tr.score);
+    if (tr.score > best.score) {
+      best.score = tr.score;
       best.a = a;
       best.b = b;
-      best.pose = pose;
-      best.points = std::move(pts);
+      best.pose = tr.pose;
+      best.points = std::move(tr.points);
     }
   }
   if (best.a < 0) return false;
