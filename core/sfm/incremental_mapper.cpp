@@ -165,8 +165,8 @@ bool IncrementalMapper::initialize(Reconstruction& rec, const std::set<int>& tak
   // Each candidate's two-view reconstruction on its own (in parallel: each writes only its slot),
   // then the best chosen in the candidates' order, as one loop would.
   struct Trial {
-    bool ok = false;
-    double score = -1, median = 0;
+    double score = -1;  // stays -1 where the candidate fails
+    double median = 0;
     RelativePose pose;
     std::vector<std::pair<FeatureMatch, Eigen::Vector3d>> points;
   };
@@ -206,39 +206,29 @@ bool IncrementalMapper::initialize(Reconstruction& rec, const std::set<int>& tak
     std::nth_element(angles.begin(), angles.begin() + angles.size() / 2, angles.end());
     tr.median = angles[angles.size() / 2] / kDeg;
     tr.score = tr.points.size() * std::min(1.0, tr.median / opt_.init_tri_angle_deg);
-    tr.ok = true;
   });
-  struct Best {
-    double score = -1;
-    int a = -1, b = -1;
-    RelativePose pose;
-    std::vector<std::pair<FeatureMatch, Eigen::Vector3d>> points;
-  } best;
+  int best = -1;  // the first candidate of the highest score
   for (size_t k = 0; k < cands.size(); ++k) {
-    Trial& tr = trials[k];
-    if (!tr.ok) continue;
-    const int a = cands[k].second.first, b = cands[k].second.second;
-    logDebug("init candidate ", rec.images.at(a).name, " + ", rec.images.at(b).name, ": ", tr.points.size(),
-             " points, median angle ", tr.median, " deg, score ", tr.score);
-    if (tr.score > best.score) {
-      best.score = tr.score;
-      best.a = a;
-      best.b = b;
-      best.pose = tr.pose;
-      best.points = std::move(tr.points);
-    }
+    const Trial& tr = trials[k];
+    if (tr.score < 0) continue;
+    logDebug("init candidate ", rec.images.at(cands[k].second.first).name, " + ",
+             rec.images.at(cands[k].second.second).name, ": ", tr.points.size(), " points, median angle ", tr.median,
+             " deg, score ", tr.score);
+    if (best < 0 || tr.score > trials[best].score) best = static_cast<int>(k);
   }
-  if (best.a < 0) return false;
-  Image& A = rec.images.at(best.a);
-  Image& B = rec.images.at(best.b);
+  if (best < 0) return false;
+  const auto [a, b] = cands[best].second;
+  const Trial& chosen = trials[best];
+  Image& A = rec.images.at(a);
+  Image& B = rec.images.at(b);
   A.q = Eigen::Quaterniond::Identity();
   A.t.setZero();
-  B.q = Eigen::Quaterniond(best.pose.R).normalized();
-  B.t = best.pose.t;
+  B.q = Eigen::Quaterniond(chosen.pose.R).normalized();
+  B.t = chosen.pose.t;
   A.registered = B.registered = true;
-  for (const auto& [m, X] : best.points)
-    rec.addPoint(X, {{best.a, static_cast<int>(m.first)}, {best.b, static_cast<int>(m.second)}});
-  logInfo("initial pair: ", A.name, " + ", B.name, " with ", best.points.size(), " points");
+  for (const auto& [m, X] : chosen.points)
+    rec.addPoint(X, {{a, static_cast<int>(m.first)}, {b, static_cast<int>(m.second)}});
+  logInfo("initial pair: ", A.name, " + ", B.name, " with ", chosen.points.size(), " points");
   BundleOptions bo;
   bo.refine_focal = bo.refine_distortion = bo.refine_principal_point = false;
   bo.max_iterations = opt_.ba_max_iterations;
