@@ -172,6 +172,7 @@ int main(int argc, char** argv) {
   }
   setLogLevel(verbose ? LogLevel::Debug : quiet ? LogLevel::Warning : LogLevel::Info);
   ProgressPrinter::setQuiet(quiet);
+  logDebug("memory: ", memoryTuningSummary());
   if (threads > 0) ThreadPool::setGlobalThreads(threads);
 
   try {

@@ -11,6 +11,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
+#include <string>
 
 #if defined(__has_feature)
 #if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || __has_feature(memory_sanitizer)
@@ -33,19 +35,67 @@ constexpr size_t kHugePage = size_t(2) << 20;
 bool g_tuned = false;
 bool g_release_after_stage = true;
 bool g_huge_pages = true;
+bool g_measure_huge_pages = false;  // decide by hugePagesPay() at the first reservation
+bool g_huge_forced = false;         // by PARALLAX_HUGE_PAGES
+double g_touch_ms[2] = {-1, -1};    // first touch of 2 MB: as a huge page, as small pages (if timed)
 
 uintptr_t alignUp(uintptr_t v, size_t a) { return (v + a - 1) & ~(uintptr_t(a) - 1); }
 uintptr_t alignDown(uintptr_t v, size_t a) { return v & ~(uintptr_t(a) - 1); }
 
+double monotonicSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// Writes one byte in every 4 KB page of [p, p + n): the first touch of each page.
+void touchPages(uintptr_t p, size_t n) {
+  for (size_t off = 0; off < n; off += 4096) *reinterpret_cast<volatile char*>(p + off) = 0;
+}
+
+// Whether a huge page's first touch costs less than that of the 512 small pages it replaces,
+// timed on two 2 MB pieces of a block from the fresh reservation (memory the run would fault in
+// anyway: the block goes back to the heap, touched). Where the host takes back the guest's free
+// memory the answer changes from day to day: on 2026-12-21 a huge page took 0.11 ms or, just after
+// a 3.5 GB process ended, 3.1 ms, against 4.4 - 4.9 ms for 2 MB of small pages; on 2026-12-19 huge
+// pages cost the temple's features 0.2 s more than small ones (hostTakesBackFreeMemory).
+bool hugePagesPay() {
+  // The two pieces from the block's end: its first megabyte held the reservation's probe, whose
+  // headers touched a small page there (a huge page cannot be built where one is already).
+  constexpr size_t kBlock = 4 * kHugePage;
+  void* block = malloc(kBlock);
+  if (!block) return false;
+  const uintptr_t a = alignDown(reinterpret_cast<uintptr_t>(block) + kBlock, kHugePage) - 2 * kHugePage;
+  madvise(reinterpret_cast<void*>(a), kHugePage, MADV_HUGEPAGE);
+  madvise(reinterpret_cast<void*>(a + kHugePage), kHugePage, MADV_NOHUGEPAGE);
+  const double t0 = monotonicSeconds();
+  touchPages(a, kHugePage);
+  const double t1 = monotonicSeconds();
+  touchPages(a + kHugePage, kHugePage / 2);  // half of it: the small pages' cost is even per page
+  const double t2 = monotonicSeconds();
+  free(block);
+  g_touch_ms[0] = 1e3 * (t1 - t0);
+  g_touch_ms[1] = 2e3 * (t2 - t1);
+  // Clearly less: where no huge page could be built, both pieces cost the same.
+  return g_touch_ms[0] < 0.75 * g_touch_ms[1];
+}
+
 // Grows the heap by kReserve in one step (the allocator's top pad) and marks the new part for huge
-// pages. Nothing is touched: the reservation costs address space, not memory.
+// pages where they pay. Nothing else is touched: the reservation costs address space, not memory.
 void reserveHeap() {
   const auto before = reinterpret_cast<uintptr_t>(sbrk(0));
   mallopt(M_TOP_PAD, static_cast<int>(kReserve));
-  void* volatile probe = malloc(size_t(1) << 20);  // volatile: the compiler may drop a malloc freed at once
+  // A block larger than all free memory below the top, so that it comes from the top and grows it
+  // (after a trim, a smaller one would fit in a free chunk and reserve nothing).
+  const struct mallinfo2 info = mallinfo2();
+  void* volatile probe = malloc(info.fordblks - info.keepcost + (size_t(1) << 20));  // volatile: the compiler may drop a malloc freed at once
   free(probe);
   mallopt(M_TOP_PAD, 16 << 20);
   const auto after = reinterpret_cast<uintptr_t>(sbrk(0));
+  if (g_measure_huge_pages) {  // once per process: the choice then holds for every reservation
+    g_measure_huge_pages = false;
+    g_huge_pages = hugePagesPay();
+  }
   const uintptr_t lo = alignUp(before, kHugePage), hi = alignDown(after, kHugePage);
   if (hi > lo && g_huge_pages) madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
 }
@@ -54,9 +104,11 @@ void reserveHeap() {
 // bit 5, VIRTIO_BALLOON_F_REPORTING). The host then drops the 2 MB free blocks the guest reported,
 // and a huge page is built from exactly such a block: its first touch waits for the host to back it
 // again, where a 4 KB page still comes from memory the host backs. On this project's machines,
-// after any large process has ended (COLMAP in the bench): the temple's features 0.79-1.10 s with
-// huge pages, 0.62-0.79 s without; the sceaux castle's run 3.0 s in the kernel, 0.8-0.9 s without.
-// Plain reads of sysfs: this runs before the C library's streams are used.
+// after any large process had ended (COLMAP in the bench), on 2026-12-19: the temple's features
+// 0.79-1.10 s with huge pages, 0.62-0.79 s without; the sceaux castle's run 3.0 s in the kernel,
+// 0.8-0.9 s without. On 2026-12-21 the other way round (the temple's run 1.69-1.80 s with, 1.87-
+// 1.93 s without): there the choice is measured (hugePagesPay). Plain reads of sysfs: this runs
+// before the C library's streams are used.
 bool hostTakesBackFreeMemory() {
   DIR* dir = opendir("/sys/bus/virtio/drivers/virtio_balloon");
   if (!dir) return false;
@@ -103,8 +155,11 @@ void tuneBeforeLibrariesStart(int, char**, char** env) {
   mallopt(M_ARENA_MAX, 1);
   if (addressSpaceLimited()) return;
   // PARALLAX_HUGE_PAGES=1 or 0 overrides the choice (benchmarks).
-  g_huge_pages = variableIs(env, "PARALLAX_HUGE_PAGES", "1") ||
-                 (!variableIs(env, "PARALLAX_HUGE_PAGES", "0") && !hostTakesBackFreeMemory());
+  const bool forced_on = variableIs(env, "PARALLAX_HUGE_PAGES", "1");
+  const bool forced_off = variableIs(env, "PARALLAX_HUGE_PAGES", "0");
+  g_huge_pages = forced_on || !forced_off;
+  g_huge_forced = forced_on || forced_off;
+  g_measure_huge_pages = !forced_on && !forced_off && hostTakesBackFreeMemory();
   // Every block from the heap, none mapped on its own (glibc maps blocks above its threshold, at
   // most 32 MB, and unmaps them when freed): a pyramid level of a 1800-pixel photo upsampled is
   // 39 MB, and a fresh mapping is zeroed by the kernel on every first touch, for every photo.
@@ -127,6 +182,19 @@ __attribute__((section(".preinit_array"), used)) void (*const kTuneMemoryPreinit
 bool tuneMemoryAllocator(ProcessLife life) {
   g_release_after_stage = life == ProcessLife::Interactive;
   return g_tuned;
+}
+
+bool hugePagesInUse() { return g_tuned && g_huge_pages; }
+
+std::string memoryTuningSummary() {
+  if (!g_tuned) return "the C library's default allocator";
+  std::string s = std::to_string(kReserve >> 20) + " MB of heap reserved, in ";
+  s += g_huge_pages ? "huge pages" : "small pages";
+  if (g_huge_forced) return s + " (PARALLAX_HUGE_PAGES)";
+  if (g_touch_ms[0] < 0) return s + " (the host keeps the guest's free memory)";
+  char buf[160];
+  std::snprintf(buf, sizeof buf, " (first touch of 2 MB: %.2f ms as a huge page, %.2f ms as small pages)", g_touch_ms[0], g_touch_ms[1]);
+  return s + buf;
 }
 
 void releaseFreeMemory() {

@@ -28,7 +28,8 @@ timed() {
   /usr/bin/time -f "%e %M" -o "$WORK/$label.t" "$@" > "$WORK/$label.log" 2>&1 || { echo "FAILED: $*  (see $WORK/$label.log)"; return 1; }
   cat "$WORK/$label.t" >> "$WORK/$label.time"
 }
-sum_time() { awk '{s+=$1} END {printf "%.1f", s}' "$1"; }
+# (two decimals: the temple's run is about 1.8 s, and rounding it to 0.1 s moved its ratio by up to 0.005)
+sum_time() { awk '{s+=$1} END {printf "%.2f", s}' "$1"; }
 max_mem() { awk '{if ($2>m) m=$2} END {printf "%.0f", m/1024}' "$1"; }
 
 ROUNDS=${BENCH_ROUNDS:-1}
