@@ -102,10 +102,12 @@ class MatchStage : public Stage {
     std::vector<std::vector<Keypoint>> kps(n);
     if (mode == PairMode::Retrieval || loops || executor->name() == "local") {
       progress.report(0.0, "loading features");
+      const Timer load;
       for (int i = 0; i < n; ++i) {
         kps[i] = db.readKeypoints(images[i].image_id);
         desc[i] = prepareForMatching(db.readDescriptors(images[i].image_id));
       }
+      logDebug("match: features of ", n, " photos loaded in ", load.seconds(), " s");
     }
     std::vector<std::pair<int, int>> pairs;
     if (mode == PairMode::Retrieval || loops) {
