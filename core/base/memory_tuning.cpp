@@ -96,8 +96,10 @@ void reserveHeap() {
     g_measure_huge_pages = false;
     g_huge_pages = hugePagesPay();
   }
+  // Small pages are asked for too, where the system would otherwise give huge ones unasked
+  // (transparent_hugepage/enabled = always).
   const uintptr_t lo = alignUp(before, kHugePage), hi = alignDown(after, kHugePage);
-  if (hi > lo && g_huge_pages) madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
+  if (hi > lo) madvise(reinterpret_cast<void*>(lo), hi - lo, g_huge_pages ? MADV_HUGEPAGE : MADV_NOHUGEPAGE);
 }
 
 // Whether this is a virtual machine whose balloon reports free memory to its host (virtio feature
