@@ -5,7 +5,9 @@
 #   usage: tests/bench/sparse_vs_colmap.sh [dataset ...]   (default: sceaux_castle middlebury_temple_sparse_ring)
 #   BENCH_ROUNDS=N (default 1): N rounds per data set, COLMAP then Parallax in each; prints every
 #   round and the median ratio (this virtual machine's speed drifts by up to 30 % within an hour:
-#   one round's ratio moves by about 0.03).
+#   one round's ratio moves by about 0.03). Each round also prints "chase ns", a probe of the
+#   machine's state taken just after it (tests/bench/chase_probe.cpp): 17 - 20 ns in a normal
+#   hour of this project's VM, 29 - 51 ns in its slow spells, where the temple's ratio rises.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 DATA=${PARALLAX_DATASETS:-../shared/datasets}
@@ -32,8 +34,14 @@ timed() {
 sum_time() { awk '{s+=$1} END {printf "%.2f", s}' "$1"; }
 max_mem() { awk '{if ($2>m) m=$2} END {printf "%.0f", m/1024}' "$1"; }
 
+# The machine's state after each round ("chase ns", tests/bench/chase_probe.cpp; "-" without a C++
+# compiler): where it is well above 20 ns the virtual machine is in a slow spell.
+PROBE="$WORK/chase_probe"
+c++ -O2 -o "$PROBE" tests/bench/chase_probe.cpp 2>/dev/null || PROBE=""
+chase_ns() { if [ -n "$PROBE" ]; then "$PROBE" || echo "-"; else echo "-"; fi; }
+
 ROUNDS=${BENCH_ROUNDS:-1}
-printf "\n%-32s %10s %10s %7s %12s %12s %10s %10s\n" "data set" "COLMAP s" "Parallax s" "ratio" "COLMAP reg" "Parallax reg" "COLMAP MB" "Parallax MB"
+printf "\n%-32s %10s %10s %7s %12s %12s %10s %10s %8s\n" "data set" "COLMAP s" "Parallax s" "ratio" "COLMAP reg" "Parallax reg" "COLMAP MB" "Parallax MB" "chase ns"
 for ds in "${SETS[@]}"; do
   img="$DATA/$ds"; [ -d "$img/images" ] && img="$img/images"
   [ -d "$img" ] || { echo "$ds: not found under $DATA"; continue; }
@@ -55,8 +63,8 @@ for ds in "${SETS[@]}"; do
     preg=$(python3 -c "import json;print(json.load(open('$p/sparse/summary.json'))['registered'])")
     ct=$(sum_time "$WORK/colmap_$ds.time"); pt=$(sum_time "$WORK/parallax_$ds.time")
     ratio=$(awk -v a="$pt" -v b="$ct" 'BEGIN {printf "%.3f", a/b}')
-    printf "%-32s %10s %10s %7s %12s %12s %10s %10s\n" "$ds" "$ct" "$pt" "$ratio" "$creg/$n" "$preg/$n" \
-        "$(max_mem "$WORK/colmap_$ds.time")" "$(max_mem "$WORK/parallax_$ds.time")"
+    printf "%-32s %10s %10s %7s %12s %12s %10s %10s %8s\n" "$ds" "$ct" "$pt" "$ratio" "$creg/$n" "$preg/$n" \
+        "$(max_mem "$WORK/colmap_$ds.time")" "$(max_mem "$WORK/parallax_$ds.time")" "$(chase_ns)"
     ratios+=("$ratio")
   done
   if [ "$ROUNDS" -gt 1 ]; then
