@@ -1,8 +1,10 @@
 // The virtual machine's state beside each bench round: the time of one step of a pointer chase
 // through 4,096 cache lines, each in its own 4 KB page, in random order (one cycle). The lines fit
 // the L2 cache but the pages do not fit the TLB, so a step is a cache hit plus a page walk: on this
-// project's machines 18 - 20 ns in a normal hour and 29 - 51 ns in its slow spells, when Parallax's
-// bundle adjustment slows by half and the sparse bench's ratio to COLMAP goes up by 0.02 - 0.03.
+// project's machines 17 - 20 ns in a normal hour (2026-12-21). In that day's slow spells, when
+// Parallax's bundle adjustment slowed by half and the sparse bench's ratio to COLMAP rose by 0.02 -
+// 0.03, a chase of the same kind (a random mapping over 128 MB, which falls into a cycle of a few
+// thousand lines; 19 ns when this one read 17 - 19) took 29 - 51 ns.
 #include <chrono>
 #include <cstdint>
 #include <cstdio>

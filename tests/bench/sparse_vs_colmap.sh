@@ -7,7 +7,8 @@
 #   round and the median ratio (this virtual machine's speed drifts by up to 30 % within an hour:
 #   one round's ratio moves by about 0.03). Each round also prints "chase ns", a probe of the
 #   machine's state taken just after it (tests/bench/chase_probe.cpp): 17 - 20 ns in a normal
-#   hour of this project's VM, 29 - 51 ns in its slow spells, where the temple's ratio rises.
+#   hour of this project's VM; a chase of the same kind read 29 - 51 ns in its slow spells, where
+#   the temple's ratio rises.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 DATA=${PARALLAX_DATASETS:-../shared/datasets}
