@@ -35,9 +35,9 @@ constexpr size_t kHugePage = size_t(2) << 20;
 bool g_tuned = false;
 bool g_release_after_stage = true;
 bool g_huge_pages = true;
-bool g_measure_huge_pages = false;  // decide by hugePagesPay() at the first reservation
-bool g_huge_forced = false;         // by PARALLAX_HUGE_PAGES
-double g_touch_ms[2] = {-1, -1};    // first touch of 2 MB: as a huge page, as small pages (if timed)
+// Why g_huge_pages holds what it does, for the log.
+enum class PageChoice { Forced, HostKeepsMemory, Timed } g_page_choice = PageChoice::HostKeepsMemory;
+double g_touch_ms[2] = {0, 0};  // where Timed: first touch of 2 MB as a huge page, as small pages
 
 uintptr_t alignUp(uintptr_t v, size_t a) { return (v + a - 1) & ~(uintptr_t(a) - 1); }
 uintptr_t alignDown(uintptr_t v, size_t a) { return v & ~(uintptr_t(a) - 1); }
@@ -81,8 +81,10 @@ bool hugePagesPay() {
 }
 
 // Grows the heap by kReserve in one step (the allocator's top pad) and marks the new part for huge
-// pages where they pay. Nothing else is touched: the reservation costs address space, not memory.
-void reserveHeap() {
+// or small pages; with `time_pages` (the process's first reservation, where the host takes back
+// free memory) the kind is chosen first by hugePagesPay(), and then holds for every reservation.
+// Nothing else is touched: the reservation costs address space, not memory.
+void reserveHeap(bool time_pages) {
   const auto before = reinterpret_cast<uintptr_t>(sbrk(0));
   mallopt(M_TOP_PAD, static_cast<int>(kReserve));
   // A block larger than all free memory below the top, so that it comes from the top and grows it
@@ -92,9 +94,9 @@ void reserveHeap() {
   free(probe);
   mallopt(M_TOP_PAD, 16 << 20);
   const auto after = reinterpret_cast<uintptr_t>(sbrk(0));
-  if (g_measure_huge_pages) {  // once per process: the choice then holds for every reservation
-    g_measure_huge_pages = false;
+  if (time_pages) {
     g_huge_pages = hugePagesPay();
+    g_page_choice = PageChoice::Timed;
   }
   // Small pages are asked for too, where the system would otherwise give huge ones unasked
   // (transparent_hugepage/enabled = always).
@@ -160,8 +162,7 @@ void tuneBeforeLibrariesStart(int, char**, char** env) {
   const bool forced_on = variableIs(env, "PARALLAX_HUGE_PAGES", "1");
   const bool forced_off = variableIs(env, "PARALLAX_HUGE_PAGES", "0");
   g_huge_pages = forced_on || !forced_off;
-  g_huge_forced = forced_on || forced_off;
-  g_measure_huge_pages = !forced_on && !forced_off && hostTakesBackFreeMemory();
+  if (forced_on || forced_off) g_page_choice = PageChoice::Forced;
   // Every block from the heap, none mapped on its own (glibc maps blocks above its threshold, at
   // most 32 MB, and unmaps them when freed): a pyramid level of a 1800-pixel photo upsampled is
   // 39 MB, and a fresh mapping is zeroed by the kernel on every first touch, for every photo.
@@ -170,7 +171,7 @@ void tuneBeforeLibrariesStart(int, char**, char** env) {
   // handed back when it empties.
   mallopt(M_MMAP_MAX, 0);
   mallopt(M_TRIM_THRESHOLD, static_cast<int>(kReserve + (size_t(64) << 20)));
-  reserveHeap();
+  reserveHeap(g_page_choice != PageChoice::Forced && hostTakesBackFreeMemory());
   g_tuned = true;
 #endif
 }
@@ -192,8 +193,8 @@ std::string memoryTuningSummary() {
   if (!g_tuned) return "the C library's default allocator";
   std::string s = std::to_string(kReserve >> 20) + " MB of heap reserved, in ";
   s += g_huge_pages ? "huge pages" : "small pages";
-  if (g_huge_forced) return s + " (PARALLAX_HUGE_PAGES)";
-  if (g_touch_ms[0] < 0) return s + " (the host keeps the guest's free memory)";
+  if (g_page_choice == PageChoice::Forced) return s + " (PARALLAX_HUGE_PAGES)";
+  if (g_page_choice == PageChoice::HostKeepsMemory) return s + " (the host keeps the guest's free memory)";
   char buf[160];
   std::snprintf(buf, sizeof buf, " (first touch of 2 MB: %.2f ms as a huge page, %.2f ms as small pages)", g_touch_ms[0], g_touch_ms[1]);
   return s + buf;
@@ -204,7 +205,7 @@ void releaseFreeMemory() {
   // Everything free goes back (the top of the heap included, which shrinks the reservation), then
   // the reservation is made again: the next stage faults its pages in once more, 2 MB at a time.
   malloc_trim(0);
-  reserveHeap();
+  reserveHeap(false);
 }
 
 }  // namespace parallax

@@ -4,26 +4,21 @@
 #include <malloc.h>
 
 #include <cstdlib>
-#include <fstream>
+#include <filesystem>
 #include <sstream>
 #include <string>
 
+#include "base/atomic_file.h"
 #include "base/memory_tuning.h"
 
 using namespace parallax;
+namespace fs = std::filesystem;
 
 namespace {
 
-std::string readText(const char* path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 // This process's anonymous memory in transparent huge pages, in kB.
 long anonHugeKb() {
-  std::istringstream in(readText("/proc/self/smaps_rollup"));
+  std::istringstream in(readTextFile("/proc/self/smaps_rollup"));
   const std::string key = "AnonHugePages:";
   for (std::string line; std::getline(in, line);)
     if (line.compare(0, key.size(), key) == 0) return std::atol(line.c_str() + key.size());
@@ -35,7 +30,8 @@ long anonHugeKb() {
 TEST(MemoryTuning, HeapBlocksComeInTheChosenPages) {
   if (!tuneMemoryAllocator(ProcessLife::Interactive))
     GTEST_SKIP() << "the allocator tuning is off here (sanitizer, ulimit -v or PARALLAX_DEFAULT_MALLOC)";
-  const std::string thp = readText("/sys/kernel/mm/transparent_hugepage/enabled");
+  const fs::path thp_setting = "/sys/kernel/mm/transparent_hugepage/enabled";
+  const std::string thp = fs::exists(thp_setting) ? readTextFile(thp_setting) : "";
   const bool possible = !thp.empty() && thp.find("[never]") == std::string::npos;
   EXPECT_NE(memoryTuningSummary().find(hugePagesInUse() ? "in huge pages" : "in small pages"), std::string::npos)
       << memoryTuningSummary();
