@@ -458,7 +458,7 @@ void IncrementalMapper::distortionMode(const Reconstruction& rec, BundleOptions*
   bo->refine_k2 = mode == "k1k2";
 }
 
-void IncrementalMapper::globalAdjust(Reconstruction& rec, bool final_pass) {
+void IncrementalMapper::globalAdjust(Reconstruction& rec, bool final_pass, double tolerance) {
   BundleOptions bo;
   const int n = rec.numRegistered();
   bo.refine_focal = opt_.refine_focal && n >= 3;
@@ -473,7 +473,7 @@ void IncrementalMapper::globalAdjust(Reconstruction& rec, bool final_pass) {
   // 6.2 s, fountain 12.0 -> 9.2 s, with the same accuracy against ground truth; 6 cost the temple
   // accuracy, 0.19 -> 0.28 % centre error).
   bo.max_iterations = final_pass ? opt_.ba_max_iterations : std::min(opt_.ba_max_iterations, 10);
-  bo.function_tolerance = whole_model_tolerance_;
+  bo.function_tolerance = tolerance > 0 ? tolerance : whole_model_tolerance_;
   rec.normalize();
   {
     ScopedTiming st(timing_, "global_ba");
@@ -483,9 +483,16 @@ void IncrementalMapper::globalAdjust(Reconstruction& rec, bool final_pass) {
 }
 
 void IncrementalMapper::finalAdjust(Reconstruction& rec) {
-  globalAdjust(rec, true);
-  if (!opt_.refine_principal_point || rec.numRegistered() < 5) return;
-  const double before = rec.meanReprojectionError();
+  const bool trial_follows = opt_.refine_principal_point && rec.numRegistered() >= 5;
+  // With the principal point trial to follow, the pass with the centre held only has to bring the
+  // model near its optimum: the trial starts from there and converges anyway, and the held pass is
+  // taken to the usual tolerance only where its result is the one kept (the trial rejected or a
+  // close call). Stopping it at a relative cost change of 3e-4: temple 18 -> 10 iterations, sceaux
+  // 26 -> 12, the models' accuracy the same on every data set (temple 0.1794 -> 0.1802 % centre
+  // error, fountain 0.0577 %, Herz-Jesu 0.0916 %).
+  globalAdjust(rec, true, trial_follows ? kNearOptimumTolerance : 0.0);
+  if (!trial_follows) return;
+  double before = rec.meanReprojectionError();
   Reconstruction trial = rec;
   BundleOptions bo;
   bo.refine_focal = opt_.refine_focal;
@@ -499,7 +506,14 @@ void IncrementalMapper::finalAdjust(Reconstruction& rec) {
   }
   filterPoints(trial, nullptr);
   const double after = trial.meanReprojectionError();
-  const bool keep = after < before * (1.0 - opt_.principal_point_min_gain) && trial.points.size() >= 0.95 * rec.points.size();
+  const bool enough_points = trial.points.size() >= 0.95 * rec.points.size();
+  // A held model closer to its optimum has a lower error: decide against that one unless the
+  // trial wins by twice the margin.
+  if (!(enough_points && after < before * (1.0 - 2 * opt_.principal_point_min_gain))) {
+    globalAdjust(rec, true);
+    before = rec.meanReprojectionError();
+  }
+  const bool keep = enough_points && after < before * (1.0 - opt_.principal_point_min_gain);
   logInfo("principal point refinement: reprojection ", before, " -> ", after, " px, ", keep ? "kept" : "rejected (not significant)");
   if (keep) rec = std::move(trial);
 }

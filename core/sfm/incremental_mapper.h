@@ -76,7 +76,8 @@ class IncrementalMapper {
   int completeAndMerge(Reconstruction& rec);
   int filterPoints(Reconstruction& rec, const std::set<int64_t>* only);
   void localAdjust(Reconstruction& rec, int image_id);
-  void globalAdjust(Reconstruction& rec, bool final_pass);
+  // tolerance: Ceres's function tolerance; 0 = whole_model_tolerance_.
+  void globalAdjust(Reconstruction& rec, bool final_pass, double tolerance = 0.0);
   void finalAdjust(Reconstruction& rec);
   void distortionMode(const Reconstruction& rec, BundleOptions* bo) const;
   double pixelThresholdToNormalized(const Reconstruction& rec, int image_id, double px) const;
@@ -88,6 +89,7 @@ class IncrementalMapper {
   // Seconds spent per step, logged at the end (where the time goes).
   std::map<std::string, double> timing_;
   double whole_model_tolerance_ = 1e-6;  // Ceres function tolerance of the whole-model adjustments (see run)
+  static constexpr double kNearOptimumTolerance = 3e-4;  // the held pass before the principal point trial
   std::map<int, double> self_calibrated_;
 };
 
