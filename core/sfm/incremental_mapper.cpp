@@ -487,9 +487,11 @@ void IncrementalMapper::finalAdjust(Reconstruction& rec) {
   // With the principal point trial to follow, the pass with the centre held only has to bring the
   // model near its optimum: the trial starts from there and converges anyway, and the held pass is
   // taken to the usual tolerance only where its result is the one kept (the trial rejected or a
-  // close call). Stopping it at a relative cost change of 3e-4: temple 18 -> 10 iterations, sceaux
-  // 26 -> 12, the models' accuracy the same on every data set (temple 0.1794 -> 0.1802 % centre
-  // error, fountain 0.0577 %, Herz-Jesu 0.0916 %).
+  // close call). Stopping it at a relative cost change of 1e-4: temple 18 -> 16 iterations, sceaux
+  // 26 -> 14, the models' accuracy the same on every data set (temple 0.1794 -> 0.1801 % centre
+  // error, fountain 0.0577 -> 0.0578 %, Herz-Jesu 0.0916 %). Not looser: the trial must start near
+  // the held optimum or it settles elsewhere along the principal point's trade-off with tilt
+  // (3e-4: temple 10 iterations, 0.180 %; 1e-3: 6, 0.229 %, as a trial from the unadjusted model).
   globalAdjust(rec, true, trial_follows ? kNearOptimumTolerance : 0.0);
   if (!trial_follows) return;
   double before = rec.meanReprojectionError();

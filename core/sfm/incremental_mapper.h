@@ -89,7 +89,7 @@ class IncrementalMapper {
   // Seconds spent per step, logged at the end (where the time goes).
   std::map<std::string, double> timing_;
   double whole_model_tolerance_ = 1e-6;  // Ceres function tolerance of the whole-model adjustments (see run)
-  static constexpr double kNearOptimumTolerance = 3e-4;  // the held pass before the principal point trial
+  static constexpr double kNearOptimumTolerance = 1e-4;  // the held pass before the principal point trial
   std::map<int, double> self_calibrated_;
 };
 
