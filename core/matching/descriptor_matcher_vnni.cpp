@@ -76,12 +76,21 @@ void prepare(const cv::Mat& a, const cv::Mat& b, Prepared& p) {
   }
 }
 
+// acc += the dot products of four unsigned bytes of a with four signed bytes of b, per 32-bit lane
+// (vpdpbusd). Written as assembly, and scoreTile kept out of line: with the intrinsic GCC 12 copies
+// each of the sixteen accumulators to a scratch register and back around every instruction and
+// keeps two of them on the stack (a store and a load in those two dependency chains), and inlined
+// into its caller it keeps all sixteen there.
+__attribute__((target("avx512f,avx512bw,avx512vnni"))) inline void dotBytes(__m512i& acc, __m512i a, __m512i b) {
+  asm("vpdpbusd %2, %1, %0" : "+v"(acc) : "v"(a), "v"(b));
+}
+
 // scores[r][c] = (a_r . b_c) / |b_c| for rows [r0, r0 + rows) (a multiple of kRowBlock) and
 // columns [c0, c0 + cols) (a multiple of 32), row stride kTileCols. Eight rows by 32 columns at a
 // time: 16 accumulators hide the dot-product latency where two VNNI units issue each cycle (Zen 5;
 // four rows by 32 with 8 accumulators took 385-404 ms for the temple's 120 pairs on one thread,
 // eight rows 234-268 ms).
-__attribute__((target("avx512f,avx512bw,avx512vnni"))) void scoreTile(const Prepared& p, int r0, int rows, int c0, int cols,
+__attribute__((target("avx512f,avx512bw,avx512vnni"), noinline)) void scoreTile(const Prepared& p, int r0, int rows, int c0, int cols,
                                                                     float* scores) {
   for (int r = 0; r < rows; r += kRowBlock) {
     const uint8_t* a0 = &p.a[static_cast<size_t>(r0 + r) * kDims];
@@ -98,8 +107,8 @@ __attribute__((target("avx512f,avx512bw,avx512vnni"))) void scoreTile(const Prep
           int32_t w;
           std::memcpy(&w, a0 + k * kDims + g * 4, 4);
           const __m512i x = _mm512_set1_epi32(w);
-          s0[k] = _mm512_dpbusd_epi32(s0[k], x, v0);
-          s1[k] = _mm512_dpbusd_epi32(s1[k], x, v1);
+          dotBytes(s0[k], x, v0);
+          dotBytes(s1[k], x, v1);
         }
       }
       const __m512 ib0 = _mm512_loadu_ps(&p.ib[c0 + c]), ib1 = _mm512_loadu_ps(&p.ib[c0 + c + 16]);
