@@ -79,8 +79,8 @@ void prepare(const cv::Mat& a, const cv::Mat& b, Prepared& p) {
 // acc += the dot products of four unsigned bytes of a with four signed bytes of b, per 32-bit lane
 // (vpdpbusd). Written as assembly, and scoreTile kept out of line: with the intrinsic GCC 12 copies
 // each of the sixteen accumulators to a scratch register and back around every instruction and
-// keeps two of them on the stack (a store and a load in those two dependency chains), and inlined
-// into its caller it keeps all sixteen there.
+// keeps two of them on the stack (a store and a load in those two dependency chains); with the
+// assembly inlined into scoreTile's caller it keeps all sixteen there.
 __attribute__((target("avx512f,avx512bw,avx512vnni"))) inline void dotBytes(__m512i& acc, __m512i a, __m512i b) {
   asm("vpdpbusd %2, %1, %0" : "+v"(acc) : "v"(a), "v"(b));
 }
@@ -89,7 +89,9 @@ __attribute__((target("avx512f,avx512bw,avx512vnni"))) inline void dotBytes(__m5
 // columns [c0, c0 + cols) (a multiple of 32), row stride kTileCols. Eight rows by 32 columns at a
 // time: 16 accumulators hide the dot-product latency where two VNNI units issue each cycle (Zen 5;
 // four rows by 32 with 8 accumulators took 385-404 ms for the temple's 120 pairs on one thread,
-// eight rows 234-268 ms).
+// eight rows 234-268 ms; the scores alone of 120 pairs of 1,547 x 1,547 descriptors: 145 ms with
+// the intrinsic, 89 ms with the assembly, 0.41 T multiply-adds a second, two VNNI instructions a
+// cycle).
 __attribute__((target("avx512f,avx512bw,avx512vnni"), noinline)) void scoreTile(const Prepared& p, int r0, int rows, int c0, int cols,
                                                                     float* scores) {
   for (int r = 0; r < rows; r += kRowBlock) {
