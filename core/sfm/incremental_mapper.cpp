@@ -458,7 +458,7 @@ void IncrementalMapper::distortionMode(const Reconstruction& rec, BundleOptions*
   bo->refine_k2 = mode == "k1k2";
 }
 
-void IncrementalMapper::globalAdjust(Reconstruction& rec, bool final_pass, double tolerance) {
+void IncrementalMapper::globalAdjust(Reconstruction& rec, bool final_pass, std::optional<double> tolerance) {
   BundleOptions bo;
   const int n = rec.numRegistered();
   bo.refine_focal = opt_.refine_focal && n >= 3;
@@ -473,7 +473,7 @@ void IncrementalMapper::globalAdjust(Reconstruction& rec, bool final_pass, doubl
   // 6.2 s, fountain 12.0 -> 9.2 s, with the same accuracy against ground truth; 6 cost the temple
   // accuracy, 0.19 -> 0.28 % centre error).
   bo.max_iterations = final_pass ? opt_.ba_max_iterations : std::min(opt_.ba_max_iterations, 10);
-  bo.function_tolerance = tolerance > 0 ? tolerance : whole_model_tolerance_;
+  bo.function_tolerance = tolerance.value_or(whole_model_tolerance_);
   rec.normalize();
   {
     ScopedTiming st(timing_, "global_ba");
@@ -492,7 +492,7 @@ void IncrementalMapper::finalAdjust(Reconstruction& rec) {
   // error, fountain 0.0577 -> 0.0578 %, Herz-Jesu 0.0916 %). Not looser: the trial must start near
   // the held optimum or it settles elsewhere along the principal point's trade-off with tilt
   // (3e-4: temple 10 iterations, 0.180 %; 1e-3: 6, 0.229 %, as a trial from the unadjusted model).
-  globalAdjust(rec, true, trial_follows ? kNearOptimumTolerance : 0.0);
+  globalAdjust(rec, true, trial_follows ? std::optional<double>(kNearOptimumTolerance) : std::nullopt);
   if (!trial_follows) return;
   double before = rec.meanReprojectionError();
   Reconstruction trial = rec;

@@ -5,6 +5,7 @@
 // runGlobal(): every camera at once: relative poses of the verified pairs, rotation averaging,
 // positions from points, then the same triangulation, filtering and adjustments (one model).
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -76,8 +77,8 @@ class IncrementalMapper {
   int completeAndMerge(Reconstruction& rec);
   int filterPoints(Reconstruction& rec, const std::set<int64_t>* only);
   void localAdjust(Reconstruction& rec, int image_id);
-  // tolerance: Ceres's function tolerance; 0 = whole_model_tolerance_.
-  void globalAdjust(Reconstruction& rec, bool final_pass, double tolerance = 0.0);
+  // tolerance: Ceres's function tolerance, whole_model_tolerance_ where not given.
+  void globalAdjust(Reconstruction& rec, bool final_pass, std::optional<double> tolerance = std::nullopt);
   void finalAdjust(Reconstruction& rec);
   void distortionMode(const Reconstruction& rec, BundleOptions* bo) const;
   double pixelThresholdToNormalized(const Reconstruction& rec, int image_id, double px) const;
