@@ -492,7 +492,7 @@ void IncrementalMapper::finalAdjust(Reconstruction& rec) {
   // error, fountain 0.0577 -> 0.0578 %, Herz-Jesu 0.0916 %). Not looser: the trial must start near
   // the held optimum or it settles elsewhere along the principal point's trade-off with tilt
   // (3e-4: temple 10 iterations, 0.180 %; 1e-3: 6, 0.229 %, as a trial from the unadjusted model).
-  globalAdjust(rec, true, trial_follows ? std::optional<double>(kNearOptimumTolerance) : std::nullopt);
+  globalAdjust(rec, true, trial_follows ? kNearOptimumTolerance : whole_model_tolerance_);
   if (!trial_follows) return;
   double before = rec.meanReprojectionError();
   Reconstruction trial = rec;
@@ -509,13 +509,14 @@ void IncrementalMapper::finalAdjust(Reconstruction& rec) {
   filterPoints(trial, nullptr);
   const double after = trial.meanReprojectionError();
   const bool enough_points = trial.points.size() >= 0.95 * rec.points.size();
+  const auto trialWins = [&](double gain) { return enough_points && after < before * (1.0 - gain); };
   // A held model closer to its optimum has a lower error: decide against that one unless the
   // trial wins by twice the margin.
-  if (!(enough_points && after < before * (1.0 - 2 * opt_.principal_point_min_gain))) {
+  if (!trialWins(2 * opt_.principal_point_min_gain)) {
     globalAdjust(rec, true);
     before = rec.meanReprojectionError();
   }
-  const bool keep = enough_points && after < before * (1.0 - opt_.principal_point_min_gain);
+  const bool keep = trialWins(opt_.principal_point_min_gain);
   logInfo("principal point refinement: reprojection ", before, " -> ", after, " px, ", keep ? "kept" : "rejected (not significant)");
   if (keep) rec = std::move(trial);
 }
