@@ -233,6 +233,18 @@ cv::Mat decodeTiff(const unsigned char* data, size_t size, ImageMode mode, const
   TIFFGetField(tif, TIFFTAG_IMAGELENGTH, &h);
   try {
     checkSize(w, h, name);
+    // Uncompressed pixels cannot take fewer bytes than the picture needs: a damaged header's size
+    // would otherwise have the reader fill hundreds of megapixels from nothing.
+    uint16_t compression = COMPRESSION_NONE, bits = 8, channels = 1;
+    TIFFGetFieldDefaulted(tif, TIFFTAG_COMPRESSION, &compression);
+    TIFFGetFieldDefaulted(tif, TIFFTAG_BITSPERSAMPLE, &bits);
+    TIFFGetFieldDefaulted(tif, TIFFTAG_SAMPLESPERPIXEL, &channels);
+    if (compression == COMPRESSION_NONE) {
+      uint64_t stored = 0;
+      for (uint32_t k = 0; k < TIFFNumberOfStrips(tif); ++k) stored += TIFFGetStrileByteCount(tif, k);
+      if (static_cast<double>(stored) * 8 < static_cast<double>(w) * h * bits * channels)
+        throw Error(name, "cannot decode TIFF (damaged: it holds fewer pixels than its size says)");
+    }
   } catch (...) {
     TIFFClose(tif);
     throw;
