@@ -93,7 +93,7 @@ __attribute__((target("avx512f,avx512bw,avx512vnni"))) inline void dotBytes(__m5
 // the intrinsic, 89 ms with the assembly, 0.41 T multiply-adds a second, two VNNI instructions a
 // cycle).
 __attribute__((target("avx512f,avx512bw,avx512vnni"), noinline)) void scoreTile(const Prepared& p, int r0, int rows, int c0, int cols,
-                                                                    float* scores) {
+                                                                    float* scores, float* col_best) {
   for (int r = 0; r < rows; r += kRowBlock) {
     const uint8_t* a0 = &p.a[static_cast<size_t>(r0 + r) * kDims];
     __m512i sh[kRowBlock];
@@ -115,10 +115,20 @@ __attribute__((target("avx512f,avx512bw,avx512vnni"), noinline)) void scoreTile(
       }
       const __m512 ib0 = _mm512_loadu_ps(&p.ib[c0 + c]), ib1 = _mm512_loadu_ps(&p.ib[c0 + c + 16]);
       float* out = scores + static_cast<size_t>(r) * kTileCols + c;
+      float* cb = col_best + c0 + c;
+      __m512 m0 = _mm512_loadu_ps(cb), m1 = _mm512_loadu_ps(cb + 16);
       for (int k = 0; k < kRowBlock; ++k) {
-        _mm512_storeu_ps(out + k * kTileCols, _mm512_mul_ps(_mm512_cvtepi32_ps(s0[k]), ib0));
-        _mm512_storeu_ps(out + k * kTileCols + 16, _mm512_mul_ps(_mm512_cvtepi32_ps(s1[k]), ib1));
+        const __m512 f0 = _mm512_mul_ps(_mm512_cvtepi32_ps(s0[k]), ib0), f1 = _mm512_mul_ps(_mm512_cvtepi32_ps(s1[k]), ib1);
+        _mm512_storeu_ps(out + k * kTileCols, f0);
+        _mm512_storeu_ps(out + k * kTileCols + 16, f1);
+        // The columns' maxima of the full score, eight rows at once. A padding row (zero bytes,
+        // 1 / |a| = 0) gives 0, which changes no maximum: real scores of byte descriptors are >= 0.
+        const __m512 ia = _mm512_set1_ps(p.ia[r0 + r + k]);
+        m0 = _mm512_max_ps(m0, _mm512_mul_ps(f0, ia));
+        m1 = _mm512_max_ps(m1, _mm512_mul_ps(f1, ia));
       }
+      _mm512_storeu_ps(cb, m0);
+      _mm512_storeu_ps(cb + 16, m1);
     }
   }
 }
@@ -129,45 +139,56 @@ struct RowBest {
   int col = -1;
 };
 
-// One pass over a tile's row: best and second per lane with the best's column, and the columns'
-// running maxima of the full score (times 1 / |a_i|) for the cross-check; then merged into the row's
-// best of the earlier tiles (ties keep the lower column, as the float path does).
-__attribute__((target("avx512f,avx512bw,avx512vnni"))) void scanTileRow(const float* row, int c0, int cols, float ia,
-                                                                      float* col_best, RowBest& rb) {
-  __m512 l1 = _mm512_set1_ps(-2.0f), l2 = l1;
-  __m512i li = _mm512_set1_epi32(-1);
-  __m512i jv = _mm512_add_epi32(_mm512_set1_epi32(c0), _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15));
-  const __m512i step = _mm512_set1_epi32(16);
-  const __m512 iav = _mm512_set1_ps(ia);
-  for (int c = 0; c < cols; c += 16) {
+// One pass over a tile's row for the best and second score per lane (the columns' maxima are
+// scoreTile's), then the best one's column found by a search from the left, which stops at the
+// first column holding it (ties keep the lower column, as the float path does); merged into the
+// row's best of the earlier tiles.
+__attribute__((target("avx512f,avx512bw,avx512vnni"))) void scanTileRow(const float* row, int c0, int cols, RowBest& rb) {
+  // Four independent (best, second) pairs per lane: one pair's two dependency chains would hold
+  // the loop to a max instruction's latency per 16 columns.
+  constexpr int kChains = 4;
+  __m512 l1[kChains], l2[kChains];
+  for (int q = 0; q < kChains; ++q) l1[q] = l2[q] = _mm512_set1_ps(-2.0f);
+  const auto add = [&](int q, __m512 v) {
+    l2[q] = _mm512_max_ps(l2[q], _mm512_min_ps(l1[q], v));
+    l1[q] = _mm512_max_ps(l1[q], v);
+  };
+  const int full = cols & ~(16 * kChains - 1);
+  for (int c = 0; c < full; c += 16 * kChains)
+    for (int q = 0; q < kChains; ++q) add(q, _mm512_loadu_ps(row + c + 16 * q));
+  for (int c = full; c < cols; c += 16) {
     const int left = cols - c;
     const __mmask16 m = left >= 16 ? static_cast<__mmask16>(0xFFFF) : static_cast<__mmask16>((1u << left) - 1);
-    const __m512 v = _mm512_mask_loadu_ps(_mm512_set1_ps(-2.0f), m, row + c);
-    float* cb = col_best + c0 + c;
-    _mm512_mask_storeu_ps(cb, m, _mm512_max_ps(_mm512_maskz_loadu_ps(m, cb), _mm512_mul_ps(v, iav)));
-    const __mmask16 gt = _mm512_cmp_ps_mask(v, l1, _CMP_GT_OQ);
-    l2 = _mm512_max_ps(l2, _mm512_min_ps(l1, v));
-    l1 = _mm512_max_ps(l1, v);
-    li = _mm512_mask_mov_epi32(li, gt, jv);
-    jv = _mm512_add_epi32(jv, step);
+    add(0, _mm512_mask_loadu_ps(_mm512_set1_ps(-2.0f), m, row + c));
+  }
+  for (int q = 1; q < kChains; ++q) {  // merged: the second of two pairs is the larger of their seconds and the smaller best
+    l2[0] = _mm512_max_ps(_mm512_max_ps(l2[0], l2[q]), _mm512_min_ps(l1[0], l1[q]));
+    l1[0] = _mm512_max_ps(l1[0], l1[q]);
   }
   alignas(64) float b1[16], b2[16];
-  alignas(64) int32_t bi[16];
-  _mm512_store_ps(b1, l1);
-  _mm512_store_ps(b2, l2);
-  _mm512_store_si512(bi, li);
+  _mm512_store_ps(b1, l1[0]);
+  _mm512_store_ps(b2, l2[0]);
   int win = 0;
   for (int l = 1; l < 16; ++l)
-    if (b1[l] > b1[win] || (b1[l] == b1[win] && bi[l] >= 0 && (bi[win] < 0 || bi[l] < bi[win]))) win = l;
+    if (b1[l] > b1[win]) win = l;
+  const float best = b1[win];
   float s2 = b2[win];
   for (int l = 0; l < 16; ++l)
     if (l != win) s2 = std::max(s2, b1[l]);
-  if (b1[win] > rb.best) {
+  if (best > rb.best) {
+    const __m512 bv = _mm512_set1_ps(best);
+    int col = -1;
+    for (int c = 0; col < 0; c += 16) {  // the row holds `best`: the search ends within it
+      const int left = cols - c;
+      const __mmask16 m = left >= 16 ? static_cast<__mmask16>(0xFFFF) : static_cast<__mmask16>((1u << left) - 1);
+      const __mmask16 eq = _mm512_mask_cmp_ps_mask(m, _mm512_loadu_ps(row + c), bv, _CMP_EQ_OQ);
+      if (eq) col = c + __builtin_ctz(eq);
+    }
     rb.second = std::max(rb.best, s2);
-    rb.best = b1[win];
-    rb.col = bi[win];
+    rb.best = best;
+    rb.col = c0 + col;
   } else {
-    rb.second = std::max(rb.second, b1[win]);
+    rb.second = std::max(rb.second, best);
   }
 }
 
@@ -192,10 +213,10 @@ std::vector<FeatureMatch> matchDescriptorBytesVnni(const cv::Mat& a, const cv::M
     const int nr = std::min(kTileRows, p.nap - r0);
     for (int c0 = 0; c0 < p.nbp; c0 += kTileCols) {
       const int nc = std::min(kTileCols, p.nbp - c0);
-      scoreTile(p, r0, nr, c0, nc, tile.data());
+      scoreTile(p, r0, nr, c0, nc, tile.data(), col_best.data());
       const int real_cols = std::min(nc, p.nb - c0);
       for (int r = 0; r < nr && r0 + r < p.na; ++r)
-        scanTileRow(tile.data() + static_cast<size_t>(r) * kTileCols, c0, real_cols, p.ia[r0 + r], col_best.data(), rows[r0 + r]);
+        scanTileRow(tile.data() + static_cast<size_t>(r) * kTileCols, c0, real_cols, rows[r0 + r]);
     }
   }
   // The same tests as the float path (descriptor_matcher.cpp), on the same scores.
