@@ -239,9 +239,17 @@ cv::Mat decodeTiff(const unsigned char* data, size_t size, ImageMode mode, const
     TIFFGetFieldDefaulted(tif, TIFFTAG_COMPRESSION, &compression);
     TIFFGetFieldDefaulted(tif, TIFFTAG_BITSPERSAMPLE, &bits);
     TIFFGetFieldDefaulted(tif, TIFFTAG_SAMPLESPERPIXEL, &channels);
+    // A compression this libtiff cannot decode: its reader would return the picture's size in
+    // nothing (a damaged 174-byte header with compression 10825 became a 5896 x 39428 photo).
+    if (!TIFFIsCODECConfigured(compression))
+      throw Error(name, "cannot decode TIFF (compression scheme " + std::to_string(compression) + " is not one Parallax reads)");
+    // Each strip (or tile) has an offset and a byte count of at least two bytes each in the file.
+    const uint32_t striles = TIFFIsTiled(tif) ? TIFFNumberOfTiles(tif) : TIFFNumberOfStrips(tif);
+    if (static_cast<uint64_t>(striles) * 4 > size)
+      throw Error(name, "cannot decode TIFF (damaged: its header names more strips than the file holds)");
     if (compression == COMPRESSION_NONE) {
       uint64_t stored = 0;
-      for (uint32_t k = 0; k < TIFFNumberOfStrips(tif); ++k) stored += TIFFGetStrileByteCount(tif, k);
+      for (uint32_t k = 0; k < striles; ++k) stored += TIFFGetStrileByteCount(tif, k);
       if (static_cast<double>(stored) * 8 < static_cast<double>(w) * h * bits * channels)
         throw Error(name, "cannot decode TIFF (damaged: it holds fewer pixels than its size says)");
     }
@@ -251,7 +259,8 @@ cv::Mat decodeTiff(const unsigned char* data, size_t size, ImageMode mode, const
   }
   // libtiff's RGBA reader handles every layout (8/16 bits, grey, palette, CMYK, planar, tiles).
   cv::Mat rgba(static_cast<int>(h), static_cast<int>(w), CV_8UC4);
-  const int ok = TIFFReadRGBAImageOriented(tif, w, h, reinterpret_cast<uint32_t*>(rgba.data), ORIENTATION_TOPLEFT, 0);
+  // Stopping at the first damaged strip: a photo read in part would be matched as if whole.
+  const int ok = TIFFReadRGBAImageOriented(tif, w, h, reinterpret_cast<uint32_t*>(rgba.data), ORIENTATION_TOPLEFT, 1);
   TIFFClose(tif);
   if (!ok) throw Error(name, "cannot decode TIFF (an unsupported layout, or damaged)");
   cv::Mat out(rgba.rows, rgba.cols, mode == ImageMode::Colour ? CV_8UC3 : CV_8UC1);

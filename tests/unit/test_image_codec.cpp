@@ -137,6 +137,30 @@ TEST(ImageCodec, DamagedOrForeignBytesAreRefusedWithTheNameGiven) {
       }
     }
   }
+  // A TIFF in a compression libtiff has no codec for (its tag rewritten): refused, where the reader
+  // would have returned a picture of its size made of nothing.
+  {
+    std::vector<unsigned char> tif;
+    ASSERT_TRUE(cv::imencode(".tif", bgr, tif));
+    ASSERT_EQ(tif[0], 'I');  // little-endian, as OpenCV writes it
+    const auto u16 = [&](size_t at) { return static_cast<unsigned>(tif[at] | (tif[at + 1] << 8)); };
+    const size_t ifd = tif[4] | (tif[5] << 8) | (tif[6] << 16) | (static_cast<size_t>(tif[7]) << 24);
+    bool patched = false;
+    for (unsigned k = 0; k < u16(ifd); ++k) {
+      const size_t entry = ifd + 2 + 12 * k;
+      if (u16(entry) != 259) continue;  // Compression
+      tif[entry + 8] = 10825 & 0xFF;
+      tif[entry + 9] = 10825 >> 8;
+      patched = true;
+    }
+    ASSERT_TRUE(patched);
+    try {
+      decodeImage(tif.data(), tif.size(), ImageMode::Colour, "odd.tif");
+      ADD_FAILURE() << "a TIFF in an unknown compression decoded";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("odd.tif: cannot decode TIFF (compression scheme 10825"), std::string::npos) << e.what();
+    }
+  }
   // An EXIF block whose first directory lies 4 GB away (an offset that wraps 32-bit arithmetic).
   std::vector<unsigned char> jpeg;
   ASSERT_TRUE(cv::imencode(".jpg", bgr, jpeg));
