@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "base/error.h"
+
 namespace parallax {
 
 DescriptorMatrix toUnitFloat(const cv::Mat& desc) {
@@ -99,7 +101,25 @@ MatchDescriptors prepareForMatching(const cv::Mat& desc_u8) {
   return m;
 }
 
+NeighbourSearch neighbourSearchFromName(const std::string& name) {
+  if (name == "auto") return NeighbourSearch::Auto;
+  if (name == "exact") return NeighbourSearch::Exact;
+  if (name == "approximate") return NeighbourSearch::Approximate;
+  throw Error("nearest-neighbour search '" + name + "'", "unknown (use auto, exact or approximate)");
+}
+
 std::vector<FeatureMatch> matchDescriptors(const MatchDescriptors& a, const MatchDescriptors& b, const MatchOptions& opt) {
+  const bool approximate = opt.search == NeighbourSearch::Approximate ||
+                           (opt.search == NeighbourSearch::Auto && approximateSearchPays(a.bytes.rows, b.bytes.rows));
+  if (approximate) {
+    // The float path's unit vectors as they are (rows of 128 floats, contiguous), else made here.
+    const auto unit = [](const MatchDescriptors& d, DescriptorMatrix& made) {
+      const DescriptorMatrix& m = d.unit.rows() == d.bytes.rows ? d.unit : (made = toUnitFloat(d.bytes));
+      return cv::Mat(static_cast<int>(m.rows()), 128, CV_32F, const_cast<float*>(m.data()));
+    };
+    DescriptorMatrix ma, mb;
+    return matchDescriptorsApproximate(unit(a, ma), unit(b, mb), opt);
+  }
   if (byteMatchingAvailable()) return matchDescriptorBytesVnni(a.bytes, b.bytes, opt);
   return matchDescriptors(a.unit, b.unit, opt);
 }

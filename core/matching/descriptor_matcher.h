@@ -4,6 +4,7 @@
 // Lowe's ratio test and the mutual cross-check.
 #include <Eigen/Core>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -14,10 +15,17 @@ namespace parallax {
 
 using DescriptorMatrix = Eigen::Matrix<float, Eigen::Dynamic, 128, Eigen::RowMajor>;
 
+// How each descriptor's nearest ones in the other photo are found: by comparing it with every one
+// (exact), by FLANN's kd-trees (approximate: a few % of the matches missed, for photos with very
+// many features), or whichever this CPU does faster for the two photos' feature counts (auto).
+enum class NeighbourSearch { Auto, Exact, Approximate };
+NeighbourSearch neighbourSearchFromName(const std::string& name);
+
 struct MatchOptions {
   double ratio = 0.8;          // Lowe's ratio on distances
   double max_distance = 0.7;   // on unit vectors (Euclidean), as COLMAP's default
   bool cross_check = true;
+  NeighbourSearch search = NeighbourSearch::Auto;
 };
 
 DescriptorMatrix toUnitFloat(const cv::Mat& desc_u8);
@@ -35,6 +43,13 @@ std::vector<FeatureMatch> crossCheckedMatches(const std::vector<char>& row_ok, c
 bool byteMatchingAvailable();
 // Only where byteMatchingAvailable(): the same tests as matchDescriptors on the stored bytes.
 std::vector<FeatureMatch> matchDescriptorBytesVnni(const cv::Mat& a_u8, const cv::Mat& b_u8, const MatchOptions& opt);
+
+// The same tests with approximate nearest neighbours (approximate_matcher.cpp): unit-length float
+// descriptors (n x 128 CV_32F).
+std::vector<FeatureMatch> matchDescriptorsApproximate(const cv::Mat& a_f32, const cv::Mat& b_f32, const MatchOptions& opt);
+// Whether the approximate search is the faster one on this CPU for photos with na and nb features
+// (measured; the figures are at its definition).
+bool approximateSearchPays(int na, int nb);
 
 // One photo's descriptors, ready for whichever path this CPU takes.
 struct MatchDescriptors {

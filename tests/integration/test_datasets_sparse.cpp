@@ -114,6 +114,27 @@ TEST(DatasetSparse, MiddleburyTempleGlobalMapper) {
   EXPECT_EQ(pointsWithWrongColour(again, d), 0) << "of " << again.points.size() << " points";
 }
 
+// Matching by FLANN's kd-trees instead of the exact search (what `auto` takes for photos with very
+// many features on processors without VNNI): the same registration and accuracy, and nearly the
+// exact search's verified matches.
+TEST(DatasetSparse, MiddleburyTempleWithApproximateMatching) {
+  PARALLAX_REQUIRE_DATASET(d, "middlebury_temple_sparse_ring");
+  TempDir dir("temple_ann");
+  Project p = runAll(d, dir / "p", {{"match", {{"nearest_neighbours", "approximate"}}}});
+  EXPECT_EQ(p.stages.at("sfm").summary["registered"].get<int>(), 16);
+  const PoseEvaluation ev = evaluatePoses(readColmapText(dir / "p" / "sparse"), readGroundTruth(d / "templeSR_par.txt", "middlebury"));
+  report("temple, approximate matching", ev);
+  EXPECT_EQ(ev.registered, 16);
+  EXPECT_LE(ev.rotation_mean_deg, 0.3);
+  EXPECT_LE(ev.centre_rms_percent, 0.3);
+  const int approximate = p.stages.at("match").summary["verified_matches"].get<int>();
+  Pipeline().runStage(p, "match", {{"nearest_neighbours", "exact"}}, Progress(), /*force=*/true);
+  const int exact = p.stages.at("match").summary["verified_matches"].get<int>();
+  std::cout << "[ MEASURED ] temple verified matches: approximate " << approximate << ", exact " << exact << "\n";
+  EXPECT_GE(approximate, 0.9 * exact);
+  EXPECT_LE(approximate, 1.05 * exact);
+}
+
 // SfM from the known (calibrated) intrinsics, kept fixed: the poses only.
 TEST(DatasetSparse, MiddleburyTempleWithKnownIntrinsics) {
   PARALLAX_REQUIRE_DATASET(d, "middlebury_temple_sparse_ring");

@@ -1,8 +1,14 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <iostream>
+#include <iterator>
+#include <numeric>
 #include <random>
+#include <thread>
 #include <tuple>
 
+#include "base/error.h"
 #include "matching/descriptor_matcher.h"
 #include "matching/pair_selection.h"
 #include "matching/two_view_verifier.h"
@@ -142,6 +148,66 @@ TEST(DescriptorMatcher, EightBitPathMatchesThePlainSearchAndTheFloatPath) {
     }
     EXPECT_GE(same, 0.99 * std::max(m.size(), f.size())) << na << "x" << nb;
   }
+}
+
+// The approximate search (FLANN's kd-trees) on permuted noisy copies among distractors: nearly all
+// true pairs found, nearly nothing else, the same matches on every run and thread, and the calling
+// thread's OpenCV generator as it was.
+TEST(DescriptorMatcher, ApproximateSearchFindsTheTruePairsTheSameEveryTime) {
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> u(0, 60);
+  std::normal_distribution<double> noise(0, 3);
+  const int n = 3000, distractors = 2000;
+  cv::Mat a(n, 128, CV_8U), b(n + distractors, 128, CV_8U);
+  std::vector<int> perm(n + distractors);
+  std::iota(perm.begin(), perm.end(), 0);
+  std::shuffle(perm.begin(), perm.end(), rng);
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < 128; ++k) a.at<uint8_t>(i, k) = static_cast<uint8_t>(u(rng));
+  for (int i = 0; i < n + distractors; ++i)
+    for (int k = 0; k < 128; ++k)
+      b.at<uint8_t>(perm[i], k) = static_cast<uint8_t>(i < n ? std::clamp(a.at<uint8_t>(i, k) + noise(rng), 0.0, 255.0) : u(rng));
+  MatchOptions mo;
+  mo.search = NeighbourSearch::Approximate;
+  const cv::RNG before = cv::theRNG();
+  const MatchDescriptors da = prepareForMatching(a), db = prepareForMatching(b);
+  const auto m = matchDescriptors(da, db, mo);
+  EXPECT_EQ(cv::theRNG().state, before.state);
+  int correct = 0;
+  for (const auto& [i, j] : m) correct += perm[i] == static_cast<int>(j);
+  EXPECT_GE(correct, n * 0.95) << m.size() << " matches";
+  std::cout << "[ MEASURED ] approximate: " << correct << " of " << n << " true pairs, " << m.size() << " matches\n";
+  EXPECT_GE(correct, 0.99 * m.size());
+  // The same matches again, and on two threads at once.
+  EXPECT_EQ(matchDescriptors(da, db, mo), m);
+  std::vector<FeatureMatch> t1, t2;
+  std::thread x([&] { t1 = matchDescriptors(da, db, mo); }), y([&] { t2 = matchDescriptors(da, db, mo); });
+  x.join();
+  y.join();
+  EXPECT_EQ(t1, m);
+  EXPECT_EQ(t2, m);
+  // Against the exact search: most of its matches, and few others.
+  mo.search = NeighbourSearch::Exact;
+  const auto e = matchDescriptors(da, db, mo);
+  std::vector<FeatureMatch> common;
+  std::set_intersection(m.begin(), m.end(), e.begin(), e.end(), std::back_inserter(common));
+  EXPECT_GE(common.size(), 0.95 * e.size());
+  EXPECT_GE(common.size(), 0.98 * m.size());
+  // Without the mutual check: at least the mutual matches.
+  mo.search = NeighbourSearch::Approximate;
+  mo.cross_check = false;
+  EXPECT_GE(matchDescriptors(da, db, mo).size(), m.size());
+  EXPECT_THROW(neighbourSearchFromName("fast"), Error);
+  EXPECT_EQ(neighbourSearchFromName("approximate"), NeighbourSearch::Approximate);
+}
+
+// Which search `auto` takes: the exact one for photos of ordinary feature counts everywhere; on
+// processors without VNNI the approximate one for very many features (the crossover measured by
+// tests/bench/matching_nn.sh).
+TEST(DescriptorMatcher, AutoTakesTheExactSearchUnlessTheTreesAreFaster) {
+  EXPECT_FALSE(approximateSearchPays(8000, 8000));
+  EXPECT_FALSE(approximateSearchPays(100000, 2));
+  EXPECT_EQ(approximateSearchPays(40000, 40000), !byteMatchingAvailable());
 }
 
 TEST(PairSelection, ExhaustiveAndSequential) {

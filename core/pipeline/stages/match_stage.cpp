@@ -45,6 +45,12 @@ class MatchStage : public Stage {
             {"ratio", "Match distinctiveness (ratio test)", ParamLevel::More, ParamType::Float, 0.8, 0.3, 1.0, "", "Lowe's ratio test: best / second-best distance"},
             {"max_distance", "Largest descriptor distance", ParamLevel::More, ParamType::Float, 0.7, 0.1, 1.42, "", "largest descriptor distance accepted (unit vectors)"},
             {"cross_check", "Only mutual best matches", ParamLevel::More, ParamType::Bool, true, 0, 0, "", "keep only mutual best matches"},
+            {"nearest_neighbours", "How the closest features are found", ParamLevel::More, ParamType::Choice, "auto", 0, 0, "",
+             "exact: each feature compared with every feature of the other photo; approximate: FLANN's kd-trees, which miss a few % "
+             "of the matches but grow with the feature count instead of its square; auto: approximate only where it is the faster "
+             "(measured: above about 20,000 features a photo on processors without AVX-512 VNNI; never on those with it)",
+             {"auto", "exact", "approximate"}, nullptr, nullptr,
+             {"Automatic (the faster)", "Exact (every feature compared)", "Approximate (very many features)"}},
             {"max_error", "Largest geometric error", ParamLevel::More, ParamType::Float, 4.0, 0.5, 20.0, "px", "epipolar / homography error for geometric inliers"},
             {"min_inliers", "Fewest matches per photo pair", ParamLevel::More, ParamType::Int, 15, 8, 1000, "matches", "pairs with fewer verified matches are discarded"},
         }};
@@ -195,6 +201,7 @@ class MatchStage : public Stage {
     mo.ratio = params.at("ratio").get<double>();
     mo.max_distance = params.at("max_distance").get<double>();
     mo.cross_check = params.at("cross_check").get<bool>();
+    mo.search = neighbourSearchFromName(params.at("nearest_neighbours").get<std::string>());
     VerifyOptions vo;
     vo.max_error = params.at("max_error").get<double>();
     vo.min_inliers = params.at("min_inliers").get<int>();
