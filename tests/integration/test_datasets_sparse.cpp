@@ -71,6 +71,21 @@ void report(const std::string& tag, const PoseEvaluation& ev) {
   std::cout << "[ MEASURED ] " << tag << ": rotation mean " << ev.rotation_mean_deg << " deg, max " << ev.rotation_max_deg
             << " deg, centre RMS " << ev.centre_rms << " (" << ev.centre_rms_percent << " % of extent)\n";
 }
+
+// The temple from its photos with some parameters changed: all 16 photos registered, and the
+// cameras against the ground truth.
+struct TempleRun {
+  Project project;
+  PoseEvaluation ev;
+};
+TempleRun reconstructTemple(const fs::path& d, const fs::path& project_dir, const nlohmann::json& overrides, const std::string& tag) {
+  TempleRun r{runAll(d, project_dir, overrides), {}};
+  EXPECT_EQ(r.project.stages.at("sfm").summary["registered"].get<int>(), 16) << tag;
+  r.ev = evaluatePoses(readColmapText(project_dir / "sparse"), readGroundTruth(d / "templeSR_par.txt", "middlebury"));
+  report(tag, r.ev);
+  EXPECT_EQ(r.ev.registered, 16) << tag;
+  return r;
+}
 }  // namespace
 
 TEST(DatasetSparse, MiddleburyTempleSparseRing) {
@@ -93,11 +108,7 @@ TEST(DatasetSparse, MiddleburyTempleSparseRing) {
 TEST(DatasetSparse, MiddleburyTempleGlobalMapper) {
   PARALLAX_REQUIRE_DATASET(d, "middlebury_temple_sparse_ring");
   TempDir dir("temple_global");
-  Project p = runAll(d, dir / "p", {{"sfm", {{"mapper", "global"}}}});
-  EXPECT_EQ(p.stages.at("sfm").summary["registered"].get<int>(), 16);
-  const PoseEvaluation ev = evaluatePoses(readColmapText(dir / "p" / "sparse"), readGroundTruth(d / "templeSR_par.txt", "middlebury"));
-  report("temple, global mapper", ev);
-  EXPECT_EQ(ev.registered, 16);
+  auto [p, ev] = reconstructTemple(d, dir / "p", {{"sfm", {{"mapper", "global"}}}}, "temple, global mapper");
   EXPECT_LE(ev.rotation_mean_deg, 1.0);   // measured 0.49 deg
   EXPECT_LE(ev.centre_rms_percent, 0.7);  // measured 0.35 %
   EXPECT_EQ(pointsWithWrongColour(readColmapText(dir / "p" / "sparse"), d), 0);
@@ -120,11 +131,7 @@ TEST(DatasetSparse, MiddleburyTempleGlobalMapper) {
 TEST(DatasetSparse, MiddleburyTempleWithApproximateMatching) {
   PARALLAX_REQUIRE_DATASET(d, "middlebury_temple_sparse_ring");
   TempDir dir("temple_ann");
-  Project p = runAll(d, dir / "p", {{"match", {{"nearest_neighbours", "approximate"}}}});
-  EXPECT_EQ(p.stages.at("sfm").summary["registered"].get<int>(), 16);
-  const PoseEvaluation ev = evaluatePoses(readColmapText(dir / "p" / "sparse"), readGroundTruth(d / "templeSR_par.txt", "middlebury"));
-  report("temple, approximate matching", ev);
-  EXPECT_EQ(ev.registered, 16);
+  auto [p, ev] = reconstructTemple(d, dir / "p", {{"match", {{"nearest_neighbours", "approximate"}}}}, "temple, approximate matching");
   EXPECT_LE(ev.rotation_mean_deg, 0.3);
   EXPECT_LE(ev.centre_rms_percent, 0.3);
   const int approximate = p.stages.at("match").summary["verified_matches"].get<int>();
