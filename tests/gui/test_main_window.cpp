@@ -9,6 +9,9 @@
 #include <QImage>
 #include <QSignalSpy>
 #include <QComboBox>
+#include <QLabel>
+#include <QFormLayout>
+#include <QToolButton>
 #include <QSpinBox>
 #include <QSurfaceFormat>
 #include <QMouseEvent>
@@ -510,6 +513,32 @@ class GuiTest : public QObject {
     const auto j3 = nlohmann::json::parse(readTextFile(project_ / "project.json"));
     QCOMPARE(j3["stages"]["import"]["params"]["camera_mode"].get<std::string>(), std::string("per-folder"));
     QCOMPARE(w.parameters()->setValueText("camera_mode", "per-model"), QString());  // back as it was
+    // The match panel's nearest-neighbour search, in words, the faster one by default.
+    w.parameters()->showStage(w.project(), "match");
+    auto* search = qobject_cast<QComboBox*>(w.parameters()->editorFor("nearest_neighbours"));
+    QVERIFY(search);
+    QCOMPARE(search->currentText(), QString("Automatic (the faster)"));
+    QCOMPARE(search->itemText(search->findData(QString("approximate"))), QString("Approximate (very many features)"));
+    // Opened, the folded rows keep their height (the panel scrolls in its dock): no label is cut.
+    auto* more = w.parameters()->findChild<QToolButton*>("moreParameters");
+    QVERIFY(more);
+    more->setChecked(true);
+    QTest::qWait(100);  // the layout requests of the rows just shown
+    int rows = 0;
+    for (auto* f : w.parameters()->findChildren<QFormLayout*>())
+      for (int r = 0; r < f->rowCount(); ++r) {
+        auto* item = f->itemAt(r, QFormLayout::LabelRole);
+        auto* label = item ? qobject_cast<QLabel*>(item->widget()) : nullptr;
+        if (!label || !label->isVisible()) continue;
+        ++rows;
+        QVERIFY2(label->height() >= label->heightForWidth(label->width()),
+                 (label->text().toStdString() + ": " + std::to_string(label->height()) + " px for " +
+                  std::to_string(label->heightForWidth(label->width())))
+                     .c_str());
+      }
+    QCOMPARE(rows, 13);  // the match stage's rows: 3 basic, 10 folded
+    saveShot(w.grab().toImage(), "main_window_match.png");
+    saveShot(w.parameters()->grab().toImage(), "match_panel.png");
     QVERIFY(w.closeProject());
   }
 

@@ -6,6 +6,7 @@
 #include <QApplication>
 #include <QColorDialog>
 #include <QDockWidget>
+#include <QScrollArea>
 #include <QElapsedTimer>
 #include <QDoubleSpinBox>
 #include <QFileDialog>
@@ -64,8 +65,15 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
 
   auto* paramDock = new QDockWidget(tr("Parameters"), this);
   paramDock->setObjectName("parameterDock");
-  params_ = new ParameterPanel(pipeline_, paramDock);
-  paramDock->setWidget(params_);
+  // Scrolled: with "More" open a stage has up to 20 rows, which the dock's 300 px would squeeze
+  // until the two-line labels were cut.
+  auto* paramScroll = new QScrollArea(paramDock);
+  paramScroll->setWidgetResizable(true);
+  paramScroll->setFrameShape(QFrame::NoFrame);
+  paramScroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+  params_ = new ParameterPanel(pipeline_, paramScroll);
+  paramScroll->setWidget(params_);
+  paramDock->setWidget(paramScroll);
   addDockWidget(Qt::RightDockWidgetArea, paramDock);
 
   auto* holesDock = new QDockWidget(tr("Holes"), this);

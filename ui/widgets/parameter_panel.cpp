@@ -307,6 +307,9 @@ void ParameterPanel::rebuild() {
     auto* label = new QLabel(text, parent);
     label->setToolTip(tip);
     label->setWordWrap(true);
+    // One width for every label: a wrapped label left to its own size hint was laid out narrower
+    // than the width its height was found for ("Largest descriptor distance" lost its third line).
+    label->setFixedWidth(label->fontMetrics().averageCharWidth() * 18);
     (spec.level == ParamLevel::More ? more_form_ : form_)->addRow(label, editor);
     editors_[spec.name] = editor;
     labels_[spec.name] = text;
