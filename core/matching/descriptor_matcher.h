@@ -1,7 +1,8 @@
 #pragma once
 // Nearest-neighbour descriptor matching: all dot products of two photos' descriptors (a blocked
-// float GEMM on unit-length vectors, or exact 8-bit products where the CPU has AVX-512 VNNI), then
-// Lowe's ratio test and the mutual cross-check.
+// float GEMM on unit-length vectors, or exact 8-bit products where the CPU has AVX-512 VNNI) or,
+// for photos with very many features, FLANN's kd-trees; then Lowe's ratio test and the mutual
+// cross-check.
 #include <Eigen/Core>
 #include <functional>
 #include <string>
