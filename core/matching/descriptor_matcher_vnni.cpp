@@ -140,6 +140,14 @@ struct RowBest {
   int col = -1;
 };
 
+// best, second: each lane's two largest values so far, with v's lanes added. (A function of its
+// own: a lambda does not inherit its enclosing function's target attribute, so a generic build
+// could not inline the AVX-512 intrinsics into one.)
+__attribute__((target("avx512f,avx512bw,avx512vnni"))) inline void addToBestTwo(__m512& best, __m512& second, __m512 v) {
+  second = _mm512_max_ps(second, _mm512_min_ps(best, v));
+  best = _mm512_max_ps(best, v);
+}
+
 // One pass over a tile's row for the best and second score per lane (the columns' maxima are
 // scoreTile's), then the best one's column found by a search from the left, which stops at the
 // first column holding it (ties keep the lower column, as the float path does); merged into the
@@ -150,17 +158,13 @@ __attribute__((target("avx512f,avx512bw,avx512vnni"))) void scanTileRow(const fl
   constexpr int kChains = 4;
   __m512 l1[kChains], l2[kChains];
   for (int q = 0; q < kChains; ++q) l1[q] = l2[q] = _mm512_set1_ps(-2.0f);
-  const auto add = [&](int q, __m512 v) {
-    l2[q] = _mm512_max_ps(l2[q], _mm512_min_ps(l1[q], v));
-    l1[q] = _mm512_max_ps(l1[q], v);
-  };
   const int full = cols & ~(16 * kChains - 1);
   for (int c = 0; c < full; c += 16 * kChains)
-    for (int q = 0; q < kChains; ++q) add(q, _mm512_loadu_ps(row + c + 16 * q));
+    for (int q = 0; q < kChains; ++q) addToBestTwo(l1[q], l2[q], _mm512_loadu_ps(row + c + 16 * q));
   for (int c = full; c < cols; c += 16) {
     const int left = cols - c;
     const __mmask16 m = left >= 16 ? static_cast<__mmask16>(0xFFFF) : static_cast<__mmask16>((1u << left) - 1);
-    add(0, _mm512_mask_loadu_ps(_mm512_set1_ps(-2.0f), m, row + c));
+    addToBestTwo(l1[0], l2[0], _mm512_mask_loadu_ps(_mm512_set1_ps(-2.0f), m, row + c));
   }
   for (int q = 1; q < kChains; ++q) {  // merged: the second of two pairs is the larger of their seconds and the smaller best
     l2[0] = _mm512_max_ps(_mm512_max_ps(l2[0], l2[q]), _mm512_min_ps(l1[0], l1[q]));
