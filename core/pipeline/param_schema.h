@@ -33,6 +33,10 @@ struct ParamSpec {
   // For Choice: what the GUI shows for each choice, in words, in the order of `choices` (the CLI
   // and project.json keep the short values).
   std::vector<std::string> choice_labels;
+  // A parameter added after projects were made with its stage, whose default does what the stage
+  // did before it existed: at that default it is left out of the stage's fingerprint, so that an
+  // older project's results stay up to date instead of being redone with everything after them.
+  bool added_later = false;
 
   nlohmann::json presetValue(Preset p) const;
   // Empty when valid, else the reason ("must be between 1 and 100").

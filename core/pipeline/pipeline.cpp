@@ -85,7 +85,10 @@ std::string Pipeline::fingerprint(const Project& project, const std::string& sta
     auto it = project.stages.find(s->name());
     h = fnv1a(it == project.stages.end() ? std::string("none") : it->second.fingerprint, h);
   }
-  h = fnv1a(params.dump(), h);
+  nlohmann::json hashed = params;
+  for (const auto& spec : find(stage)->schema().params)
+    if (spec.added_later && hashed.is_object() && hashed.contains(spec.name) && hashed[spec.name] == spec.def) hashed.erase(spec.name);
+  h = fnv1a(hashed.dump(), h);
   h = fnv1a(find(stage)->externalFingerprint(project, params), h);
   return hexHash(h);
 }

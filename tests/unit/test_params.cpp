@@ -54,3 +54,23 @@ TEST(ParamSchema, ResolveRejectsUnknownAndInvalidOverrides) {
   EXPECT_THROW(schema.resolve(Preset::Balanced, {{"no_such", 1}}), std::exception);
   EXPECT_THROW(schema.resolve(Preset::Balanced, {{"max_features", -5}}), std::exception);
 }
+
+// A parameter added after projects were made (match.nearest_neighbours): at its default it leaves
+// the stage's fingerprint as a project written before it existed recorded it; any other value
+// changes it, as every parameter does.
+TEST(ParamSchema, AParameterAddedLaterLeavesOlderProjectsUpToDate) {
+  const Pipeline pipeline;
+  const Project project;
+  const nlohmann::json now = pipeline.resolveParams(project, "match");
+  ASSERT_EQ(now.at("nearest_neighbours"), "auto");
+  nlohmann::json before = now;
+  before.erase("nearest_neighbours");  // the parameters as an older Parallax resolved them
+  EXPECT_EQ(pipeline.fingerprint(project, "match", now), pipeline.fingerprint(project, "match", before));
+  nlohmann::json changed = now;
+  changed["nearest_neighbours"] = "approximate";
+  EXPECT_NE(pipeline.fingerprint(project, "match", changed), pipeline.fingerprint(project, "match", now));
+  // A parameter that is not marked keeps counting at its default.
+  nlohmann::json without_ratio = now;
+  without_ratio.erase("ratio");
+  EXPECT_NE(pipeline.fingerprint(project, "match", without_ratio), pipeline.fingerprint(project, "match", now));
+}

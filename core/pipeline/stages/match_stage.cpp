@@ -50,7 +50,8 @@ class MatchStage : public Stage {
              "of the matches but grow with the feature count instead of its square; auto: approximate only where it is the faster "
              "(measured: above about 20,000 features a photo on processors without AVX-512 VNNI; never on those with it)",
              {"auto", "exact", "approximate"}, nullptr, nullptr,
-             {"Automatic (the faster)", "Exact (every feature compared)", "Approximate (very many features)"}},
+             {"Automatic (the faster)", "Exact (every feature compared)", "Approximate (very many features)"},
+             /*added_later=*/true},
             {"max_error", "Largest geometric error", ParamLevel::More, ParamType::Float, 4.0, 0.5, 20.0, "px", "epipolar / homography error for geometric inliers"},
             {"min_inliers", "Fewest matches per photo pair", ParamLevel::More, ParamType::Int, 15, 8, 1000, "matches", "pairs with fewer verified matches are discarded"},
         }};
