@@ -233,8 +233,6 @@ cv::Mat decodeTiff(const unsigned char* data, size_t size, ImageMode mode, const
   TIFFGetField(tif, TIFFTAG_IMAGELENGTH, &h);
   try {
     checkSize(w, h, name);
-    // Uncompressed pixels cannot take fewer bytes than the picture needs: a damaged header's size
-    // would otherwise have the reader fill hundreds of megapixels from nothing.
     uint16_t compression = COMPRESSION_NONE, bits = 8, channels = 1;
     TIFFGetFieldDefaulted(tif, TIFFTAG_COMPRESSION, &compression);
     TIFFGetFieldDefaulted(tif, TIFFTAG_BITSPERSAMPLE, &bits);
@@ -247,6 +245,8 @@ cv::Mat decodeTiff(const unsigned char* data, size_t size, ImageMode mode, const
     const uint32_t striles = TIFFIsTiled(tif) ? TIFFNumberOfTiles(tif) : TIFFNumberOfStrips(tif);
     if (static_cast<uint64_t>(striles) * 4 > size)
       throw Error(name, "cannot decode TIFF (damaged: its header names more strips than the file holds)");
+    // Uncompressed pixels cannot take fewer bytes than the picture needs: a damaged header's size
+    // would otherwise have the reader fill hundreds of megapixels from nothing.
     if (compression == COMPRESSION_NONE) {
       uint64_t stored = 0;
       for (uint32_t k = 0; k < striles; ++k) stored += TIFFGetStrileByteCount(tif, k);

@@ -140,6 +140,11 @@ struct RowBest {
   int col = -1;
 };
 
+// The lanes of a 16-float step that lie within a row with `left` columns still to go.
+inline __mmask16 lanesLeft(int left) {
+  return left >= 16 ? static_cast<__mmask16>(0xFFFF) : static_cast<__mmask16>((1u << left) - 1);
+}
+
 // best, second: each lane's two largest values so far, with v's lanes added. (A function of its
 // own: a lambda does not inherit its enclosing function's target attribute, so a generic build
 // could not inline the AVX-512 intrinsics into one.)
@@ -161,11 +166,8 @@ __attribute__((target("avx512f,avx512bw,avx512vnni"))) void scanTileRow(const fl
   const int full = cols & ~(16 * kChains - 1);
   for (int c = 0; c < full; c += 16 * kChains)
     for (int q = 0; q < kChains; ++q) addToBestTwo(l1[q], l2[q], _mm512_loadu_ps(row + c + 16 * q));
-  for (int c = full; c < cols; c += 16) {
-    const int left = cols - c;
-    const __mmask16 m = left >= 16 ? static_cast<__mmask16>(0xFFFF) : static_cast<__mmask16>((1u << left) - 1);
-    addToBestTwo(l1[0], l2[0], _mm512_mask_loadu_ps(_mm512_set1_ps(-2.0f), m, row + c));
-  }
+  for (int c = full; c < cols; c += 16)
+    addToBestTwo(l1[0], l2[0], _mm512_mask_loadu_ps(_mm512_set1_ps(-2.0f), lanesLeft(cols - c), row + c));
   for (int q = 1; q < kChains; ++q) {  // merged: the second of two pairs is the larger of their seconds and the smaller best
     l2[0] = _mm512_max_ps(_mm512_max_ps(l2[0], l2[q]), _mm512_min_ps(l1[0], l1[q]));
     l1[0] = _mm512_max_ps(l1[0], l1[q]);
@@ -184,9 +186,7 @@ __attribute__((target("avx512f,avx512bw,avx512vnni"))) void scanTileRow(const fl
     const __m512 bv = _mm512_set1_ps(best);
     int col = -1;
     for (int c = 0; col < 0; c += 16) {  // the row holds `best`: the search ends within it
-      const int left = cols - c;
-      const __mmask16 m = left >= 16 ? static_cast<__mmask16>(0xFFFF) : static_cast<__mmask16>((1u << left) - 1);
-      const __mmask16 eq = _mm512_mask_cmp_ps_mask(m, _mm512_loadu_ps(row + c), bv, _CMP_EQ_OQ);
+      const __mmask16 eq = _mm512_mask_cmp_ps_mask(lanesLeft(cols - c), _mm512_loadu_ps(row + c), bv, _CMP_EQ_OQ);
       if (eq) col = c + __builtin_ctz(eq);
     }
     rb.second = std::max(rb.best, s2);
