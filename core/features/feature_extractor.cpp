@@ -7,16 +7,7 @@
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "base/error.h"
-
 namespace parallax {
-
-FeatureType featureTypeFromName(const std::string& name) {
-  if (name == "sift") return FeatureType::Sift;
-  if (name == "asift") return FeatureType::Asift;
-  if (name == "akaze") return FeatureType::Akaze;
-  throw Error("feature type '" + name + "'", "unknown (use sift, asift or akaze)");
-}
 
 namespace {
 

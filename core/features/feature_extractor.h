@@ -11,7 +11,6 @@
 namespace parallax {
 
 enum class FeatureType { Sift, Asift, Akaze };
-FeatureType featureTypeFromName(const std::string& name);
 
 struct FeatureOptions {
   FeatureType type = FeatureType::Sift;

@@ -101,13 +101,6 @@ MatchDescriptors prepareForMatching(const cv::Mat& desc_u8) {
   return m;
 }
 
-NeighbourSearch neighbourSearchFromName(const std::string& name) {
-  if (name == "auto") return NeighbourSearch::Auto;
-  if (name == "exact") return NeighbourSearch::Exact;
-  if (name == "approximate") return NeighbourSearch::Approximate;
-  throw Error("nearest-neighbour search '" + name + "'", "unknown (use auto, exact or approximate)");
-}
-
 std::vector<FeatureMatch> matchDescriptors(const MatchDescriptors& a, const MatchDescriptors& b, const MatchOptions& opt) {
   const bool approximate = opt.search == NeighbourSearch::Approximate ||
                            (opt.search == NeighbourSearch::Auto && approximateSearchPays(a.bytes.rows, b.bytes.rows));

@@ -20,7 +20,6 @@ using DescriptorMatrix = Eigen::Matrix<float, Eigen::Dynamic, 128, Eigen::RowMaj
 // (exact), by FLANN's kd-trees (approximate: a few % of the matches missed, for photos with very
 // many features), or whichever this CPU does faster for the two photos' feature counts (auto).
 enum class NeighbourSearch { Auto, Exact, Approximate };
-NeighbourSearch neighbourSearchFromName(const std::string& name);
 
 struct MatchOptions {
   double ratio = 0.8;          // Lowe's ratio on distances

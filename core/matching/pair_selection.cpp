@@ -8,14 +8,6 @@
 
 namespace parallax {
 
-PairMode pairModeFromName(const std::string& name) {
-  if (name == "exhaustive") return PairMode::Exhaustive;
-  if (name == "sequential") return PairMode::Sequential;
-  if (name == "retrieval") return PairMode::Retrieval;
-  if (name == "auto") return PairMode::Auto;
-  throw Error("match mode '" + name + "'", "unknown (use auto, exhaustive, sequential or retrieval)");
-}
-
 const char* pairModeName(PairMode mode) {
   switch (mode) {
     case PairMode::Auto: return "auto";

@@ -8,7 +8,6 @@
 namespace parallax {
 
 enum class PairMode { Auto, Exhaustive, Sequential, Retrieval };
-PairMode pairModeFromName(const std::string& name);
 const char* pairModeName(PairMode mode);
 
 // Indices into a list of n images (ordered by name), for Exhaustive and Sequential. Sequential with

@@ -38,6 +38,15 @@ struct ParamSpec {
   // older project's results stay up to date instead of being redone with everything after them.
   bool added_later = false;
 
+  // Chained setters, for declarations made through BoundSchema (param_binding.h).
+  ParamSpec& more() { return level = ParamLevel::More, *this; }
+  ParamSpec& range(double lo, double hi) { return min = lo, max = hi, *this; }
+  ParamSpec& units(std::string u) { return unit = std::move(u), *this; }
+  ParamSpec& presets(nlohmann::json fast_value, nlohmann::json high_value) {
+    return fast = std::move(fast_value), high = std::move(high_value), *this;
+  }
+  ParamSpec& addedLater() { return added_later = true, *this; }
+
   nlohmann::json presetValue(Preset p) const;
   // Empty when valid, else the reason ("must be between 1 and 100").
   std::string validate(const nlohmann::json& value) const;

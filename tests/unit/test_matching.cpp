@@ -197,8 +197,6 @@ TEST(DescriptorMatcher, ApproximateSearchFindsTheTruePairsTheSameEveryTime) {
   mo.search = NeighbourSearch::Approximate;
   mo.cross_check = false;
   EXPECT_GE(matchDescriptors(da, db, mo).size(), m.size());
-  EXPECT_THROW(neighbourSearchFromName("fast"), Error);
-  EXPECT_EQ(neighbourSearchFromName("approximate"), NeighbourSearch::Approximate);
 }
 
 // Which search `auto` takes: the exact one for photos of ordinary feature counts everywhere; on

@@ -1,6 +1,7 @@
 #include <cctype>
 #include <gtest/gtest.h>
 
+#include "pipeline/param_binding.h"
 #include "pipeline/pipeline.h"
 
 using namespace parallax;
@@ -73,4 +74,89 @@ TEST(ParamSchema, AParameterAddedLaterLeavesOlderProjectsUpToDate) {
   nlohmann::json without_ratio = now;
   without_ratio.erase("ratio");
   EXPECT_NE(pipeline.fingerprint(project, "match", without_ratio), pipeline.fingerprint(project, "match", now));
+}
+
+// A stage's parameters bound to an options struct (pipeline/param_binding.h).
+namespace {
+enum class Shade { Light, Dark };
+struct Inner {
+  float ratio = 0.7f;
+  bool check = true;
+};
+struct BoundOptions {
+  int count = 12;
+  double size = 2.5;
+  Shade shade = Shade::Dark;
+  std::string mode = "b";
+  Inner inner;
+};
+}  // namespace
+
+TEST(ParamBinding, DefaultsAndTypesComeFromTheBoundMembers) {
+  BoundSchema<BoundOptions> b("demo", "Demo");
+  b.add(&BoundOptions::count, "count", "Count", "how many").range(1, 100).units("things").presets(6, 24);
+  b.add(&BoundOptions::size, "size", "Size", "how big").more();
+  b.addChoice(&BoundOptions::shade, "shade", "Shade", "which", {{"light", Shade::Light, "Light"}, {"dark", Shade::Dark, "Dark"}});
+  b.addTextChoice(&BoundOptions::mode, "mode", "Mode", "which", {{"a", "A"}, {"b", "B"}});
+  b.add(member(&BoundOptions::inner, &Inner::ratio), "ratio", "Ratio", "the ratio");
+  b.add(member(&BoundOptions::inner, &Inner::check), "check", "Check", "whether");
+  const StageSchema& s = b.schema();
+  ASSERT_EQ(s.params.size(), 6u);
+  EXPECT_EQ(s.params[0].type, ParamType::Int);
+  EXPECT_EQ(s.params[0].def.get<int>(), 12);
+  EXPECT_EQ(s.params[0].min, 1);
+  EXPECT_EQ(s.params[0].unit, "things");
+  EXPECT_EQ(s.params[0].presetValue(Preset::Fast).get<int>(), 6);
+  EXPECT_EQ(s.params[1].type, ParamType::Float);
+  EXPECT_EQ(s.params[1].level, ParamLevel::More);
+  EXPECT_DOUBLE_EQ(s.params[1].def.get<double>(), 2.5);
+  EXPECT_EQ(s.params[2].type, ParamType::Choice);
+  EXPECT_EQ(s.params[2].def.get<std::string>(), "dark");
+  EXPECT_EQ(s.params[2].choice_labels.at(0), "Light");
+  EXPECT_EQ(s.params[3].type, ParamType::Choice);
+  EXPECT_EQ(s.params[3].def.get<std::string>(), "b");
+  // A float member's default is the decimal written (0.7), not the float's 0.699999988.
+  EXPECT_EQ(s.params[4].def.dump(), "0.7");
+  EXPECT_EQ(s.params[5].type, ParamType::Bool);
+  EXPECT_TRUE(s.params[5].def.get<bool>());
+}
+
+TEST(ParamBinding, ReadFillsTheMembersThenRunsTheChecks) {
+  BoundSchema<BoundOptions> b("demo", "Demo");
+  b.add(&BoundOptions::count, "count", "Count", "how many").range(1, 100);
+  b.addChoice(&BoundOptions::shade, "shade", "Shade", "which", {{"light", Shade::Light, "Light"}, {"dark", Shade::Dark, "Dark"}});
+  b.add(member(&BoundOptions::inner, &Inner::ratio), "ratio", "Ratio", "the ratio");
+  b.then([](BoundOptions& o) {
+    if (o.count % 2) throw Error("demo.count", "must be even");
+    o.size = o.count * 2.0;  // a value that follows from another
+  });
+  const BoundOptions o = b.read(b.schema().resolve(Preset::Balanced, {{"count", 40}, {"shade", "light"}, {"ratio", 0.55}}));
+  EXPECT_EQ(o.count, 40);
+  EXPECT_EQ(o.shade, Shade::Light);
+  EXPECT_FLOAT_EQ(o.inner.ratio, 0.55f);
+  EXPECT_DOUBLE_EQ(o.size, 80.0);
+  EXPECT_EQ(o.mode, "b");  // not bound: the struct's default
+  try {
+    b.read(b.schema().resolve(Preset::Balanced, {{"count", 41}}));
+    FAIL() << "an odd count was read";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("demo.count"), std::string::npos);
+  }
+}
+
+TEST(ParamBinding, AnEnumDefaultOutsideTheChoicesIsRefusedWhereItIsDeclared) {
+  BoundSchema<BoundOptions> b("demo", "Demo");
+  EXPECT_THROW(b.addChoice(&BoundOptions::shade, "shade", "Shade", "which", {{"light", Shade::Light, "Light"}}), Error);
+  EXPECT_THROW(b.addTextChoice(&BoundOptions::mode, "mode", "Mode", "which", {{"a", "A"}}), Error);
+}
+
+// Every stage's defaults, now taken from its options structs, are inside their own ranges and choices
+// (a struct default and a declared range that disagree are caught here, not by a user).
+TEST(ParamBinding, EveryStageDefaultPassesItsOwnChecks) {
+  Pipeline pipeline;
+  for (const auto& s : pipeline.stages()) {
+    const auto& schema = s->schema();
+    EXPECT_FALSE(schema.params.empty()) << schema.stage;
+    for (const auto& p : schema.params) EXPECT_EQ(p.validate(p.def), "") << schema.stage << "." << p.name;
+  }
 }

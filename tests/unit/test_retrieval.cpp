@@ -87,10 +87,8 @@ TEST(Retrieval, PairsAreRetrievedPlusNeighboursAndTheSameEveryRun) {
   EXPECT_LT(pairs.size(), selectPairs(24, PairMode::Exhaustive, 0).size() / 5);
 }
 
-TEST(PairSelection, NamesTheModesAndRefusesOthers) {
-  EXPECT_EQ(pairModeFromName("auto"), PairMode::Auto);
-  EXPECT_EQ(pairModeFromName("retrieval"), PairMode::Retrieval);
-  EXPECT_THROW(pairModeFromName("vocab"), std::exception);
+// (The modes' names are the match stage's choices: pipeline/stages/match_stage.cpp.)
+TEST(PairSelection, RefusesTheModeItDoesNotSelect) {
   EXPECT_THROW(selectPairs(5, PairMode::Retrieval, 1), std::exception);
 }
 

@@ -9,6 +9,7 @@
 #include "mvs/dense_reconstructor.h"
 #include "mvs/depth_map_tasks.h"
 #include "pipeline/executor.h"
+#include "pipeline/param_binding.h"
 #include "pipeline/stage.h"
 
 namespace parallax {
@@ -17,47 +18,86 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The stage's parameters, bound to the options they fill (pipeline/param_binding.h).
+const BoundSchema<DenseOptions>& bound() {
+  static const BoundSchema<DenseOptions> s = [] {
+    using O = DenseOptions;
+    using PM = PatchMatchOptions;
+    using F = FusionOptions;
+    using PV = PmvsOptions;
+    BoundSchema<O> b("dense", "Dense cloud");
+    b.addChoice(&O::method, "method", "Dense method",
+                "patchmatch: a depth map per photo, fused (denser, the default); pmvs: patches grown from matched features (PMVS)",
+                {{"patchmatch", DenseMethod::PatchMatch, "Depth maps (PatchMatch, densest)"}, {"pmvs", DenseMethod::Pmvs, "Grown patches (PMVS, quicker)"}});
+    b.add(&O::max_image_size, "max_image_size", "Largest photo size for dense points",
+          "photos are scaled so their long side is at most this for dense matching (larger: more points, slower)")
+        .range(200, 8000).units("px").presets(1000, 2400);
+    b.add(member(&O::views, &ViewSelectionOptions::max_sources), "max_sources", "Photos compared with each photo",
+          "other photos each depth map is matched against")
+        .range(1, 16).units("views");
+    b.add(member(&O::patch_match, &PM::iterations), "iterations", "Refinement rounds", "PatchMatch propagation and refinement rounds")
+        .range(1, 12).presets(2, 4);
+    b.add(&O::geometric_iterations, "geometric_iterations", "Rounds checking neighbouring depth maps",
+          "rounds that also ask the neighbouring depth maps to agree (0: photometric only)")
+        .more().range(0, 5).presets(1, 2);
+    b.add(member(&O::patch_match, &PM::window_radius), "window_radius", "Matching window half size", "half size of the matching window")
+        .more().range(1, 5).units("px");
+    b.add(member(&O::patch_match, &PM::window_step), "window_step", "Matching window sampling step",
+          "sample every this many pixels of the window (2: four times faster than 1)")
+        .more().range(1, 5).units("px");
+    b.add(member(&O::patch_match, &PM::max_cost), "max_cost", "Largest matching cost kept",
+          "depths whose matching cost (1 - correlation) stays above this are dropped")
+        .more().range(0.05, 1.5);
+    b.add(member(&O::fusion, &F::min_views), "min_views", "Photos that must agree on a point", "a point is kept when at least this many depth maps agree on it")
+        .range(2, 20).units("views");
+    b.add(member(&O::fusion, &F::max_depth_error), "max_depth_error", "Largest depth disagreement", "depths agree when they differ by less than this share")
+        .more().range(0.0005, 0.2);
+    b.add(member(&O::fusion, &F::max_normal_deg), "max_normal_deg", "Largest normal disagreement", "normals agree when they differ by less than this angle")
+        .more().range(1.0, 90.0).units("deg");
+    b.add(member(&O::fusion, &F::max_reproj_px), "max_reproj_px", "Largest reprojection disagreement", "a point agrees when it reprojects within this distance")
+        .more().range(0.25, 10.0).units("px");
+    b.add(&O::outlier_std, "outlier_std", "Drop stray points", "drop points far from their neighbours (by this many standard deviations; 0: off)")
+        .more().range(0.0, 10.0).units("std");
+    b.add(&O::voxel_size, "voxel_size", "Thin the cloud to one point per cube", "keep one point per cube of this size (0: off)")
+        .more().range(0.0, 1e9).units("scene units");
+    b.add(member(&O::pmvs, &PV::cell_size), "pmvs_cell_size", "Patch spacing (PMVS)",
+          "PMVS: one patch per cell of this many pixels in each photo (smaller: denser, slower)")
+        .more().range(1, 8).units("px");
+    b.add(member(&O::pmvs, &PV::window), "pmvs_window", "Patch size (PMVS)", "PMVS: side of the square compared between photos (odd)")
+        .more().range(3, 11).units("px");
+    b.add(member(&O::pmvs, &PV::min_correlation), "pmvs_min_correlation", "Least patch match (PMVS)",
+          "PMVS: a photo counts as seeing a patch when their correlation is at least this")
+        .more().range(0.1, 0.99);
+    b.add(member(&O::pmvs, &PV::rounds), "pmvs_rounds", "Grow and filter rounds (PMVS)", "PMVS: rounds of growing patches into empty cells, then filtering")
+        .more().range(1, 8);
+    b.addChoice(member(&O::pmvs, &PV::seed_order), "pmvs_seed_order", "Seed candidates tried by (PMVS)",
+                "PMVS: depth: along the photo's viewing axis (PMVS); distance: straight-line distance from the camera (the garden paper)",
+                {{"depth", SeedOrder::Depth, "Depth along the view"}, {"distance", SeedOrder::Distance, "Distance from the camera"}})
+        .more();
+    b.add(member(&O::pmvs, &PV::sparse_seeds), "pmvs_sparse_seeds", "Seed from sparse points too (PMVS)",
+          "PMVS: also start patches at the sparse model's points, where few corners are found (weak texture)")
+        .more();
+    b.add(member(&O::pmvs, &PV::normal_correction), "pmvs_normal_correction", "Correct patch normals (PMVS)",
+          "PMVS: tilt each patch to the plane through its neighbours when it matches as well (the garden paper)")
+        .more();
+    b.add(&O::max_cluster_views, "max_cluster_views", "Photos per cluster (PMVS)",
+          "PMVS: split large photo sets into clusters of at most this many photos, densified one by one (0: no split)")
+        .more().range(0, 1000).units("views");
+    b.add(member(&O::patch_match, &PM::seed), "seed", "Random seed", "random seed (same seed, same cloud)").more().range(0, 1000000);
+    b.then([](O& o) {
+      if (o.pmvs.window % 2 == 0) throw Error("dense.pmvs_window", "must be odd (3, 5, 7, 9 or 11)");
+      if (o.max_cluster_views > 0 && o.max_cluster_views < o.fusion.min_views)
+        throw Error("dense.max_cluster_views", "must be 0 or at least dense.min_views (" + std::to_string(o.fusion.min_views) + ")");
+      o.patch_match.sigma_spatial = static_cast<float>(o.patch_match.window_radius);  // the window's size sets the weights' spread
+    });
+    return b;
+  }();
+  return s;
+}
+
 class DenseStage : public Stage {
  public:
-  const StageSchema& schema() const override {
-    static const StageSchema s{
-        "dense",
-        "Dense cloud",
-        {
-            {"method", "Dense method", ParamLevel::Basic, ParamType::Choice, "patchmatch", 0, 0, "",
-             "patchmatch: a depth map per photo, fused (denser, the default); pmvs: patches grown from matched features (PMVS)",
-             {"patchmatch", "pmvs"}, nullptr, nullptr, {"Depth maps (PatchMatch, densest)", "Grown patches (PMVS, quicker)"}},
-            {"max_image_size", "Largest photo size for dense points", ParamLevel::Basic, ParamType::Int, 1600, 200, 8000, "px", "photos are scaled so their long side is at most this for dense matching (larger: more points, slower)", {}, 1000, 2400},
-            {"max_sources", "Photos compared with each photo", ParamLevel::Basic, ParamType::Int, 5, 1, 16, "views", "other photos each depth map is matched against"},
-            {"iterations", "Refinement rounds", ParamLevel::Basic, ParamType::Int, 3, 1, 12, "", "PatchMatch propagation and refinement rounds", {}, 2, 4},
-            {"geometric_iterations", "Rounds checking neighbouring depth maps", ParamLevel::More, ParamType::Int, 1, 0, 5, "", "rounds that also ask the neighbouring depth maps to agree (0: photometric only)", {}, 1, 2},
-            {"window_radius", "Matching window half size", ParamLevel::More, ParamType::Int, 5, 1, 5, "px", "half size of the matching window"},
-            {"window_step", "Matching window sampling step", ParamLevel::More, ParamType::Int, 2, 1, 5, "px", "sample every this many pixels of the window (2: four times faster than 1)"},
-            {"max_cost", "Largest matching cost kept", ParamLevel::More, ParamType::Float, 0.5, 0.05, 1.5, "", "depths whose matching cost (1 - correlation) stays above this are dropped"},
-            {"min_views", "Photos that must agree on a point", ParamLevel::Basic, ParamType::Int, 3, 2, 20, "views", "a point is kept when at least this many depth maps agree on it"},
-            {"max_depth_error", "Largest depth disagreement", ParamLevel::More, ParamType::Float, 0.01, 0.0005, 0.2, "", "depths agree when they differ by less than this share"},
-            {"max_normal_deg", "Largest normal disagreement", ParamLevel::More, ParamType::Float, 10.0, 1.0, 90.0, "deg", "normals agree when they differ by less than this angle"},
-            {"max_reproj_px", "Largest reprojection disagreement", ParamLevel::More, ParamType::Float, 2.0, 0.25, 10.0, "px", "a point agrees when it reprojects within this distance"},
-            {"outlier_std", "Drop stray points", ParamLevel::More, ParamType::Float, 0.0, 0.0, 10.0, "std", "drop points far from their neighbours (by this many standard deviations; 0: off)"},
-            {"voxel_size", "Thin the cloud to one point per cube", ParamLevel::More, ParamType::Float, 0.0, 0.0, 1e9, "scene units", "keep one point per cube of this size (0: off)"},
-            {"pmvs_cell_size", "Patch spacing (PMVS)", ParamLevel::More, ParamType::Int, 2, 1, 8, "px", "PMVS: one patch per cell of this many pixels in each photo (smaller: denser, slower)"},
-            {"pmvs_window", "Patch size (PMVS)", ParamLevel::More, ParamType::Int, 7, 3, 11, "px", "PMVS: side of the square compared between photos (odd)"},
-            {"pmvs_min_correlation", "Least patch match (PMVS)", ParamLevel::More, ParamType::Float, 0.7, 0.1, 0.99, "",
-             "PMVS: a photo counts as seeing a patch when their correlation is at least this"},
-            {"pmvs_rounds", "Grow and filter rounds (PMVS)", ParamLevel::More, ParamType::Int, 3, 1, 8, "", "PMVS: rounds of growing patches into empty cells, then filtering"},
-            {"pmvs_seed_order", "Seed candidates tried by (PMVS)", ParamLevel::More, ParamType::Choice, "depth", 0, 0, "",
-             "PMVS: depth: along the photo's viewing axis (PMVS); distance: straight-line distance from the camera (the garden paper)",
-             {"depth", "distance"}, nullptr, nullptr, {"Depth along the view", "Distance from the camera"}},
-            {"pmvs_sparse_seeds", "Seed from sparse points too (PMVS)", ParamLevel::More, ParamType::Bool, false, {}, {}, "",
-             "PMVS: also start patches at the sparse model's points, where few corners are found (weak texture)"},
-            {"pmvs_normal_correction", "Correct patch normals (PMVS)", ParamLevel::More, ParamType::Bool, true, {}, {}, "",
-             "PMVS: tilt each patch to the plane through its neighbours when it matches as well (the garden paper)"},
-            {"max_cluster_views", "Photos per cluster (PMVS)", ParamLevel::More, ParamType::Int, 0, 0, 1000, "views",
-             "PMVS: split large photo sets into clusters of at most this many photos, densified one by one (0: no split)"},
-            {"seed", "Random seed", ParamLevel::More, ParamType::Int, 1, 0, 1000000, "", "random seed (same seed, same cloud)"},
-        }};
-    return s;
-  }
+  const StageSchema& schema() const override { return bound().schema(); }
 
   bool appliesTo(const Project& project) const override { return !project.isStereo(); }
 
@@ -70,7 +110,7 @@ class DenseStage : public Stage {
   // patches. From the dense workspace's files only.
   void runTask(const Project& project, const TaskPlan& plan, size_t index, const Progress& progress) const override {
     const nlohmann::json& params = plan.data.at("params");
-    const DenseOptions o = options(params);
+    const DenseOptions o = bound().read(params);
     const DepthMapContext context = loadDepthMapContext(project.denseDir());
     const nlohmann::json& work = plan.data.at("work");
     const size_t per = plan.data.at("per_task").get<size_t>(), items = plan.data.at("items").get<size_t>();
@@ -87,7 +127,7 @@ class DenseStage : public Stage {
   }
 
   nlohmann::json run(Project& project, const nlohmann::json& params, const Progress& progress) const override {
-    DenseOptions o = options(params);
+    DenseOptions o = bound().read(params);
     // The depth maps (PMVS clusters) as tasks on the project's executor: this computer, or a
     // cluster's job arrays (the photometric phase, the geometric one queued to start when it is
     // done, and the fusion, a whole-node job queued behind that).
@@ -151,38 +191,6 @@ class DenseStage : public Stage {
     for (size_t k = first; k < last; ++k)
       if (!done(k))
         compute(k, progress.sub(static_cast<double>(k - first) / (last - first), static_cast<double>(k + 1 - first) / (last - first)));
-  }
-
-  static DenseOptions options(const nlohmann::json& params) {
-    DenseOptions o;
-    o.method = params.at("method").get<std::string>() == "pmvs" ? DenseMethod::Pmvs : DenseMethod::PatchMatch;
-    o.pmvs.cell_size = params.at("pmvs_cell_size").get<int>();
-    o.pmvs.window = params.at("pmvs_window").get<int>();
-    if (o.pmvs.window % 2 == 0) throw Error("dense.pmvs_window", "must be odd (3, 5, 7, 9 or 11)");
-    o.pmvs.min_correlation = params.at("pmvs_min_correlation").get<float>();
-    o.pmvs.rounds = params.at("pmvs_rounds").get<int>();
-    o.pmvs.seed_order = params.at("pmvs_seed_order").get<std::string>() == "distance" ? SeedOrder::Distance : SeedOrder::Depth;
-    o.pmvs.sparse_seeds = params.at("pmvs_sparse_seeds").get<bool>();
-    o.pmvs.normal_correction = params.at("pmvs_normal_correction").get<bool>();
-    o.max_cluster_views = params.at("max_cluster_views").get<int>();
-    if (o.max_cluster_views > 0 && o.max_cluster_views < params.at("min_views").get<int>())
-      throw Error("dense.max_cluster_views", "must be 0 or at least dense.min_views (" + std::to_string(params.at("min_views").get<int>()) + ")");
-    o.max_image_size = params.at("max_image_size").get<int>();
-    o.views.max_sources = params.at("max_sources").get<int>();
-    o.patch_match.iterations = params.at("iterations").get<int>();
-    o.geometric_iterations = params.at("geometric_iterations").get<int>();
-    o.patch_match.window_radius = params.at("window_radius").get<int>();
-    o.patch_match.window_step = params.at("window_step").get<int>();
-    o.patch_match.sigma_spatial = static_cast<float>(o.patch_match.window_radius);
-    o.patch_match.max_cost = params.at("max_cost").get<float>();
-    o.patch_match.seed = params.at("seed").get<unsigned>();
-    o.fusion.min_views = params.at("min_views").get<int>();
-    o.fusion.max_depth_error = params.at("max_depth_error").get<double>();
-    o.fusion.max_normal_deg = params.at("max_normal_deg").get<double>();
-    o.fusion.max_reproj_px = params.at("max_reproj_px").get<double>();
-    o.outlier_std = params.at("outlier_std").get<double>();
-    o.voxel_size = params.at("voxel_size").get<double>();
-    return o;
   }
 };
 

@@ -9,29 +9,53 @@
 #include "io/model_io.h"
 #include "io/ply_cloud.h"
 #include "io/ply_mesh.h"
+#include "pipeline/param_binding.h"
 #include "pipeline/stage.h"
 
 namespace parallax {
 
 namespace {
 
+// The stage's parameters (pipeline/param_binding.h): a flag per format, then what goes with them.
+struct ExportParams {
+  bool ply = true, obj = true, glb = true, stl = false, fbx = false;
+  bool clouds = true;
+  bool recentre = false;
+
+  // Whether a format of meshExportFormats() was asked for.
+  bool wants(const std::string& format) const {
+    if (format == "ply") return ply;
+    if (format == "obj") return obj;
+    if (format == "glb") return glb;
+    if (format == "stl") return stl;
+    if (format == "fbx") return fbx;
+    throw Error("export." + format, "is no format this stage knows");
+  }
+};
+
+const BoundSchema<ExportParams>& bound() {
+  static const BoundSchema<ExportParams> s = [] {
+    using P = ExportParams;
+    BoundSchema<P> b("export", "Export");
+    b.add(&P::ply, "ply", "PLY (MeshLab, CloudCompare)", "PLY with vertex colours (MeshLab, CloudCompare, Blender)");
+    b.add(&P::obj, "obj", "OBJ with textures (MeshLab, Blender)", "OBJ + MTL + PNG textures (MeshLab, Blender, most 3D programs)");
+    b.add(&P::glb, "glb", "GLB, glTF binary (Blender, web)", "glTF binary with the textures inside (Blender, web viewers)");
+    b.add(&P::stl, "stl", "STL shape only (3D printing)", "STL, shape only (3D printing)");
+    b.add(&P::fbx, "fbx", "FBX (game engines)", "FBX (game engines)");
+    b.add(&P::clouds, "clouds", "Clouds Blender shows in colour",
+          "also write the sparse and dense clouds as tiny coloured triangles, which Blender shows in colour")
+        .more();
+    b.add(&P::recentre, "recentre", "Move the model to the origin",
+          "move the model's centre to the origin (large scenes; the offset is saved in offset.json)")
+        .more();
+    return b;
+  }();
+  return s;
+}
+
 class ExportStage : public Stage {
  public:
-  const StageSchema& schema() const override {
-    static const StageSchema s{
-        "export",
-        "Export",
-        {
-            {"ply", "PLY (MeshLab, CloudCompare)", ParamLevel::Basic, ParamType::Bool, true, {}, {}, "", "PLY with vertex colours (MeshLab, CloudCompare, Blender)"},
-            {"obj", "OBJ with textures (MeshLab, Blender)", ParamLevel::Basic, ParamType::Bool, true, {}, {}, "", "OBJ + MTL + PNG textures (MeshLab, Blender, most 3D programs)"},
-            {"glb", "GLB, glTF binary (Blender, web)", ParamLevel::Basic, ParamType::Bool, true, {}, {}, "", "glTF binary with the textures inside (Blender, web viewers)"},
-            {"stl", "STL shape only (3D printing)", ParamLevel::Basic, ParamType::Bool, false, {}, {}, "", "STL, shape only (3D printing)"},
-            {"fbx", "FBX (game engines)", ParamLevel::Basic, ParamType::Bool, false, {}, {}, "", "FBX (game engines)"},
-            {"clouds", "Clouds Blender shows in colour", ParamLevel::More, ParamType::Bool, true, {}, {}, "", "also write the sparse and dense clouds as tiny coloured triangles, which Blender shows in colour"},
-            {"recentre", "Move the model to the origin", ParamLevel::More, ParamType::Bool, false, {}, {}, "", "move the model's centre to the origin (large scenes; the offset is saved in offset.json)"},
-        }};
-    return s;
-  }
+  const StageSchema& schema() const override { return bound().schema(); }
 
   std::vector<std::filesystem::path> outputs(const Project& project) const override {
     return {project.exportDir() / "summary.json"};
@@ -44,8 +68,9 @@ class ExportStage : public Stage {
     const TriangleMesh mesh = readMeshPly(in);
     std::vector<std::filesystem::path> pages;
     for (const auto& p : mesh.pages) pages.push_back(project.textureDir() / p);
+    const ExportParams e = bound().read(params);
     Eigen::Vector3d offset = Eigen::Vector3d::Zero();
-    if (params.at("recentre").get<bool>()) {
+    if (e.recentre) {
       for (const auto& v : mesh.vertices) offset += v.cast<double>();
       offset /= double(std::max<size_t>(1, mesh.vertices.size()));
     }
@@ -56,12 +81,12 @@ class ExportStage : public Stage {
     const auto& formats = meshExportFormats();
     for (size_t i = 0; i < formats.size(); ++i) {
       progress.check();
-      if (!params.at(formats[i]).get<bool>()) continue;
+      if (!e.wants(formats[i])) continue;
       progress.report(double(i) / formats.size(), "writing " + formats[i]);
       const ExportedFile f = exportMesh(mesh, pages, formats[i], staged / ("model." + formats[i]), offset);
       files.push_back({{"format", f.format}, {"file", f.path.filename().string()}, {"vertices", f.vertices}, {"faces", f.faces}});
     }
-    if (params.at("clouds").get<bool>()) {
+    if (e.clouds) {
       // Blender 3.4 drops the colours of point-only PLY files; as small triangles they stay.
       const auto write_cloud = [&](const PointCloud& cloud, const std::string& name) {
         if (cloud.size() == 0) return;
@@ -81,13 +106,13 @@ class ExportStage : public Stage {
         write_cloud(c, "sparse_cloud_blender.ply");
       }
     }
-    if (params.at("obj").get<bool>() || params.at("fbx").get<bool>())
+    if (e.obj || e.fbx)
       for (size_t p = 0; p < pages.size(); ++p) std::filesystem::copy_file(pages[p], staged / mesh.pages[p]);
     const nlohmann::json summary{{"files", files},
                                  {"offset", {offset.x(), offset.y(), offset.z()}},
                                  {"units", "scene units of the reconstruction (metres when the cameras were given in metres)"},
                                  {"axes", "as the reconstruction: no axis is swapped"}};
-    if (params.at("recentre").get<bool>())
+    if (e.recentre)
       writeTextAtomic(staged / "offset.json", nlohmann::json{{"offset", summary["offset"]}, {"meaning", "original = exported + offset"}}.dump(2) + "\n");
     writeTextAtomic(staged / "summary.json", summary.dump(2) + "\n");
     swapInDirectory(staged, project.exportDir());

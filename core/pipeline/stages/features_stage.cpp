@@ -12,6 +12,7 @@
 #include "io/database.h"
 #include "io/image_metadata.h"
 #include "io/photo_handoff.h"
+#include "pipeline/param_binding.h"
 #include "pipeline/stage.h"
 #include "pipeline/task_record.h"
 #include "sfm/colorize.h"
@@ -20,29 +21,40 @@ namespace parallax {
 
 namespace {
 
+// The stage's parameters, bound to the options they fill (pipeline/param_binding.h).
+const BoundSchema<FeatureOptions>& bound() {
+  static const BoundSchema<FeatureOptions> s = [] {
+    using O = FeatureOptions;
+    BoundSchema<O> b("features", "Detect features");
+    b.addChoice(&O::type, "type", "Feature detector", "detector: sift, asift (affine-simulated SIFT, for strong viewpoint changes) or akaze",
+                {{"sift", FeatureType::Sift, "SIFT (the usual choice)"},
+                 {"asift", FeatureType::Asift, "ASIFT (strong changes of viewpoint)"},
+                 {"akaze", FeatureType::Akaze, "AKAZE (fast)"}});
+    b.add(&O::max_features, "max_features", "Most features per photo", "most features kept per image (strongest first)")
+        .range(100, 100000).units("features").presets(4000, 16000);
+    b.add(&O::max_image_size, "max_image_size", "Largest photo size for features",
+          "images with a longer side are downscaled for detection (memory grows with its square)")
+        .range(200, 20000).units("px").presets(1400, 3200);
+    b.add(&O::root_sift, "root_sift", "RootSIFT descriptors", "RootSIFT descriptors (Hellinger kernel), better matching").more();
+    b.add(&O::contrast_threshold, "contrast_threshold", "Weakest contrast kept", "SIFT contrast threshold: lower finds more features in flat images")
+        .more().range(0.001, 0.2);
+    b.add(&O::normalize_contrast, "normalize_contrast", "Even out dark or hazy photos",
+          "stretch each photo's brightness range before detection (dark or hazy photos)")
+        .more();
+    return b;
+  }();
+  return s;
+}
+
 class FeaturesStage : public Stage {
  public:
   bool writesDatabase() const override { return true; }
-  const StageSchema& schema() const override {
-    static const StageSchema s{
-        "features",
-        "Detect features",
-        {
-            {"type", "Feature detector", ParamLevel::Basic, ParamType::Choice, "sift", 0, 0, "", "detector: sift, asift (affine-simulated SIFT, for strong viewpoint changes) or akaze",
-             {"sift", "asift", "akaze"}, nullptr, nullptr, {"SIFT (the usual choice)", "ASIFT (strong changes of viewpoint)", "AKAZE (fast)"}},
-            {"max_features", "Most features per photo", ParamLevel::Basic, ParamType::Int, 8000, 100, 100000, "features", "most features kept per image (strongest first)", {}, 4000, 16000},
-            {"max_image_size", "Largest photo size for features", ParamLevel::Basic, ParamType::Int, 1800, 200, 20000, "px", "images with a longer side are downscaled for detection (memory grows with its square)", {}, 1400, 3200},
-            {"root_sift", "RootSIFT descriptors", ParamLevel::More, ParamType::Bool, true, 0, 0, "", "RootSIFT descriptors (Hellinger kernel), better matching"},
-            {"contrast_threshold", "Weakest contrast kept", ParamLevel::More, ParamType::Float, 0.02, 0.001, 0.2, "", "SIFT contrast threshold: lower finds more features in flat images"},
-            {"normalize_contrast", "Even out dark or hazy photos", ParamLevel::More, ParamType::Bool, true, 0, 0, "", "stretch each photo's brightness range before detection (dark or hazy photos)"},
-        }};
-    return s;
-  }
+  const StageSchema& schema() const override { return bound().schema(); }
 
   // Task i: the features of its block of photos, into a database file of its own.
   void runTask(const Project& project, const TaskPlan& plan, size_t index, const Progress& progress) const override {
     const nlohmann::json& d = plan.data;
-    const FeatureOptions opt = options(d.at("params"));
+    const FeatureOptions opt = bound().read(d.at("params"));
     const size_t per = d.at("per_task").get<size_t>();
     const auto& images = d.at("images");
     writeDatabaseAtomic(taskOutput(project, "features", index, ".db"), [&](Database& tdb) {
@@ -128,17 +140,6 @@ class FeaturesStage : public Stage {
             {"merge_seconds", merge.seconds()}};
   }
 
- private:
-  static FeatureOptions options(const nlohmann::json& params) {
-    FeatureOptions opt;
-    opt.type = featureTypeFromName(params.at("type").get<std::string>());
-    opt.max_features = params.at("max_features").get<int>();
-    opt.max_image_size = params.at("max_image_size").get<int>();
-    opt.root_sift = params.at("root_sift").get<bool>();
-    opt.contrast_threshold = params.at("contrast_threshold").get<double>();
-    opt.normalize_contrast = params.at("normalize_contrast").get<bool>();
-    return opt;
-  }
 };
 
 }  // namespace

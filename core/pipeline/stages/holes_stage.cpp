@@ -10,27 +10,41 @@
 #include "mesh/holes.h"
 #include "mesh/mesh_cleanup.h"
 #include "pipeline/hole_edits.h"
+#include "pipeline/param_binding.h"
 #include "pipeline/stage.h"
 
 namespace parallax {
 
 namespace {
 
+// The stage's parameters, bound to the options they fill (pipeline/param_binding.h).
+struct HolesParams {
+  bool auto_fill = true;
+  double max_auto_size = 0.1;  // share of the model's size (its bounding box diagonal)
+  FillOptions fill;
+};
+
+const BoundSchema<HolesParams>& bound() {
+  static const BoundSchema<HolesParams> s = [] {
+    using P = HolesParams;
+    BoundSchema<P> b("holes", "Holes");
+    b.add(&P::auto_fill, "auto_fill", "Fill small holes automatically", "fill small holes automatically");
+    b.add(&P::max_auto_size, "max_auto_size", "Largest hole filled automatically",
+          "holes whose rim is shorter than this share of the model's size are filled automatically")
+        .range(0.0, 10.0).units("share");
+    b.add(member(&P::fill, &FillOptions::refine), "refine", "Match the surrounding triangle size", "give the patch as many triangles as the surface around it")
+        .more();
+    b.add(member(&P::fill, &FillOptions::fair), "fair", "Blend the patch into the surface", "bend the patch so it continues the surface smoothly").more();
+    b.add(member(&P::fill, &FillOptions::max_edges), "max_edges", "Largest rim ever filled", "never fill a hole whose rim has more edges than this")
+        .more().range(3, 1000000).units("edges");
+    return b;
+  }();
+  return s;
+}
+
 class HolesStage : public Stage {
  public:
-  const StageSchema& schema() const override {
-    static const StageSchema s{
-        "holes",
-        "Holes",
-        {
-            {"auto_fill", "Fill small holes automatically", ParamLevel::Basic, ParamType::Bool, true, {}, {}, "", "fill small holes automatically"},
-            {"max_auto_size", "Largest hole filled automatically", ParamLevel::Basic, ParamType::Float, 0.1, 0.0, 10.0, "share", "holes whose rim is shorter than this share of the model's size are filled automatically"},
-            {"refine", "Match the surrounding triangle size", ParamLevel::More, ParamType::Bool, true, {}, {}, "", "give the patch as many triangles as the surface around it"},
-            {"fair", "Blend the patch into the surface", ParamLevel::More, ParamType::Bool, true, {}, {}, "", "bend the patch so it continues the surface smoothly"},
-            {"max_edges", "Largest rim ever filled", ParamLevel::More, ParamType::Int, 5000, 3, 1000000, "edges", "never fill a hole whose rim has more edges than this"},
-        }};
-    return s;
-  }
+  const StageSchema& schema() const override { return bound().schema(); }
 
   std::string externalFingerprint(const Project& project, const nlohmann::json&) const override { return holeEditsFingerprint(project); }
 
@@ -77,15 +91,13 @@ nlohmann::json processHoles(TriangleMesh mesh, const std::vector<HoleEdit>& edit
   Eigen::Vector3f lo = mesh.vertices[0], hi = mesh.vertices[0];
   for (const auto& v : mesh.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
   const double size = (hi - lo).norm();
-  FillOptions fo;
-  fo.refine = params.at("refine").get<bool>();
-  fo.fair = params.at("fair").get<bool>();
-  fo.max_edges = params.at("max_edges").get<size_t>();
+  const HolesParams p = bound().read(params);
+  const FillOptions& fo = p.fill;
   std::vector<int> ids;
   std::set<int> automatic, manual;
-  if (params.at("auto_fill").get<bool>())
+  if (p.auto_fill)
     for (const auto& h : holes)
-      if (h.perimeter <= params.at("max_auto_size").get<double>() * size && h.edges() <= fo.max_edges)
+      if (h.perimeter <= p.max_auto_size * size && h.edges() <= fo.max_edges)
         ids.push_back(h.id), automatic.insert(h.id);
   for (const auto& e : edits)
     if (!automatic.count(e.hole) && manual.insert(e.hole).second) ids.push_back(e.hole);

@@ -13,6 +13,7 @@
 #include "io/database.h"
 #include "io/image_metadata.h"
 #include "io/photo_handoff.h"
+#include "pipeline/param_binding.h"
 #include "pipeline/stage.h"
 
 namespace parallax {
@@ -21,12 +22,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The photos of the image folder, sorted; with camera_mode per-folder also those in its subfolders
-// (hidden folders, the project's own folder and links to folders are not entered: no loops).
-// Entries that cannot be read are said by name (unless quiet) and skipped.
-std::vector<fs::path> listPhotos(const Project& project, const nlohmann::json& params, bool quiet) {
+// The photos of the image folder, sorted; with recurse (camera_mode per-folder) also those in its
+// subfolders (hidden folders, the project's own folder and links to folders are not entered: no
+// loops). Entries that cannot be read are said by name (unless quiet) and skipped.
+std::vector<fs::path> listPhotos(const Project& project, bool recurse, bool quiet) {
   const fs::path dir = project.imageDir();
-  const bool recurse = params.value("camera_mode", std::string()) == "per-folder";
   std::error_code ec;
   const fs::path project_dir = fs::weakly_canonical(project.dir(), ec);
   std::vector<fs::path> files;
@@ -65,33 +65,46 @@ std::vector<fs::path> listPhotos(const Project& project, const nlohmann::json& p
   return files;
 }
 
+// The stage's parameters (pipeline/param_binding.h).
+struct ImportParams {
+  std::string camera_mode = "per-model";
+  double default_focal_factor = 1.2;  // times the long image side, for photos without an EXIF focal length
+};
+
+const BoundSchema<ImportParams>& bound() {
+  static const BoundSchema<ImportParams> s = [] {
+    using P = ImportParams;
+    BoundSchema<P> b("import", "Import photos");
+    b.addTextChoice(&P::camera_mode, "camera_mode", "Which photos share a camera",
+                    "per-model: one camera per EXIF model and image size; single: all images share one camera; "
+                    "per-image: every photo its own focal length and distortion (zoom lenses, mixed phones); "
+                    "per-folder: one camera per subfolder of the photo folder (one folder per camera or zoom setting), "
+                    "photos in subfolders included",
+                    {{"per-model", "One per camera model"},
+                     {"single", "All photos one camera"},
+                     {"per-image", "One per photo (zoom lens)"},
+                     {"per-folder", "One per subfolder"}});
+    b.add(&P::default_focal_factor, "default_focal_factor", "Focal length guess without EXIF",
+          "focal length guess, as a multiple of the long image side, for images without EXIF focal length")
+        .more().range(0.3, 5.0).units("x max(w,h)");
+    return b;
+  }();
+  return s;
+}
+
 class ImportStage : public Stage {
  public:
   bool writesDatabase() const override { return true; }
-  const StageSchema& schema() const override {
-    static const StageSchema s{
-        "import",
-        "Import photos",
-        {
-            {"camera_mode", "Which photos share a camera", ParamLevel::Basic, ParamType::Choice, "per-model", 0, 0, "",
-             "per-model: one camera per EXIF model and image size; single: all images share one camera; "
-             "per-image: every photo its own focal length and distortion (zoom lenses, mixed phones); "
-             "per-folder: one camera per subfolder of the photo folder (one folder per camera or zoom setting), "
-             "photos in subfolders included",
-             {"per-model", "single", "per-image", "per-folder"}, nullptr, nullptr,
-             {"One per camera model", "All photos one camera", "One per photo (zoom lens)", "One per subfolder"}},
-            {"default_focal_factor", "Focal length guess without EXIF", ParamLevel::More, ParamType::Float, 1.2, 0.3, 5.0, "x max(w,h)",
-             "focal length guess, as a multiple of the long image side, for images without EXIF focal length"},
-        }};
-    return s;
-  }
+  const StageSchema& schema() const override { return bound().schema(); }
 
   std::string externalFingerprint(const Project& project, const nlohmann::json& params) const override {
     // The photo listing with sizes and modification times: new or changed photos re-run import.
     std::string listing = project.imageDir().string();
     std::error_code ec;
     std::vector<std::string> rows;
-    for (const fs::path& f : listPhotos(project, params, /*quiet=*/true)) {
+    // (Fingerprints may be asked of partial parameters: a missing camera_mode lists one folder.)
+    const bool recurse = params.value("camera_mode", std::string()) == "per-folder";
+    for (const fs::path& f : listPhotos(project, recurse, /*quiet=*/true)) {
       rows.push_back(f.lexically_relative(project.imageDir()).generic_string() + ":" + std::to_string(fs::file_size(f, ec)) + ":" +
                      std::to_string(fs::last_write_time(f, ec).time_since_epoch().count()));
     }
@@ -107,7 +120,8 @@ class ImportStage : public Stage {
       if (ec && ec.value() == ELOOP) throw Error(dir.string(), "image folder is a symbolic link that loops back on itself");
       throw Error(dir.string(), "image folder does not exist");
     }
-    std::vector<fs::path> files = listPhotos(project, params, /*quiet=*/false);
+    const ImportParams options = bound().read(params);
+    std::vector<fs::path> files = listPhotos(project, options.camera_mode == "per-folder", /*quiet=*/false);
     if (files.empty()) throw Error(dir.string(), "contains no JPEG, PNG or TIFF images");
 
     std::vector<ProjectImage> images(files.size());
@@ -139,9 +153,9 @@ class ImportStage : public Stage {
       throw Error(dir.string(), "has " + std::to_string(usable) + " usable image(s); at least 2 are needed");
 
     // Cameras: one per (EXIF make+model, size), a single shared one, or one per photo.
-    const std::string camera_mode = params.at("camera_mode").get<std::string>();
+    const std::string& camera_mode = options.camera_mode;
     const bool single = camera_mode == "single", per_image = camera_mode == "per-image", per_folder = camera_mode == "per-folder";
-    const double factor = params.at("default_focal_factor").get<double>();
+    const double factor = options.default_focal_factor;
     std::map<std::string, std::vector<size_t>> groups;
     for (size_t i = 0; i < images.size(); ++i) {
       if (!images[i].usable()) continue;

@@ -13,50 +13,78 @@
 #include "matching/image_retrieval.h"
 #include "matching/pair_selection.h"
 #include "matching/two_view_verifier.h"
+#include "pipeline/param_binding.h"
 #include "pipeline/stage.h"
 
 namespace parallax {
 
 namespace {
 
+// The stage's parameters, bound to the options they fill (pipeline/param_binding.h).
+struct MatchParams {
+  PairMode mode = PairMode::Auto;
+  int exhaustive_up_to = 40;
+  int retrieval_images = 20;
+  int retrieval_neighbours = 3;
+  bool loop_detection = false;
+  int overlap = 10;
+  bool loop = false;
+  MatchOptions match;
+  VerifyOptions verify;
+};
+
+const BoundSchema<MatchParams>& bound() {
+  static const BoundSchema<MatchParams> s = [] {
+    using P = MatchParams;
+    BoundSchema<P> b("match", "Match images");
+    b.addChoice(&P::mode, "mode", "Which photos to compare",
+                "auto: every pair up to 'exhaustive_up_to' photos, retrieval above; exhaustive: every pair; sequential: each image with the next 'overlap' by name; "
+                "retrieval: each image with its most similar ones (a vocabulary tree of its own features)",
+                {{"auto", PairMode::Auto, "Automatic (by photo count)"},
+                 {"exhaustive", PairMode::Exhaustive, "Every pair"},
+                 {"sequential", PairMode::Sequential, "In name order (video, drive)"},
+                 {"retrieval", PairMode::Retrieval, "Most similar photos"}});
+    b.add(&P::exhaustive_up_to, "exhaustive_up_to", "Compare every pair up to",
+          "auto mode: up to this many photos every pair is compared, above it only retrieved ones (every pair grows with the square of the count; measured crossover on the sample: 30 photos 0.9 s vs 1.1 s, 50 photos 2.2 s vs 1.7 s)")
+        .more().range(2, 100000).units("photos");
+    b.add(&P::retrieval_images, "retrieval_images", "Similar photos to compare",
+          "retrieval (and loop detection): how many of the most similar photos each photo is compared with")
+        .more().range(1, 1000).units("images").presets(12, 30);
+    b.add(&P::retrieval_neighbours, "retrieval_neighbours", "Following photos to compare too",
+          "retrieval: also compare each photo with the next ones by name (photos taken one after another overlap)")
+        .more().range(0, 1000).units("images");
+    b.add(&P::loop_detection, "loop_detection", "Find where a sequence returns",
+          "sequential mode: also compare each photo with its most similar ones, to close loops of a video or a drive")
+        .more();
+    b.add(&P::overlap, "overlap", "Following photos to compare", "sequential mode: how many following images to match").range(1, 1000).units("images");
+    b.add(&P::loop, "loop", "Photos go round in a ring", "sequential mode: the sequence is a closed ring (last matches first)");
+    b.add(member(&P::match, &MatchOptions::ratio), "ratio", "Match distinctiveness (ratio test)", "Lowe's ratio test: best / second-best distance")
+        .more().range(0.3, 1.0);
+    b.add(member(&P::match, &MatchOptions::max_distance), "max_distance", "Largest descriptor distance",
+          "largest descriptor distance accepted (unit vectors)")
+        .more().range(0.1, 1.42);
+    b.add(member(&P::match, &MatchOptions::cross_check), "cross_check", "Only mutual best matches", "keep only mutual best matches").more();
+    b.addChoice(member(&P::match, &MatchOptions::search), "nearest_neighbours", "How the closest features are found",
+                "exact: each feature compared with every feature of the other photo; approximate: FLANN's kd-trees, which miss a few % "
+                "of the matches but grow with the feature count instead of its square; auto: approximate only where it is the faster "
+                "(measured: above about 20,000 features a photo on processors without AVX-512 VNNI; never on those with it)",
+                {{"auto", NeighbourSearch::Auto, "Automatic (the faster)"},
+                 {"exact", NeighbourSearch::Exact, "Exact (every feature compared)"},
+                 {"approximate", NeighbourSearch::Approximate, "Approximate (very many features)"}})
+        .more().addedLater();
+    b.add(member(&P::verify, &VerifyOptions::max_error), "max_error", "Largest geometric error", "epipolar / homography error for geometric inliers")
+        .more().range(0.5, 20.0).units("px");
+    b.add(member(&P::verify, &VerifyOptions::min_inliers), "min_inliers", "Fewest matches per photo pair", "pairs with fewer verified matches are discarded")
+        .more().range(8, 1000).units("matches");
+    return b;
+  }();
+  return s;
+}
+
 class MatchStage : public Stage {
  public:
   bool writesDatabase() const override { return true; }
-  const StageSchema& schema() const override {
-    static const StageSchema s{
-        "match",
-        "Match images",
-        {
-            {"mode", "Which photos to compare", ParamLevel::Basic, ParamType::Choice, "auto", 0, 0, "",
-             "auto: every pair up to 'exhaustive_up_to' photos, retrieval above; exhaustive: every pair; sequential: each image with the next 'overlap' by name; "
-             "retrieval: each image with its most similar ones (a vocabulary tree of its own features)",
-             {"auto", "exhaustive", "sequential", "retrieval"}, nullptr, nullptr,
-             {"Automatic (by photo count)", "Every pair", "In name order (video, drive)", "Most similar photos"}},
-            {"exhaustive_up_to", "Compare every pair up to", ParamLevel::More, ParamType::Int, 40, 2, 100000, "photos",
-             "auto mode: up to this many photos every pair is compared, above it only retrieved ones (every pair grows with the square of the count; measured crossover on the sample: 30 photos 0.9 s vs 1.1 s, 50 photos 2.2 s vs 1.7 s)"},
-            {"retrieval_images", "Similar photos to compare", ParamLevel::More, ParamType::Int, 20, 1, 1000, "images",
-             "retrieval (and loop detection): how many of the most similar photos each photo is compared with", {}, 12, 30},
-            {"retrieval_neighbours", "Following photos to compare too", ParamLevel::More, ParamType::Int, 3, 0, 1000, "images",
-             "retrieval: also compare each photo with the next ones by name (photos taken one after another overlap)"},
-            {"loop_detection", "Find where a sequence returns", ParamLevel::More, ParamType::Bool, false, 0, 0, "",
-             "sequential mode: also compare each photo with its most similar ones, to close loops of a video or a drive"},
-            {"overlap", "Following photos to compare", ParamLevel::Basic, ParamType::Int, 10, 1, 1000, "images", "sequential mode: how many following images to match"},
-            {"loop", "Photos go round in a ring", ParamLevel::Basic, ParamType::Bool, false, 0, 0, "", "sequential mode: the sequence is a closed ring (last matches first)"},
-            {"ratio", "Match distinctiveness (ratio test)", ParamLevel::More, ParamType::Float, 0.8, 0.3, 1.0, "", "Lowe's ratio test: best / second-best distance"},
-            {"max_distance", "Largest descriptor distance", ParamLevel::More, ParamType::Float, 0.7, 0.1, 1.42, "", "largest descriptor distance accepted (unit vectors)"},
-            {"cross_check", "Only mutual best matches", ParamLevel::More, ParamType::Bool, true, 0, 0, "", "keep only mutual best matches"},
-            {"nearest_neighbours", "How the closest features are found", ParamLevel::More, ParamType::Choice, "auto", 0, 0, "",
-             "exact: each feature compared with every feature of the other photo; approximate: FLANN's kd-trees, which miss a few % "
-             "of the matches but grow with the feature count instead of its square; auto: approximate only where it is the faster "
-             "(measured: above about 20,000 features a photo on processors without AVX-512 VNNI; never on those with it)",
-             {"auto", "exact", "approximate"}, nullptr, nullptr,
-             {"Automatic (the faster)", "Exact (every feature compared)", "Approximate (very many features)"},
-             /*added_later=*/true},
-            {"max_error", "Largest geometric error", ParamLevel::More, ParamType::Float, 4.0, 0.5, 20.0, "px", "epipolar / homography error for geometric inliers"},
-            {"min_inliers", "Fewest matches per photo pair", ParamLevel::More, ParamType::Int, 15, 8, 1000, "matches", "pairs with fewer verified matches are discarded"},
-        }};
-    return s;
-  }
+  const StageSchema& schema() const override { return bound().schema(); }
 
   // Task t: matches and verified geometries of its block of pairs, into a database file of its own.
   void runTask(const Project& project, const TaskPlan& plan, size_t t, const Progress& progress) const override {
@@ -88,9 +116,10 @@ class MatchStage : public Stage {
     std::vector<DbImage> images = db.readImages();
     std::sort(images.begin(), images.end(), [](const DbImage& a, const DbImage& b) { return a.name < b.name; });
     const int n = static_cast<int>(images.size());
-    PairMode mode = pairModeFromName(params.at("mode").get<std::string>());
-    if (mode == PairMode::Auto) mode = n <= params.at("exhaustive_up_to").get<int>() ? PairMode::Exhaustive : PairMode::Retrieval;
-    const bool loops = mode == PairMode::Sequential && params.at("loop_detection").get<bool>();
+    const MatchParams p = bound().read(params);
+    PairMode mode = p.mode;
+    if (mode == PairMode::Auto) mode = n <= p.exhaustive_up_to ? PairMode::Exhaustive : PairMode::Retrieval;
+    const bool loops = mode == PairMode::Sequential && p.loop_detection;
     // A video or a drive with frames missing: sequential matching then bridges each gap with fewer
     // overlapping frames than asked; say where.
     nlohmann::json gaps = nlohmann::json::array();
@@ -120,14 +149,14 @@ class MatchStage : public Stage {
     if (mode == PairMode::Retrieval || loops) {
       progress.report(0.0, "finding similar photos");
       RetrievalOptions ro;
-      ro.images = params.at("retrieval_images").get<int>();
-      ro.neighbours = mode == PairMode::Retrieval ? params.at("retrieval_neighbours").get<int>() : params.at("overlap").get<int>();
-      ro.wrap = params.at("loop").get<bool>();
+      ro.images = p.retrieval_images;
+      ro.neighbours = mode == PairMode::Retrieval ? p.retrieval_neighbours : p.overlap;
+      ro.wrap = p.loop;
       std::vector<DescriptorMatrix> unit(n);
       for (int i = 0; i < n; ++i) unit[i] = byteMatchingAvailable() ? toUnitFloat(desc[i].bytes) : desc[i].unit;
       pairs = retrievalPairs(unit, ro);
     } else {
-      pairs = selectPairs(n, mode, params.at("overlap").get<int>(), params.at("loop").get<bool>());
+      pairs = selectPairs(n, mode, p.overlap, p.loop);
     }
     const std::string mode_used = std::string(pairModeName(mode)) + (loops ? " + loop detection" : "");
 
@@ -197,15 +226,9 @@ class MatchStage : public Stage {
   };
 
   static void matchBlock(const Project& project, const TaskPlan& plan, size_t t, const MatchInputs& in, const Progress& progress) {
-    const nlohmann::json& params = plan.data.at("params");
-    MatchOptions mo;
-    mo.ratio = params.at("ratio").get<double>();
-    mo.max_distance = params.at("max_distance").get<double>();
-    mo.cross_check = params.at("cross_check").get<bool>();
-    mo.search = neighbourSearchFromName(params.at("nearest_neighbours").get<std::string>());
-    VerifyOptions vo;
-    vo.max_error = params.at("max_error").get<double>();
-    vo.min_inliers = params.at("min_inliers").get<int>();
+    const MatchParams p = bound().read(plan.data.at("params"));
+    const MatchOptions& mo = p.match;
+    const VerifyOptions& vo = p.verify;
     const auto& pairs = plan.data.at("pairs");
     const size_t per = plan.data.at("per_task").get<size_t>();
     writeDatabaseAtomic(taskOutput(project, "match", t, ".db"), [&](Database& tdb) {

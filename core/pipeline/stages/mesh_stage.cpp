@@ -11,30 +11,55 @@
 #include "io/ply_mesh.h"
 #include "mesh/mesh_cleanup.h"
 #include "mesh/poisson.h"
+#include "pipeline/param_binding.h"
 #include "pipeline/stage.h"
 
 namespace parallax {
 
 namespace {
 
+// The stage's parameters, bound to the options they fill (pipeline/param_binding.h).
+struct MeshParams {
+  PoissonOptions poisson;
+  CleanupOptions cleanup;
+};
+
+const BoundSchema<MeshParams>& bound() {
+  static const BoundSchema<MeshParams> s = [] {
+    using P = MeshParams;
+    using PO = PoissonOptions;
+    using C = CleanupOptions;
+    BoundSchema<P> b("mesh", "Mesh");
+    b.add(member(&P::poisson, &PO::depth), "depth", "Surface detail",
+          "detail of the surface: each level halves the smallest cell (10: about 1/1000 of the scene)")
+        .range(5, 13).units("levels").presets(9, 11);
+    b.add(member(&P::poisson, &PO::scale), "scale", "Room around the cloud", "room around the cloud for the solver (box = cloud box times this)")
+        .more().range(1.0, 2.0);
+    b.add(member(&P::poisson, &PO::linear_fit), "linear_fit", "Smoother vertex placement",
+          "place surface vertices by linear interpolation (smoother on clean clouds)")
+        .more();
+    b.add(member(&P::poisson, &PO::trim_density), "trim_density", "Trim weakly supported surface",
+          "drop the least supported share of the surface (where few points were)")
+        .more().range(0.0, 0.5).units("share");
+    b.add(member(&P::poisson, &PO::trim_distance), "trim_distance", "Trim surface far from the points",
+          "drop surface farther than this from every point (no bubbles where no camera saw; 0: off)")
+        .range(0.0, 100.0).units("cells");
+    b.add(member(&P::cleanup, &C::min_component_share), "min_component_share", "Drop loose pieces smaller than",
+          "drop loose pieces smaller than this share of the largest piece")
+        .range(0.0, 1.0).units("share");
+    b.add(member(&P::cleanup, &C::target_faces), "target_faces", "Most triangles", "simplify to at most this many triangles (0: keep all)")
+        .range(0, 100000000).units("faces");
+    b.add(member(&P::cleanup, &C::smooth_iterations), "smooth_iterations", "Smoothing rounds",
+          "light smoothing that does not shrink the surface (0: none)")
+        .range(0, 50).units("rounds");
+    return b;
+  }();
+  return s;
+}
+
 class MeshStage : public Stage {
  public:
-  const StageSchema& schema() const override {
-    static const StageSchema s{
-        "mesh",
-        "Mesh",
-        {
-            {"depth", "Surface detail", ParamLevel::Basic, ParamType::Int, 10, 5, 13, "levels", "detail of the surface: each level halves the smallest cell (10: about 1/1000 of the scene)", {}, 9, 11},
-            {"scale", "Room around the cloud", ParamLevel::More, ParamType::Float, 1.1, 1.0, 2.0, "", "room around the cloud for the solver (box = cloud box times this)"},
-            {"linear_fit", "Smoother vertex placement", ParamLevel::More, ParamType::Bool, false, {}, {}, "", "place surface vertices by linear interpolation (smoother on clean clouds)"},
-            {"trim_density", "Trim weakly supported surface", ParamLevel::More, ParamType::Float, 0.02, 0.0, 0.5, "share", "drop the least supported share of the surface (where few points were)"},
-            {"trim_distance", "Trim surface far from the points", ParamLevel::Basic, ParamType::Float, 2.0, 0.0, 100.0, "cells", "drop surface farther than this from every point (no bubbles where no camera saw; 0: off)"},
-            {"min_component_share", "Drop loose pieces smaller than", ParamLevel::Basic, ParamType::Float, 0.01, 0.0, 1.0, "share", "drop loose pieces smaller than this share of the largest piece"},
-            {"target_faces", "Most triangles", ParamLevel::Basic, ParamType::Int, 0, 0, 100000000, "faces", "simplify to at most this many triangles (0: keep all)"},
-            {"smooth_iterations", "Smoothing rounds", ParamLevel::Basic, ParamType::Int, 0, 0, 50, "rounds", "light smoothing that does not shrink the surface (0: none)"},
-        }};
-    return s;
-  }
+  const StageSchema& schema() const override { return bound().schema(); }
 
   std::vector<std::filesystem::path> outputs(const Project& project) const override {
     return {project.meshDir() / "mesh.ply"};
@@ -82,21 +107,13 @@ class MeshStage : public Stage {
   static nlohmann::json meshCloud(PointCloud& cloud, const std::vector<Eigen::Vector3d>& centres,
                                   const std::vector<Eigen::Vector3d>& axes, const nlohmann::json& params,
                                   const std::filesystem::path& out, const Progress& progress) {
-    PoissonOptions po;
-    po.depth = params.at("depth").get<int>();
-    po.scale = params.at("scale").get<double>();
-    po.linear_fit = params.at("linear_fit").get<bool>();
-    po.trim_density = params.at("trim_density").get<double>();
-    po.trim_distance = params.at("trim_distance").get<double>();
+    const MeshParams p = bound().read(params);
+    const PoissonOptions& po = p.poisson;
     PoissonReport pr;
     ensureNormals(cloud, centres, axes, po.normal_neighbours, pr);
     TriangleMesh mesh = poissonReconstruct(cloud, po, progress.sub(0.0, 0.8), pr);
-    CleanupOptions co;
-    co.min_component_share = params.at("min_component_share").get<double>();
-    co.target_faces = params.at("target_faces").get<size_t>();
-    co.smooth_iterations = params.at("smooth_iterations").get<int>();
     CleanupReport cr;
-    cleanMesh(mesh, co, progress.sub(0.8, 0.97), cr);
+    cleanMesh(mesh, p.cleanup, progress.sub(0.8, 0.97), cr);
     if (mesh.faces.empty()) throw Error("mesh", "nothing is left after trimming (lower mesh.trim_distance or mesh.trim_density)");
     const MeshTopology t = analyseTopology(mesh);
     ensureWritableDir(out.parent_path());

@@ -11,6 +11,7 @@
 #include "io/database.h"
 #include "io/known_cameras.h"
 #include "io/model_io.h"
+#include "pipeline/param_binding.h"
 #include "pipeline/stage.h"
 #include "sfm/colorize.h"
 #include "sfm/incremental_mapper.h"
@@ -40,34 +41,60 @@ void writeModel(const Reconstruction& rec, const fs::path& dir) {
   writePointsPly(rec, dir / "sparse.ply");
 }
 
+// The stage's parameters, bound to the options they fill (pipeline/param_binding.h).
+enum class MapperKind { Incremental, Global };
+struct SfmParams {
+  MapperKind mapper = MapperKind::Incremental;
+  MapperOptions options;
+  bool keep_intrinsics = false;
+};
+
+const BoundSchema<SfmParams>& bound() {
+  static const BoundSchema<SfmParams> s = [] {
+    using P = SfmParams;
+    using M = MapperOptions;
+    BoundSchema<P> b("sfm", "Structure from motion");
+    b.addChoice(&P::mapper, "mapper", "How cameras are found",
+                "incremental: photo by photo from the best pair (the most robust); global: all at once from the pairs' relative poses "
+                "(rotation averaging, then positions), one model",
+                {{"incremental", MapperKind::Incremental, "Photo by photo (most robust)"}, {"global", MapperKind::Global, "All at once (global)"}})
+        .more();
+    b.add(member(&P::options, &M::max_reproj_error), "max_reproj_error", "Largest reprojection error",
+          "observations farther than this from their projection are outliers")
+        .more().range(0.5, 20.0).units("px");
+    b.add(member(&P::options, &M::min_tri_angle_deg), "min_tri_angle", "Smallest triangulation angle",
+          "points seen under a smaller angle are too uncertain and dropped")
+        .more().range(0.1, 20.0).units("deg");
+    b.add(member(&P::options, &M::refine_focal), "refine_focal", "Refine focal lengths", "refine focal lengths in bundle adjustment");
+    b.addTextChoice(member(&P::options, &M::refine_distortion), "refine_distortion", "Refine lens distortion",
+                    "radial distortion to refine: auto (by field of view), none, k1 or k1k2",
+                    {{"auto", "Automatic (by field of view)"}, {"none", "None"}, {"k1", "One coefficient (k1)"}, {"k1k2", "Two coefficients (k1, k2)"}});
+    b.add(member(&P::options, &M::refine_principal_point), "refine_principal_point", "Refine the image centre",
+          "refine the principal point in the final adjustments")
+        .more().presets(false, true);
+    b.add(member(&P::options, &M::self_calibrate), "self_calibrate", "Estimate unknown focal lengths",
+          "estimate the focal length of cameras without EXIF from the fundamental matrices")
+        .more();
+    b.add(member(&P::options, &M::multiple_models), "multiple_models", "Allow several separate models",
+          "start new models for images that do not connect to the first")
+        .more();
+    b.add(member(&P::options, &M::min_model_size), "min_model_size", "Fewest photos in a model", "smaller models are discarded")
+        .more().range(2, 100000).units("images");
+    b.add(member(&P::options, &M::local_ba_images), "local_ba_images", "Photos adjusted together", "images adjusted together after each registration")
+        .more().range(2, 100).units("images");
+    b.add(member(&P::options, &M::seed), "seed", "Random seed", "random seed for robust estimation (same seed, same result)")
+        .more().range(0, 1000000);
+    b.add(&P::keep_intrinsics, "keep_intrinsics", "Keep the given camera calibration",
+          "use the known intrinsics given by import-cameras --intrinsics-only and keep them fixed (poses only)")
+        .more();
+    return b;
+  }();
+  return s;
+}
+
 class SfmStage : public Stage {
  public:
-  const StageSchema& schema() const override {
-    static const StageSchema s{
-        "sfm",
-        "Structure from motion",
-        {
-            {"mapper", "How cameras are found", ParamLevel::More, ParamType::Choice, "incremental", 0, 0, "",
-             "incremental: photo by photo from the best pair (the most robust); global: all at once from the pairs' relative poses "
-             "(rotation averaging, then positions), one model",
-             {"incremental", "global"}, nullptr, nullptr, {"Photo by photo (most robust)", "All at once (global)"}},
-            {"max_reproj_error", "Largest reprojection error", ParamLevel::More, ParamType::Float, 4.0, 0.5, 20.0, "px", "observations farther than this from their projection are outliers"},
-            {"min_tri_angle", "Smallest triangulation angle", ParamLevel::More, ParamType::Float, 1.5, 0.1, 20.0, "deg", "points seen under a smaller angle are too uncertain and dropped"},
-            {"refine_focal", "Refine focal lengths", ParamLevel::Basic, ParamType::Bool, true, 0, 0, "", "refine focal lengths in bundle adjustment"},
-            {"refine_distortion", "Refine lens distortion", ParamLevel::Basic, ParamType::Choice, "auto", 0, 0, "",
-             "radial distortion to refine: auto (by field of view), none, k1 or k1k2", {"auto", "none", "k1", "k1k2"}, nullptr, nullptr,
-             {"Automatic (by field of view)", "None", "One coefficient (k1)", "Two coefficients (k1, k2)"}},
-            {"refine_principal_point", "Refine the image centre", ParamLevel::More, ParamType::Bool, true, 0, 0, "", "refine the principal point in the final adjustments", {}, false, true},
-            {"self_calibrate", "Estimate unknown focal lengths", ParamLevel::More, ParamType::Bool, true, 0, 0, "", "estimate the focal length of cameras without EXIF from the fundamental matrices"},
-            {"multiple_models", "Allow several separate models", ParamLevel::More, ParamType::Bool, true, 0, 0, "", "start new models for images that do not connect to the first"},
-            {"min_model_size", "Fewest photos in a model", ParamLevel::More, ParamType::Int, 3, 2, 100000, "images", "smaller models are discarded"},
-            {"local_ba_images", "Photos adjusted together", ParamLevel::More, ParamType::Int, 6, 2, 100, "images", "images adjusted together after each registration"},
-            {"seed", "Random seed", ParamLevel::More, ParamType::Int, 1, 0, 1000000, "", "random seed for robust estimation (same seed, same result)"},
-            {"keep_intrinsics", "Keep the given camera calibration", ParamLevel::More, ParamType::Bool, false, 0, 0, "",
-             "use the known intrinsics given by import-cameras --intrinsics-only and keep them fixed (poses only)"},
-        }};
-    return s;
-  }
+  const StageSchema& schema() const override { return bound().schema(); }
 
   std::vector<std::filesystem::path> outputs(const Project& project) const override {
     return {project.sparseDir() / "images.txt"};
@@ -106,19 +133,9 @@ class SfmStage : public Stage {
 
  private:
   void reconstruct(const Project& project, const nlohmann::json& params, const fs::path& tmp, const Progress& progress) const {
-    MapperOptions mo;
-    mo.max_reproj_error = params.at("max_reproj_error").get<double>();
-    mo.min_tri_angle_deg = params.at("min_tri_angle").get<double>();
-    mo.refine_focal = params.at("refine_focal").get<bool>();
-    mo.refine_distortion = params.at("refine_distortion").get<std::string>();
-    mo.refine_principal_point = params.at("refine_principal_point").get<bool>();
-    mo.self_calibrate = params.at("self_calibrate").get<bool>();
-    mo.multiple_models = params.at("multiple_models").get<bool>();
-    mo.min_model_size = params.at("min_model_size").get<int>();
-    mo.local_ba_images = params.at("local_ba_images").get<int>();
-    mo.seed = params.at("seed").get<int>();
-
-    const bool keep = params.at("keep_intrinsics").get<bool>();
+    const SfmParams p = bound().read(params);
+    MapperOptions mo = p.options;
+    const bool keep = p.keep_intrinsics;
     std::map<std::string, Camera> known;
     if (keep) {
       known = readKnownIntrinsics(project.knownIntrinsicsPath());
@@ -164,7 +181,7 @@ class SfmStage : public Stage {
     for (const auto& im : mapper.input().images)
       if (!stored_colours.count(im.image_id) && !im.points2d.empty()) photos.push_back({im.image_id, im.name, &im.points2d});
     KeypointColourSampler sampler(project.imageDir(), std::move(photos));  // on its own thread, from here
-    const bool global = params.at("mapper").get<std::string>() == "global";
+    const bool global = p.mapper == MapperKind::Global;
     std::vector<Reconstruction> models = global ? mapper.runGlobal(progress.sub(0.0, 0.9)) : mapper.run(progress.sub(0.0, 0.9));
     if (models.empty())
       throw Error(project.dir().string(), "no model could be built: the images share too few verified matches "

@@ -13,6 +13,7 @@
 #include "io/model_io.h"
 #include "io/ply_cloud.h"
 #include "mvs/dense_reconstructor.h"
+#include "pipeline/param_binding.h"
 #include "pipeline/stage.h"
 #include "pipeline/stereo_project.h"
 #include "pipeline/task_record.h"
@@ -64,44 +65,77 @@ double metricScale(const StereoSequence& seq, const Reconstruction& rec, const s
   return ratios[ratios.size() / 2];
 }
 
+// The stage's parameters, bound to the options they fill (pipeline/param_binding.h).
+struct StereoRigParams {
+  double keyframe_min_motion = 0.5;  // scene units
+  double keyframe_min_turn = 5.0;    // degrees
+  StereoFusionOptions fusion;
+};
+
+const BoundSchema<StereoRigParams>& bound() {
+  static const BoundSchema<StereoRigParams> s = [] {
+    using P = StereoRigParams;
+    using F = StereoFusionOptions;
+    BoundSchema<P> b("stereo-rig", "Stereo rig cloud");
+    b.add(&P::keyframe_min_motion, "keyframe_min_motion", "Least motion between keyframes",
+          "a frame becomes a keyframe when the rig moved at least this far since the last one (metres for KITTI)")
+        .range(0.0, 1e6).units("scene units");
+    b.add(&P::keyframe_min_turn, "keyframe_min_turn", "Least turn between keyframes", "a frame also becomes a keyframe when the rig turned at least this much")
+        .more().range(0.0, 180.0).units("deg");
+    b.add(member(&P::fusion, &F::disparity, &DisparityOptions::max_disparity), "max_disparity", "Largest disparity searched",
+          "the nearest things the stereo matcher can see (a multiple of 16; larger: nearer, slower)")
+        .range(16, 1024).units("px");
+    b.add(member(&P::fusion, &F::disparity, &DisparityOptions::block_size), "block_size", "Stereo matching block",
+          "side of the block compared between left and right photos (odd)")
+        .more().range(1, 21).units("px");
+    b.add(member(&P::fusion, &F::disparity, &DisparityOptions::wls), "wls_filter", "Smooth disparities (WLS)",
+          "fill and smooth the disparity with an edge-aware filter (denser, slower)")
+        .more();
+    b.add(member(&P::fusion, &F::neighbourhood), "neighbourhood", "Keyframes compared",
+          "each keyframe's points are checked against the keyframes around it (odd: 3 or 5)")
+        .range(1, 9).units("keyframes").presets(3, 5);
+    b.add(member(&P::fusion, &F::errors, &StereoErrors::sigma_pointing), "sigma_pointing", "Pointing error", "image position error from calibration")
+        .more().range(0.01, 10.0).units("px");
+    b.add(member(&P::fusion, &F::errors, &StereoErrors::sigma_matching), "sigma_matching", "Matching error", "disparity error of the stereo matcher")
+        .more().range(0.01, 10.0).units("px");
+    b.add(member(&P::fusion, &F::max_covariance_trace), "max_uncertainty", "Largest point uncertainty",
+          "points whose position variance (covariance trace) is above this are dropped: far points are uncertain")
+        .range(1e-6, 1e6).units("scene units²");
+    b.add(member(&P::fusion, &F::max_distance), "max_distance", "Largest disagreement between keyframes",
+          "a neighbouring keyframe agrees when its own point lies within this distance")
+        .more().range(1e-6, 1e6).units("scene units");
+    b.add(member(&P::fusion, &F::min_photo), "min_photo", "Least photo agreement",
+          "mean correlation of the windows around a point in the neighbouring keyframes (higher: fewer, cleaner points; moving cars drop out)")
+        .range(-1.0, 1.0);
+    b.add(member(&P::fusion, &F::ncc_window), "ncc_window", "Correlation window", "side of the window correlated between keyframes (odd)")
+        .more().range(3, 15).units("px");
+    b.add(member(&P::fusion, &F::min_views), "min_views", "Keyframes that must agree", "keyframes whose stereo must agree on a point, the reference included")
+        .more().range(1, 9).units("views");
+    b.add(member(&P::fusion, &F::visibility_masks), "visibility_masks", "Skip what is already there",
+          "a pixel where an earlier keyframe's point lands is not reconstructed again")
+        .more();
+    b.add(member(&P::fusion, &F::outlier_radius), "outlier_radius", "Stray point radius",
+          "points with too few neighbours within this distance are dropped (0: off)")
+        .more().range(0.0, 1e6).units("scene units");
+    b.add(member(&P::fusion, &F::outlier_min_neighbours), "outlier_min_neighbours", "Least neighbours of a point", "for the stray point filter")
+        .more().range(0, 100).units("points");
+    b.add(member(&P::fusion, &F::voxel_size), "voxel_size", "Thin the cloud to one point per cube",
+          "one point (the centroid) per cube of this size, per keyframe and over the whole cloud (0: off)")
+        .range(0.0, 1e6).units("scene units").presets(0.1, 0.02);
+    b.then([](P& p) {
+      const StereoFusionOptions& o = p.fusion;
+      if (o.min_views > o.neighbourhood)
+        throw Error("stereo-rig.min_views", "is " + std::to_string(o.min_views) + " but only " + std::to_string(o.neighbourhood) +
+                                                " keyframes are compared (stereo-rig.neighbourhood)");
+    });
+    return b;
+  }();
+  return s;
+}
+
 class StereoRigStage : public Stage {
  public:
-  const StageSchema& schema() const override {
-    static const StageSchema s{
-        "stereo-rig",
-        "Stereo rig cloud",
-        {
-            {"keyframe_min_motion", "Least motion between keyframes", ParamLevel::Basic, ParamType::Float, 0.5, 0.0, 1e6, "scene units",
-             "a frame becomes a keyframe when the rig moved at least this far since the last one (metres for KITTI)"},
-            {"keyframe_min_turn", "Least turn between keyframes", ParamLevel::More, ParamType::Float, 5.0, 0.0, 180.0, "deg",
-             "a frame also becomes a keyframe when the rig turned at least this much"},
-            {"max_disparity", "Largest disparity searched", ParamLevel::Basic, ParamType::Int, 128, 16, 1024, "px",
-             "the nearest things the stereo matcher can see (a multiple of 16; larger: nearer, slower)"},
-            {"block_size", "Stereo matching block", ParamLevel::More, ParamType::Int, 5, 1, 21, "px", "side of the block compared between left and right photos (odd)"},
-            {"wls_filter", "Smooth disparities (WLS)", ParamLevel::More, ParamType::Bool, false, {}, {}, "",
-             "fill and smooth the disparity with an edge-aware filter (denser, slower)"},
-            {"neighbourhood", "Keyframes compared", ParamLevel::Basic, ParamType::Int, 3, 1, 9, "keyframes",
-             "each keyframe's points are checked against the keyframes around it (odd: 3 or 5)", {}, 3, 5},
-            {"sigma_pointing", "Pointing error", ParamLevel::More, ParamType::Float, 0.5, 0.01, 10.0, "px", "image position error from calibration"},
-            {"sigma_matching", "Matching error", ParamLevel::More, ParamType::Float, 1.0, 0.01, 10.0, "px", "disparity error of the stereo matcher"},
-            {"max_uncertainty", "Largest point uncertainty", ParamLevel::Basic, ParamType::Float, 0.5, 1e-6, 1e6, "scene units²",
-             "points whose position variance (covariance trace) is above this are dropped: far points are uncertain"},
-            {"max_distance", "Largest disagreement between keyframes", ParamLevel::More, ParamType::Float, 0.5, 1e-6, 1e6, "scene units",
-             "a neighbouring keyframe agrees when its own point lies within this distance"},
-            {"min_photo", "Least photo agreement", ParamLevel::Basic, ParamType::Float, 0.7, -1.0, 1.0, "",
-             "mean correlation of the windows around a point in the neighbouring keyframes (higher: fewer, cleaner points; moving cars drop out)"},
-            {"ncc_window", "Correlation window", ParamLevel::More, ParamType::Int, 7, 3, 15, "px", "side of the window correlated between keyframes (odd)"},
-            {"min_views", "Keyframes that must agree", ParamLevel::More, ParamType::Int, 3, 1, 9, "views", "keyframes whose stereo must agree on a point, the reference included"},
-            {"visibility_masks", "Skip what is already there", ParamLevel::More, ParamType::Bool, true, {}, {}, "",
-             "a pixel where an earlier keyframe's point lands is not reconstructed again"},
-            {"outlier_radius", "Stray point radius", ParamLevel::More, ParamType::Float, 0.2, 0.0, 1e6, "scene units",
-             "points with too few neighbours within this distance are dropped (0: off)"},
-            {"outlier_min_neighbours", "Least neighbours of a point", ParamLevel::More, ParamType::Int, 3, 0, 100, "points", "for the stray point filter"},
-            {"voxel_size", "Thin the cloud to one point per cube", ParamLevel::Basic, ParamType::Float, 0.05, 0.0, 1e6, "scene units",
-             "one point (the centroid) per cube of this size, per keyframe and over the whole cloud (0: off)", {}, 0.1, 0.02},
-        }};
-    return s;
-  }
+  const StageSchema& schema() const override { return bound().schema(); }
 
   bool appliesTo(const Project& project) const override { return project.isStereo(); }
 
@@ -123,25 +157,8 @@ class StereoRigStage : public Stage {
   nlohmann::json run(Project& project, const nlohmann::json& params, const Progress& progress) const override {
     StereoSequence seq = readStereoRigFile(project);
     if (!fs::is_directory(seq.right_dir)) throw Error(seq.right_dir.string(), "the right photos' folder has gone");
-    StereoFusionOptions o;
-    o.disparity.max_disparity = params.at("max_disparity").get<int>();
-    o.disparity.block_size = params.at("block_size").get<int>();
-    o.disparity.wls = params.at("wls_filter").get<bool>();
-    o.neighbourhood = params.at("neighbourhood").get<int>();
-    o.errors.sigma_pointing = params.at("sigma_pointing").get<double>();
-    o.errors.sigma_matching = params.at("sigma_matching").get<double>();
-    o.max_covariance_trace = params.at("max_uncertainty").get<double>();
-    o.max_distance = params.at("max_distance").get<double>();
-    o.min_photo = params.at("min_photo").get<double>();
-    o.ncc_window = params.at("ncc_window").get<int>();
-    o.min_views = params.at("min_views").get<int>();
-    if (o.min_views > o.neighbourhood)
-      throw Error("stereo-rig.min_views", "is " + std::to_string(o.min_views) + " but only " + std::to_string(o.neighbourhood) +
-                                              " keyframes are compared (stereo-rig.neighbourhood)");
-    o.visibility_masks = params.at("visibility_masks").get<bool>();
-    o.outlier_radius = params.at("outlier_radius").get<double>();
-    o.outlier_min_neighbours = params.at("outlier_min_neighbours").get<int>();
-    o.voxel_size = params.at("voxel_size").get<double>();
+    const StereoRigParams p = bound().read(params);
+    const StereoFusionOptions& o = p.fusion;
     checkDisparityOptions(o.disparity);  // before any photo is read (fusion checks the rest itself)
 
     if (!fs::exists(project.sparseDir() / "images.txt"))
@@ -162,7 +179,7 @@ class StereoRigStage : public Stage {
       logInfo("stereo-rig: sfm poses scaled by ", scale, " to the rig's baseline of ", seq.rig.baseline);
     }
     const std::vector<int> keys =
-        chooseKeyframes(seq.frames, params.at("keyframe_min_motion").get<double>(), params.at("keyframe_min_turn").get<double>());
+        chooseKeyframes(seq.frames, p.keyframe_min_motion, p.keyframe_min_turn);
     if (keys.size() < static_cast<size_t>(o.min_views))
       throw Error("stereo-rig", std::to_string(keys.size()) + " keyframes (of " + std::to_string(seq.frames.size()) +
                                     " frames) but stereo-rig.min_views is " + std::to_string(o.min_views) +

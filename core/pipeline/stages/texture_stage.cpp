@@ -13,6 +13,7 @@
 #include "io/model_io.h"
 #include "io/ply_mesh.h"
 #include "pipeline/executor.h"
+#include "pipeline/param_binding.h"
 #include "pipeline/stage.h"
 #include "pipeline/task_record.h"
 #include "texture/texturing.h"
@@ -21,21 +22,29 @@ namespace parallax {
 
 namespace {
 
+// The stage's parameters, bound to the options they fill (pipeline/param_binding.h).
+const BoundSchema<TextureOptions>& bound() {
+  static const BoundSchema<TextureOptions> s = [] {
+    using O = TextureOptions;
+    BoundSchema<O> b("texture", "Texture");
+    b.add(&O::smoothness, "smoothness", "Fewer seams versus sharper photos",
+          "how hard to avoid seams between photos, against taking the sharpest photo for every face")
+        .range(0.0, 100.0);
+    b.add(&O::smoothing_rounds, "smoothing_rounds", "Seam smoothing rounds", "rounds of trading sharpness for fewer seams")
+        .more().range(0, 100).units("rounds");
+    b.add(&O::page_size, "max_page_size", "Largest texture image", "texture images are at most this many pixels square (more pages when needed)")
+        .range(256, 16384).units("px").presets(2048, 8192);
+    b.add(&O::padding, "padding", "Padding around patches", "photo pixels kept around each patch, so filtering does not bleed")
+        .more().range(0, 16).units("px");
+    b.add(&O::level_seams, "level_seams", "Even out colours at seams", "even out brightness and colour where two photos meet");
+    return b;
+  }();
+  return s;
+}
+
 class TextureStage : public Stage {
  public:
-  const StageSchema& schema() const override {
-    static const StageSchema s{
-        "texture",
-        "Texture",
-        {
-            {"smoothness", "Fewer seams versus sharper photos", ParamLevel::Basic, ParamType::Float, 1.0, 0.0, 100.0, "", "how hard to avoid seams between photos, against taking the sharpest photo for every face"},
-            {"smoothing_rounds", "Seam smoothing rounds", ParamLevel::More, ParamType::Int, 8, 0, 100, "rounds", "rounds of trading sharpness for fewer seams"},
-            {"max_page_size", "Largest texture image", ParamLevel::Basic, ParamType::Int, 4096, 256, 16384, "px", "texture images are at most this many pixels square (more pages when needed)", {}, 2048, 8192},
-            {"padding", "Padding around patches", ParamLevel::More, ParamType::Int, 2, 0, 16, "px", "photo pixels kept around each patch, so filtering does not bleed"},
-            {"level_seams", "Even out colours at seams", ParamLevel::Basic, ParamType::Bool, true, {}, {}, "", "even out brightness and colour where two photos meet"},
-        }};
-    return s;
-  }
+  const StageSchema& schema() const override { return bound().schema(); }
 
   std::vector<std::filesystem::path> outputs(const Project& project) const override {
     return {project.textureDir() / "model.ply"};
@@ -134,16 +143,6 @@ class TextureStage : public Stage {
     return taskOutput(project, kLayoutPlan, 0, ".out") / ("page_" + std::to_string(i) + ".layout");
   }
 
-  static TextureOptions options(const nlohmann::json& params) {
-    TextureOptions o;
-    o.smoothness = params.at("smoothness").get<double>();
-    o.smoothing_rounds = params.at("smoothing_rounds").get<int>();
-    o.page_size = params.at("max_page_size").get<int>();
-    o.padding = params.at("padding").get<int>();
-    o.level_seams = params.at("level_seams").get<bool>();
-    return o;
-  }
-
   // The layout task: from the mesh, the cameras and the visibility tasks' outputs, into `dir`: each
   // page's layout (page_I.layout), the mesh with its texture coordinates and vertex colours
   // (model.ply) and layout.json (the report, the pages' names and the layouts' hashes).
@@ -156,7 +155,7 @@ class TextureStage : public Stage {
     std::vector<FacesSeen> seen(cameras.size());
     for (size_t t = 0; t < visibility.count; ++t) readSeen(taskOutput(project, kVisibilityPlan, t, ".bin"), visibility, t, mesh, seen);
     TextureReport report;
-    const std::vector<TexturePage> layout = layoutTexture(mesh, cameras, seen, options(params), photoSource(project, &cameras), progress, report);
+    const std::vector<TexturePage> layout = layoutTexture(mesh, cameras, seen, bound().read(params), photoSource(project, &cameras), progress, report);
     seen.clear();
     nlohmann::json hashes = nlohmann::json::array();
     for (size_t i = 0; i < layout.size(); ++i) {
