@@ -21,7 +21,11 @@ struct PoissonOptions {
   double trim_density = 0.02;    // drop vertices whose density is under this quantile of all densities
   double trim_distance = 2.0;    // drop faces farther than this many cells from every input point (0: off)
   int normal_neighbours = 24;    // for estimating normals when the cloud has none
-  int threads = 0;               // 0: all cores
+  // The solver's threads (0: all cores). One by default: PoissonRecon's threads add their sums in
+  // whatever order they finish, so two runs on the same cloud differed by a few faces (1,193,522 to
+  // 1,193,526 of the sample at depth 10), and a rerun would renumber the holes that fills by hand
+  // name. Measured on 2 cores, the solve took the same either way (19.4 - 19.9 s).
+  int threads = 1;
 };
 
 struct PoissonReport {

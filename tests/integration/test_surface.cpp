@@ -133,6 +133,26 @@ TEST_F(SampleSurface, PoissonMeshLiesOnTheTrueSurface) {
   EXPECT_LT(d.p95, 0.012);
 }
 
+// A rerun meshes the same cloud into the same surface, vertex for vertex: hole ids (and so the fills
+// asked for by hand in mesh/hole_edits.json) stay those of the mesh they were chosen on.
+TEST_F(SampleSurface, TheSameCloudMeshesToTheSameSurfaceEveryRun) {
+  const PointCloud cloud = readCloudPly(project_->denseDir() / "fused.ply");
+  PoissonOptions po;
+  po.depth = 9;
+  std::vector<TriangleMesh> runs;
+  for (int k = 0; k < 3; ++k) {
+    PoissonReport pr;
+    runs.push_back(poissonReconstruct(cloud, po, Progress(), pr));
+  }
+  std::cout << "[ MEASURED ] sample cloud meshed 3 times at depth 9: " << runs[0].faces.size() << ", " << runs[1].faces.size()
+            << ", " << runs[2].faces.size() << " faces\n";
+  ASSERT_GT(runs[0].faces.size(), 20000u);
+  for (int k = 1; k < 3; ++k) {
+    EXPECT_TRUE(runs[k].faces == runs[0].faces) << "run " << k << ": other faces";
+    EXPECT_TRUE(runs[k].vertices == runs[0].vertices) << "run " << k << ": other vertices";
+  }
+}
+
 TEST_F(SampleSurface, HolesCutOnPurposeAreFoundAndFilledOnTheSurface) {
   // An untrimmed Poisson surface is closed; cut three round holes into it where the truth is known.
   TriangleMesh mesh = untrimmedPoisson(readCloudPly(project_->denseDir() / "fused.ply"), 8);
