@@ -71,8 +71,7 @@ class BoundSchema {
   template <class Field>
   ParamSpec& add(Field field, std::string name, std::string label, std::string help) {
     using T = FieldType<Field>;
-    Options defaults;
-    const T& def = std::invoke(field, defaults);
+    const T& def = std::invoke(field, defaults_);
     ParamSpec& spec = push(std::move(name), std::move(label), std::move(help));
     if constexpr (std::is_same_v<T, bool>) {
       spec.type = ParamType::Bool, spec.def = def;
@@ -94,8 +93,7 @@ class BoundSchema {
   // A choice kept in an enum member: its default is the name of the member's default value.
   template <class Field>
   ParamSpec& addChoice(Field field, std::string name, std::string label, std::string help, std::vector<ChoiceValue<FieldType<Field>>> values) {
-    Options defaults;
-    const FieldType<Field> def = std::invoke(field, defaults);
+    const FieldType<Field>& def = std::invoke(field, defaults_);
     ParamSpec& spec = push(std::move(name), std::move(label), std::move(help));
     spec.type = ParamType::Choice;
     for (const auto& v : values) {
@@ -149,6 +147,7 @@ class BoundSchema {
     return schema_.params.back();
   }
 
+  Options defaults_;  // where every declared parameter's default is read from
   StageSchema schema_;
   std::vector<std::function<void(const nlohmann::json&, Options&)>> readers_;
   std::vector<std::function<void(Options&)>> finish_;

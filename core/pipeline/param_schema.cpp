@@ -1,12 +1,10 @@
 #include "pipeline/param_schema.h"
 
 #include <cctype>
-#include <charconv>
 #include <cmath>
 #include <sstream>
 
 #include "base/error.h"
-#include "pipeline/param_binding.h"
 
 namespace parallax {
 
@@ -163,16 +161,6 @@ std::string valueToText(const nlohmann::json& v) {
   if (v.is_string()) return v.get<std::string>();
   if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
   return v.dump();
-}
-
-double param_binding_detail::shortestDecimal(float v) {
-  // The shortest text that reads back as v, read as a double (both locale-independent: the GUI
-  // runs under the user's locale, whose decimal point may be a comma).
-  char text[32];
-  const char* end = std::to_chars(text, text + sizeof text, v).ptr;
-  double d = v;
-  std::from_chars(text, end, d);
-  return d;
 }
 
 }  // namespace parallax

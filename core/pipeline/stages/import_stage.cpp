@@ -22,11 +22,12 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The photos of the image folder, sorted; with recurse (camera_mode per-folder) also those in its
-// subfolders (hidden folders, the project's own folder and links to folders are not entered: no
-// loops). Entries that cannot be read are said by name (unless quiet) and skipped.
-std::vector<fs::path> listPhotos(const Project& project, bool recurse, bool quiet) {
+// The photos of the image folder, sorted; with camera_mode per-folder also those in its subfolders
+// (hidden folders, the project's own folder and links to folders are not entered: no loops).
+// Entries that cannot be read are said by name (unless quiet) and skipped.
+std::vector<fs::path> listPhotos(const Project& project, const std::string& camera_mode, bool quiet) {
   const fs::path dir = project.imageDir();
+  const bool recurse = camera_mode == "per-folder";
   std::error_code ec;
   const fs::path project_dir = fs::weakly_canonical(project.dir(), ec);
   std::vector<fs::path> files;
@@ -103,8 +104,7 @@ class ImportStage : public Stage {
     std::error_code ec;
     std::vector<std::string> rows;
     // (Fingerprints may be asked of partial parameters: a missing camera_mode lists one folder.)
-    const bool recurse = params.value("camera_mode", std::string()) == "per-folder";
-    for (const fs::path& f : listPhotos(project, recurse, /*quiet=*/true)) {
+    for (const fs::path& f : listPhotos(project, params.value("camera_mode", std::string()), /*quiet=*/true)) {
       rows.push_back(f.lexically_relative(project.imageDir()).generic_string() + ":" + std::to_string(fs::file_size(f, ec)) + ":" +
                      std::to_string(fs::last_write_time(f, ec).time_since_epoch().count()));
     }
@@ -121,7 +121,7 @@ class ImportStage : public Stage {
       throw Error(dir.string(), "image folder does not exist");
     }
     const ImportParams options = bound().read(params);
-    std::vector<fs::path> files = listPhotos(project, options.camera_mode == "per-folder", /*quiet=*/false);
+    std::vector<fs::path> files = listPhotos(project, options.camera_mode, /*quiet=*/false);
     if (files.empty()) throw Error(dir.string(), "contains no JPEG, PNG or TIFF images");
 
     std::vector<ProjectImage> images(files.size());
