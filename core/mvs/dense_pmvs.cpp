@@ -7,6 +7,7 @@
 #include "base/hash.h"
 #include "base/log.h"
 #include "mvs/patch_file.h"
+#include "mvs/matching_image.h"
 #include "mvs/patch_match.h"
 #include "mvs/undistort.h"
 #include "mvs/view_clusters.h"
@@ -138,7 +139,7 @@ void runPmvsClusterTask(const DepthMapContext& ctx, const nlohmann::json& plan, 
       throw Error("PMVS plan", "cluster " + std::to_string(k) + " names view " + std::to_string(v) + ", not in " + (ctx.workspace / "sparse").string());
     local[v] = static_cast<int>(views.size());
     views.push_back(ctx.views[v]);
-    greys.push_back(matchingImage(readUndistortedPhoto(ctx.workspace / "images" / ctx.views[v].name)));
+    greys.push_back(matchingImage(readLuminance(luminancePath(ctx.workspace, ctx.views[v].name))).grey);
     pi.depth_min.push_back(depth_min[j]);
     pi.depth_max.push_back(depth_max[j]);
   }

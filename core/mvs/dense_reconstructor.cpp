@@ -41,6 +41,7 @@ nlohmann::json DenseReport::toJson() const {
   j["skipped_views"] = nlohmann::json::array();
   for (const auto& [v, why] : problems) j["skipped_views"].push_back({{"view", v}, {"problem", why}});
   if (!pmvs.is_null()) j["pmvs"] = pmvs;
+  if (!pixels.is_null()) j["pixels"] = pixels;
   return j;
 }
 
@@ -55,7 +56,7 @@ std::string viewKey(const DenseView& v) {
 }
 
 // Bumped whenever the depth-map algorithm changes, so depth maps of an older build are not reused.
-constexpr int kDepthMapRevision = 2;
+constexpr int kDepthMapRevision = 3;
 
 std::string patchMatchKey(const PatchMatchOptions& o) {
   return "rev" + std::to_string(kDepthMapRevision) + "|" + std::to_string(o.window_radius) + "|" + std::to_string(o.window_step) + "|" + std::to_string(o.iterations) + "|" +
@@ -139,7 +140,7 @@ DenseReport reconstructDense(const Reconstruction& sparse, const fs::path& image
       const Camera& src = sparse.cameras.at(sparse.images.at(img.image_id).camera_id);
       const Camera& dst = model.cameras.at(img.image_id);
       const fs::path in = image_dir / img.name, out = ws.images() / img.name;
-      std::string key = fileStamp(in) + "|" + cameraModelName(src.model);
+      std::string key = fileStamp(in) + "|luminance|" + cameraModelName(src.model);
       for (double p : src.params) key += "|" + keyNumber(p);
       key += "|" + viewKey(views[i]);
       const std::string fp = hexHash(fnv1a(key));
@@ -150,9 +151,10 @@ DenseReport reconstructDense(const Reconstruction& sparse, const fs::path& image
         photo_ok[i] = 0;
         return;
       }
-      if (taskDone(ws.task(img.name, "undistort"), fp) && fs::exists(out)) return;
+      const fs::path luminance = luminancePath(workspace, img.name);
+      if (taskDone(ws.task(img.name, "undistort"), fp) && fs::exists(out) && fs::exists(luminance)) return;
       try {
-        undistortImage(src, dst, in, out);
+        undistortImage(src, dst, in, out, luminance);
       } catch (const Error& e) {
         std::lock_guard<std::mutex> lock(mu);
         problem[i] = e.what();
@@ -331,6 +333,9 @@ DenseReport reconstructDense(const Reconstruction& sparse, const fs::path& image
   report.seconds["filter"] = filter_s;
   report.points = fused.at("points").get<size_t>();
   report.peak_memory_mb = std::max(peakMemoryMb(), fused.value("peak_memory_mb", 0.0));
+  std::vector<std::string> names;
+  for (int i : done) names.push_back(views[i].name);
+  report.pixels = pixelVerdictReport(workspace, names);
   writeTextAtomic(workspace / "summary.json", report.toJson().dump(2) + "\n");
   progress.report(1.0, std::to_string(report.points) + " points");
   return report;

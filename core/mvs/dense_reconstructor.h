@@ -83,6 +83,7 @@ struct DenseReport {
   nlohmann::json seconds = nlohmann::json::object();
   double peak_memory_mb = 0;
   nlohmann::json pmvs;     // method pmvs: seeds, patches per round, clusters
+  nlohmann::json pixels;   // method patchmatch: why the photos' pixels have a depth or none (pixelVerdictReport)
 };
 
 // Throws Error when nothing can be done (no registered cameras, every view failed); views that

@@ -1,10 +1,16 @@
 #include "mvs/depth_map_tasks.h"
 
+#include "base/atomic_file.h"
 #include "base/error.h"
 #include "base/log.h"
 #include "base/timer.h"
+
+#include <algorithm>
+#include <cmath>
+#include "io/image_codec.h"
 #include "io/model_io.h"
 #include "mvs/depth_map.h"
+#include "mvs/matching_image.h"
 #include "mvs/undistort.h"
 #include "pipeline/task_record.h"
 
@@ -32,6 +38,61 @@ fs::path depthTaskRecord(const fs::path& workspace, const std::string& view, con
   return workspace / ".tasks" / (view + "." + phase);
 }
 
+fs::path verdictsPath(const fs::path& workspace, const std::string& view) {
+  return workspace / "stereo" / "verdicts" / (view + ".json");
+}
+fs::path verdictMaskPath(const fs::path& workspace, const std::string& view) {
+  return workspace / "stereo" / "verdicts" / (view + ".png");
+}
+
+nlohmann::json verdictsJson(const PixelVerdicts& v) {
+  return {{"pixels", v.pixels}, {"matched", v.matched}, {"flat", v.flat},         {"dark", v.dark},
+          {"noisy", v.noisy},   {"unmatched", v.unmatched}, {"border", v.border}};
+}
+
+namespace {
+
+void writeVerdicts(const fs::path& workspace, const std::string& view, const PatchMatchResult& r, const MatchingImage& ref) {
+  ensureWritableDir(verdictsPath(workspace, view).parent_path());
+  nlohmann::json j = verdictsJson(r.verdicts);
+  j["noise"] = ref.noise;
+  j["grey_level"] = ref.level;
+  const fs::path mask = verdictMaskPath(workspace, view);
+  const fs::path tmp = mask.parent_path() / ("." + mask.filename().string() + ".tmp.png");
+  writeImage(tmp, r.verdict_mask);
+  commitAtomic(tmp, mask);
+  writeTextAtomic(verdictsPath(workspace, view), j.dump(2) + "\n");
+}
+
+}  // namespace
+
+nlohmann::json pixelVerdictReport(const fs::path& workspace, const std::vector<std::string>& views) {
+  static const char* kKinds[] = {"matched", "flat", "dark", "noisy", "unmatched"};
+  nlohmann::json out = {{"views", nlohmann::json::array()}};
+  std::map<std::string, double> total;
+  double total_pixels = 0;
+  for (const std::string& name : views) {
+    const fs::path p = verdictsPath(workspace, name);
+    if (!fs::exists(p)) continue;
+    const nlohmann::json v = readJsonFile(p, "a depth map's pixel verdicts");
+    const double pixels = std::max(1.0, v.value("pixels", 0.0));
+    nlohmann::json row = {{"view", name}};
+    for (const char* k : kKinds) {
+      const double n = v.value(k, 0.0);
+      row[k] = std::round(1000.0 * n / pixels) / 10.0;
+      total[k] += n;
+    }
+    total_pixels += pixels;
+    out["views"].push_back(row);
+    const double dark = row["dark"].get<double>(), noisy = row["noisy"].get<double>();
+    if (dark >= 20.0) logWarn("dense: ", dark, " % of ", name, " was too dark to match (its texture lies within a few grey levels of black)");
+    if (noisy >= 20.0) logWarn("dense: ", noisy, " % of ", name, " was too noisy to match (its texture is weaker than the photo's grain)");
+  }
+  if (total_pixels > 0)
+    for (const char* k : kKinds) out["total"][k] = std::round(1000.0 * total[k] / total_pixels) / 10.0;
+  return out;
+}
+
 bool depthMapTaskDone(const fs::path& workspace, const nlohmann::json& plan, size_t index) {
   const std::string phase = plan.at("phase").get<std::string>();
   const auto& t = plan.at("views").at(index);
@@ -55,17 +116,20 @@ void runDepthMapTask(const DepthMapContext& c, const nlohmann::json& plan, size_
     sources.push_back(s.get<size_t>());
     if (sources.back() >= c.views.size()) throw Error("depth-map plan", "view " + v.name + " names a source that is not in the model");
   }
-  const auto greyOf = [&](size_t i) { return matchingImage(readUndistortedPhoto(c.workspace / "images" / c.views[i].name)); };
+  const float smoothing = patchMatchSmoothing(options);
+  const auto imageOf = [&](size_t i) { return matchingImage(readLuminance(luminancePath(c.workspace, c.views[i].name)), smoothing, options.window_step); };
   Timer timer;
   // The photos are needed unless the geometric phase only passes the photometric maps on.
   const bool match = phase == "photometric" || (geometric_iterations > 0 && !sources.empty());
-  const cv::Mat ref = match ? greyOf(vi) : cv::Mat();
+  const MatchingImage ref = match ? imageOf(vi) : MatchingImage();
   std::vector<cv::Mat> greys;
   if (match)
-    for (size_t s : sources) greys.push_back(greyOf(s));
+    for (size_t s : sources) greys.push_back(imageOf(s).grey);
   PatchMatchProblem prob;
   prob.ref = &v;
-  prob.ref_grey = &ref;
+  prob.ref_grey = &ref.grey;
+  prob.ref_noise = ref.noise;
+  prob.ref_level = ref.level;
   prob.depth_min = t.at("depth_min").get<double>();
   prob.depth_max = t.at("depth_max").get<double>();
   DepthMap depth;
@@ -74,7 +138,9 @@ void runDepthMapTask(const DepthMapContext& c, const nlohmann::json& plan, size_
     for (size_t k = 0; k < sources.size(); ++k) prob.sources.push_back({&c.views[sources[k]], &greys[k], nullptr});
     const auto seeds = c.seeds.find(v.image_id);
     if (seeds != c.seeds.end()) prob.seed_points = seeds->second;
+    prob.want_verdict_mask = true;
     PatchMatchResult r = runPatchMatch(prob, options, progress);
+    writeVerdicts(c.workspace, v.name, r, ref);
     depth = std::move(r.depth);
     normal = std::move(r.normal);
   } else {

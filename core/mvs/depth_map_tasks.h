@@ -41,6 +41,16 @@ DepthMapContext loadDepthMapContext(const std::filesystem::path& workspace);  //
 std::filesystem::path depthMapPath(const std::filesystem::path& workspace, const std::string& view, const std::string& phase);
 std::filesystem::path normalMapPath(const std::filesystem::path& workspace, const std::string& view, const std::string& phase);
 std::filesystem::path depthTaskRecord(const std::filesystem::path& workspace, const std::string& view, const std::string& phase);
+// Why the view's pixels have a depth or none (the photometric phase's PixelVerdicts as JSON, and the
+// verdict of every pixel as an 8-bit PNG: 0 matched, 1 flat, 2 dark, 3 noisy, 4 unmatched, 5 border).
+std::filesystem::path verdictsPath(const std::filesystem::path& workspace, const std::string& view);
+std::filesystem::path verdictMaskPath(const std::filesystem::path& workspace, const std::string& view);
+nlohmann::json verdictsJson(const PixelVerdicts& v);
+// The views' verdicts as shares of their photos ({"views": [{"view", "matched", "flat", "dark", "noisy",
+// "unmatched"} in %], "total": the same over all}), and a warning in the log for each view that lost
+// a large share of its photo to darkness or noise, saying so in words. Views without a verdicts file
+// (maps of an older build) are left out.
+nlohmann::json pixelVerdictReport(const std::filesystem::path& workspace, const std::vector<std::string>& views);
 
 // Task `index` of the plan is done: its maps are there and recorded with the plan's fingerprint.
 bool depthMapTaskDone(const std::filesystem::path& workspace, const nlohmann::json& plan, size_t index);

@@ -13,9 +13,11 @@ namespace parallax {
 namespace {
 
 constexpr float kInvalidCost = 2.0f;
-// Windows flatter than this (standard deviation 1 % of the stretched intensity range, about 2.5 grey
-// levels) are noise, not texture: they are left empty instead of matched.
+// Windows flatter than this (standard deviation 1 % of the stretched intensity range) are noise,
+// not texture, however clean the photo: they are left empty instead of matched.
 constexpr float kMinWindowVariance = 1e-4f;
+// A skipped window whose mean lies within this many grey levels of black is reported as too dark.
+constexpr float kDarkLevels = 4.0f;
 constexpr int kMaxSamples = 11 * 11;
 constexpr int kMaxSources = 16;
 
@@ -56,7 +58,17 @@ struct RefWindow {
   float weight[kMaxSamples];  // w_k / sum(w)
   float centred[kMaxSamples]; // w_k (r_k - mean_r) / sum(w)
   float var = 0;              // weighted variance of the reference values
+  float mean = 0;             // weighted mean of the reference values
 };
+
+enum Verdict : uint8_t { kMatched = 0, kFlat, kDark, kNoisy, kUnmatched, kBorder };
+
+// With pixel noise s in both photos, a window of texture variance v correlates at about
+// v / (v + s^2) with its true match, so a window whose whole variance is below s^2 / max_cost
+// cannot reach the cost threshold: it is skipped instead of matched by chance.
+float minWindowVariance(float noise, float max_cost) {
+  return std::max(kMinWindowVariance, noise * noise / std::max(max_cost, 1e-3f));
+}
 
 class PatchMatchSolver {
  public:
@@ -101,6 +113,26 @@ class PatchMatchSolver {
     inv_max_ = static_cast<float>(1.0 / p.depth_min);
     ref_pixels_ = p.ref_grey->ptr<float>(0);
     ref_stride_ = p.ref_grey->step1();
+    min_var_ = minWindowVariance(p.ref_noise, o.max_cost);
+  }
+
+  // Why each pixel has a depth or none, once the unreliable ones have been emptied.
+  void judge(PatchMatchResult* r, bool want_mask) const {
+    const size_t N = static_cast<size_t>(W_) * H_;
+    std::vector<uint8_t> verdict(N);
+    ThreadPool::global().parallelFor(H_, [&](size_t y) {
+      RefWindow rw;
+      for (int x = 0; x < W_; ++x) {
+        const size_t i = static_cast<size_t>(y) * W_ + x;
+        verdict[i] = windowVerdict(x, static_cast<int>(y), r->depth.depth[i] > 0, &rw);
+      }
+    });
+    PixelVerdicts& v = r->verdicts;
+    v = PixelVerdicts();
+    v.pixels = N;
+    size_t* counts[] = {&v.matched, &v.flat, &v.dark, &v.noisy, &v.unmatched, &v.border};
+    for (uint8_t k : verdict) ++*counts[k];
+    if (want_mask) r->verdict_mask = cv::Mat(H_, W_, CV_8U, verdict.data()).clone();
   }
 
   PatchMatchResult solve(const Progress& progress) {
@@ -225,7 +257,16 @@ class PatchMatchSolver {
       var += rw->weight[k] * dv * dv;
     }
     rw->var = var;
-    return var > kMinWindowVariance;  // a flat window cannot be matched
+    rw->mean = mean;
+    return var > min_var_;  // a flat window cannot be matched
+  }
+
+  Verdict windowVerdict(int x, int y, bool has_depth, RefWindow* rw) const {
+    const int R = o_.window_radius;
+    if (x < R || y < R || x >= W_ - R || y >= H_ - R) return kBorder;
+    if (prepare(x, y, rw)) return has_depth ? kMatched : kUnmatched;
+    if (rw->mean < kDarkLevels * p_.ref_level) return kDark;
+    return rw->var > kMinWindowVariance ? kNoisy : kFlat;
   }
 
   // 1 - weighted NCC against one source through the homography H = A + b m^T; kInvalidCost when
@@ -371,6 +412,7 @@ class PatchMatchSolver {
   float inv_min_ = 0, inv_max_ = 0;
   const float* ref_pixels_ = nullptr;
   size_t ref_stride_ = 0;
+  float min_var_ = kMinWindowVariance;
   std::vector<Hypothesis> hyp_;
   std::vector<float> cost_;
 };
@@ -408,6 +450,8 @@ cv::Mat halfImage(const cv::Mat& m) {
 
 }  // namespace
 
+float patchMatchSmoothing(const PatchMatchOptions& options) { return 0.35f * static_cast<float>(options.window_step); }
+
 PatchMatchResult runPatchMatch(const PatchMatchProblem& problem, const PatchMatchOptions& options, const Progress& progress) {
   if (!(problem.depth_min > 0 && problem.depth_max > problem.depth_min))
     throw Error("view " + problem.ref->name, "empty depth range");
@@ -418,6 +462,7 @@ PatchMatchResult runPatchMatch(const PatchMatchProblem& problem, const PatchMatc
     PatchMatchSolver solver(problem, options);
     PatchMatchResult r = solver.solve(progress);
     dropUnreliable(r, threshold);
+    solver.judge(&r, problem.want_verdict_mask);
     return r;
   }
   // Coarse to fine: all rounds at half resolution (a quarter of the work), then one round at full
@@ -432,6 +477,7 @@ PatchMatchResult runPatchMatch(const PatchMatchProblem& problem, const PatchMatc
   PatchMatchProblem half = problem;
   half.ref = &ref_view;
   half.ref_grey = &ref_half;
+  half.ref_noise = 0.5f * problem.ref_noise;  // the mean of 2 x 2 pixels
   for (size_t k = 0; k < half.sources.size(); ++k) half.sources[k] = {&src_views[k], &src_half[k], nullptr};
   PatchMatchResult low;
   {
@@ -461,30 +507,8 @@ PatchMatchResult runPatchMatch(const PatchMatchProblem& problem, const PatchMatc
   PatchMatchSolver solver(fine, fo);
   PatchMatchResult r = solver.solve(progress.sub(0.45, 1.0));
   dropUnreliable(r, threshold);
+  solver.judge(&r, problem.want_verdict_mask);
   return r;
-}
-
-cv::Mat matchingImage(const cv::Mat& bgr) {
-  cv::Mat grey8;
-  if (bgr.channels() == 3) cv::cvtColor(bgr, grey8, cv::COLOR_BGR2GRAY);
-  else if (bgr.channels() == 4) cv::cvtColor(bgr, grey8, cv::COLOR_BGRA2GRAY);
-  else grey8 = bgr;
-  int hist[256] = {0};
-  for (int y = 0; y < grey8.rows; ++y) {
-    const uchar* p = grey8.ptr<uchar>(y);
-    for (int x = 0; x < grey8.cols; ++x) ++hist[p[x]];
-  }
-  const double total = static_cast<double>(grey8.total());
-  double acc = 0;
-  int top = 255;
-  for (int v = 0; v < 256; ++v) {
-    acc += hist[v];
-    if (acc >= 0.995 * total) { top = std::max(v, 1); break; }
-  }
-  cv::Mat out;
-  grey8.convertTo(out, CV_32F, 1.0 / std::max(top, 32));
-  cv::min(out, 1.0, out);
-  return out;
 }
 
 }  // namespace parallax

@@ -33,11 +33,16 @@ struct PatchMatchOptions {
   // Run `iterations` rounds at half resolution first, then `fine_iterations` at full resolution.
   bool coarse_to_fine = true;
   int fine_iterations = 1;
-  int coarse_min_size = 160;
+  int coarse_min_size = 160;   // px: no coarse level when the half image would be smaller
   // The geometric pass starts from the photometric maps and tries this many neighbours: the 4
   // adjacent ones (a third cheaper than 8, measured F at 1 mm on robovision 0.89 either way), or 8.
-  int geometric_neighbours = 4;  // px: no coarse level when the half image would be smaller
+  int geometric_neighbours = 4;
 };
+
+// The smoothing (pixels, matchingImage) of the images PatchMatch compares: a Gaussian of about a
+// third of the window's sampling step, so that the samples do not alias the texture between them
+// (and a dark photo's coarse grey levels are averaged), without blurring away what they resolve.
+float patchMatchSmoothing(const PatchMatchOptions& options);
 
 struct PatchMatchSource {
   const DenseView* view = nullptr;
@@ -48,6 +53,9 @@ struct PatchMatchSource {
 struct PatchMatchProblem {
   const DenseView* ref = nullptr;
   const cv::Mat* ref_grey = nullptr;  // CV_32F, [0, 1]
+  // The reference's pixel noise and one grey level of its photo, in ref_grey's units
+  // (MatchingImage): windows whose texture is weaker than the noise are not matched.
+  float ref_noise = 0, ref_level = 0;
   std::vector<PatchMatchSource> sources;
   double depth_min = 0, depth_max = 0;
   std::vector<Eigen::Vector3d> seed_points;  // world points to seed the initial depths (sparse points)
@@ -55,18 +63,30 @@ struct PatchMatchProblem {
   const DepthMap* init_depth = nullptr;
   const NormalMap* init_normal = nullptr;
   bool geometric = false;
+  bool want_verdict_mask = false;
+};
+
+// Why the pixels without a depth have none, so that a user who gets few points is told why.
+struct PixelVerdicts {
+  size_t pixels = 0;     // the whole photo
+  size_t matched = 0;    // a depth within max_cost
+  size_t flat = 0;       // window without texture (a plain wall, the sky)
+  size_t dark = 0;       // window within a few grey levels of black: its texture is lost to the photo's quantisation
+  size_t noisy = 0;      // window with texture, but weaker than the photo's noise
+  size_t unmatched = 0;  // textured, but no source agreed (occluded, outside the sources, or not photo-consistent)
+  size_t border = 0;     // too near the photo's edge for a window
 };
 
 struct PatchMatchResult {
   DepthMap depth;
   NormalMap normal;
   std::vector<float> cost;
+  PixelVerdicts verdicts;
+  // Per pixel, when asked for (PatchMatchProblem::want_verdict_mask): 0 matched, 1 flat, 2 dark,
+  // 3 noisy, 4 unmatched, 5 border.
+  cv::Mat verdict_mask;
 };
 
 PatchMatchResult runPatchMatch(const PatchMatchProblem& problem, const PatchMatchOptions& options, const Progress& progress);
-
-// Grey image in [0, 1] for matching: luminance, stretched so the 99.5th percentile maps to 1
-// (dark photos match as well as bright ones).
-cv::Mat matchingImage(const cv::Mat& bgr);
 
 }  // namespace parallax

@@ -6,6 +6,7 @@
 #include "base/atomic_file.h"
 #include "base/error.h"
 #include "io/image_codec.h"
+#include "mvs/depth_map.h"
 
 namespace parallax {
 
@@ -45,7 +46,7 @@ Reconstruction undistortedModel(const Reconstruction& rec, int max_size) {
   return out;
 }
 
-void undistortImage(const Camera& src, const Camera& dst, const fs::path& in, const fs::path& out) {
+void undistortImage(const Camera& src, const Camera& dst, const fs::path& in, const fs::path& out, const fs::path& luminance_out) {
   cv::Mat img = readImage(in, ImageMode::Colour);  // upright, as the features and the camera saw it
   if (img.cols != src.width || img.rows != src.height)
     throw Error(in.string(), "is " + std::to_string(img.cols) + "x" + std::to_string(img.rows) + ", its camera expects " +
@@ -58,21 +59,40 @@ void undistortImage(const Camera& src, const Camera& dst, const fs::path& in, co
       mx.at<float>(y, x) = static_cast<float>(p.x());
       my.at<float>(y, x) = static_cast<float>(p.y());
     }
-  cv::Mat und;
+  cv::Mat luminance;
+  img.convertTo(luminance, CV_32F);
+  cv::cvtColor(luminance, luminance, cv::COLOR_BGR2GRAY);
   // Area averaging before a strong downscale keeps the texture from aliasing.
   const double s = static_cast<double>(dst.width) / src.width;
   if (s < 0.75) {
-    cv::Mat blurred;
     const double sigma = 0.5 / s * 0.6;
+    cv::Mat blurred;
     cv::GaussianBlur(img, blurred, cv::Size(0, 0), sigma);
     img = blurred;
+    cv::GaussianBlur(luminance, luminance, cv::Size(0, 0), sigma);
   }
+  cv::Mat und, und_luminance;
   cv::remap(img, und, mx, my, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+  cv::remap(luminance, und_luminance, mx, my, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
   ensureWritableDir(out.parent_path());
+  ensureWritableDir(luminance_out.parent_path());
   const std::string ext = out.extension().string();
   const fs::path tmp = out.parent_path() / ("." + out.stem().string() + ".tmp" + ext);
   writeImage(tmp, und, 97);
+  std::vector<float> values(und_luminance.begin<float>(), und_luminance.end<float>());
+  writeColmapArray(luminance_out, und_luminance.cols, und_luminance.rows, 1, values);
   commitAtomic(tmp, out);
+}
+
+fs::path luminancePath(const fs::path& workspace, const std::string& view) {
+  return workspace / "stereo" / "luminance" / (view + ".bin");
+}
+
+cv::Mat readLuminance(const fs::path& path) {
+  int w = 0, h = 0, channels = 0;
+  std::vector<float> v = readColmapArray(path, &w, &h, &channels);
+  if (channels != 1) throw Error(path.string(), "is not a one-channel luminance array");
+  return cv::Mat(h, w, CV_32F, v.data()).clone();
 }
 
 cv::Mat readUndistortedPhoto(const std::filesystem::path& p) {

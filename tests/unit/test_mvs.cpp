@@ -13,6 +13,8 @@
 #include "mvs/depth_map.h"
 #include "base/thread_pool.h"
 #include "mvs/fusion.h"
+#include "mvs/matching_image.h"
+#include "mvs/patch_match.h"
 #include "mvs/patch_file.h"
 #include "mvs/pmvs.h"
 #include "mvs/view_clusters.h"
@@ -360,4 +362,125 @@ TEST(Pmvs, TexturedPlaneFromFourViewsWhateverTheThreads) {
   ThreadPool::setGlobalThreads(0);
   ASSERT_EQ(one.patches.size(), r.patches.size());
   for (size_t i = 0; i < r.patches.size(); ++i) ASSERT_EQ(one.patches[i].centre, r.patches[i].centre) << i;
+}
+
+namespace {
+
+// The plane's texture seen by a view, at `contrast` around mid-grey, as an 8-bit photo times
+// `gain` (rounded as a camera writes it) plus Gaussian noise of `noise` grey levels.
+cv::Mat planePhoto(const DenseView& v, double contrast, double gain, double noise, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> grain(0.0, noise);
+  const Eigen::Vector3d C = v.center();
+  cv::Mat photo(v.height, v.width, CV_8U);
+  for (int y = 0; y < v.height; ++y)
+    for (int x = 0; x < v.width; ++x) {
+      const Eigen::Vector3d d = v.unproject(x, y, 1.0) - C;
+      const Eigen::Vector3d X = C + d * (-C.z() / d.z());
+      const double value = 255.0 * (0.5 + contrast * (planeTexture(X.x(), X.y()) - 0.5));
+      photo.at<uchar>(y, x) = cv::saturate_cast<uchar>(gain * value + (noise > 0 ? grain(rng) : 0.0));
+    }
+  return photo;
+}
+
+std::vector<DenseView> planeViews() {
+  std::vector<DenseView> views;
+  for (const Eigen::Vector3d C : {Eigen::Vector3d(0, 0, 2), Eigen::Vector3d(-0.4, -0.3, 2), Eigen::Vector3d(0.4, -0.3, 2),
+                                  Eigen::Vector3d(0.4, 0.3, 2.2)}) {
+    views.push_back(lookingAtOrigin(C, 200, 150, 220));
+    views.back().name = "v" + std::to_string(views.size());
+  }
+  return views;
+}
+
+// PatchMatch of view 0 against the others: the share of its pixels with a depth on the plane, and
+// the verdicts.
+PatchMatchResult planePatchMatch(double contrast, double gain, double noise, double* on_plane) {
+  const std::vector<DenseView> views = planeViews();
+  std::vector<MatchingImage> images;
+  for (size_t i = 0; i < views.size(); ++i) images.push_back(matchingImage(planePhoto(views[i], contrast, gain, noise, 7 + i), 0.7f, 2));
+  PatchMatchProblem prob;
+  prob.ref = &views[0];
+  prob.ref_grey = &images[0].grey;
+  prob.ref_noise = images[0].noise;
+  prob.ref_level = images[0].level;
+  for (size_t i = 1; i < views.size(); ++i) prob.sources.push_back({&views[i], &images[i].grey, nullptr});
+  prob.depth_min = 1.5;
+  prob.depth_max = 3.0;
+  prob.want_verdict_mask = true;
+  PatchMatchResult r = runPatchMatch(prob, PatchMatchOptions(), Progress());
+  size_t good = 0;
+  for (int y = 0; y < views[0].height; ++y)
+    for (int x = 0; x < views[0].width; ++x) {
+      const float d = r.depth.at(x, y);
+      const Eigen::Vector3d X = views[0].unproject(x, y, d);
+      good += d > 0 && std::abs(X.z()) < 0.01;
+    }
+  *on_plane = static_cast<double>(good) / r.verdicts.pixels;
+  return r;
+}
+
+}  // namespace
+
+// A dark photo matches as its bright self: the matching image is the photo stretched to its own
+// range, whatever the exposure; one grey level of the photo is said in its units.
+TEST(MatchingImage, SameImageForAnyExposure) {
+  const DenseView v = planeViews()[0];
+  const MatchingImage bright = matchingImage(planePhoto(v, 0.8, 1.0, 0.0, 1));
+  const MatchingImage dark = matchingImage(planePhoto(v, 0.8, 0.25, 0.0, 1));
+  const MatchingImage darker = matchingImage(planePhoto(v, 0.8, 0.1, 0.0, 1));
+  EXPECT_NEAR(bright.level * 4, dark.level, 0.3 * dark.level);
+  cv::Mat diff;
+  cv::absdiff(bright.grey, dark.grey, diff);
+  EXPECT_LT(cv::mean(diff)[0], dark.level);  // within the dark photo's rounding
+  cv::absdiff(bright.grey, darker.grey, diff);
+  EXPECT_LT(cv::mean(diff)[0], darker.level);
+  EXPECT_NEAR(cv::mean(dark.grey)[0], cv::mean(bright.grey)[0], 0.02);
+  // A black photo (two grey levels at most) is not stretched into a picture of its noise.
+  cv::Mat black(50, 50, CV_8U, cv::Scalar(1));
+  black(cv::Rect(0, 0, 25, 50)) = 2;
+  EXPECT_LE(cv::norm(matchingImage(black).grey, cv::NORM_INF), 2.0 / 3.0 + 1e-6);
+}
+
+// The noise estimate: Gaussian noise measured within 15 % on a textured photo, hardly any on a
+// clean one, and seen between the samples of a smoothed image as the matcher sees them.
+TEST(MatchingImage, NoiseEstimateOnTexturedPhotos) {
+  const DenseView v = planeViews()[0];
+  const MatchingImage clean = matchingImage(planePhoto(v, 0.5, 1.0, 0.0, 1));
+  const MatchingImage noisy = matchingImage(planePhoto(v, 0.5, 1.0, 6.0, 1));
+  const double expected = 6.0 / (1.0 / noisy.level);  // 6 grey levels in the stretched units
+  std::cout << "[ MEASURED ] noise estimate: clean " << clean.noise << ", noisy " << noisy.noise << " (true " << expected << ")\n";
+  EXPECT_LT(clean.noise, 0.25 * expected);
+  EXPECT_NEAR(noisy.noise, expected, 0.15 * expected);
+  // Smoothed by a Gaussian of 0.7 px, white noise keeps 1 / (2 sqrt(pi) 0.7) = 0.40 of its
+  // standard deviation (on a grey wall: the plane's texture is as fine as the pixels).
+  const MatchingImage wall = matchingImage(planePhoto(v, 0.0, 1.0, 6.0, 1));
+  const MatchingImage smoothed = matchingImage(planePhoto(v, 0.0, 1.0, 6.0, 1), 0.7f, 2);
+  EXPECT_NEAR(smoothed.noise, 0.40 * wall.noise, 0.1 * wall.noise);
+}
+
+// The same plane whatever the exposure, and each pixel without a depth says why: flat, too dark,
+// or too noisy for its texture.
+TEST(PatchMatch, DarkPhotosMatchAsBrightOnesAndEmptyPixelsSayWhy) {
+  double bright = 0, dark = 0, faint = 0, grainy = 0, black = 0;
+  const PatchMatchResult b = planePatchMatch(0.8, 1.0, 0.0, &bright);
+  const PatchMatchResult d = planePatchMatch(0.8, 0.25, 0.0, &dark);
+  std::cout << "[ MEASURED ] plane on the plane: bright " << bright << ", dark " << dark << "\n";
+  EXPECT_GT(bright, 0.8);
+  EXPECT_GT(dark, 0.95 * bright);
+  EXPECT_EQ(b.verdicts.pixels, b.verdicts.matched + b.verdicts.flat + b.verdicts.dark + b.verdicts.noisy + b.verdicts.unmatched +
+                                   b.verdicts.border);
+  EXPECT_EQ(b.verdict_mask.rows, 150);
+  EXPECT_EQ(static_cast<size_t>(cv::countNonZero(b.verdict_mask == 0)), b.verdicts.matched);
+  // A faint texture under heavy grain: skipped as too noisy, not matched by chance.
+  const PatchMatchResult n = planePatchMatch(0.03, 1.0, 8.0, &grainy);
+  EXPECT_GT(n.verdicts.noisy, 0.5 * n.verdicts.pixels);
+  EXPECT_LT(grainy, 0.1);
+  // No texture at all: flat; the same, nearly black: too dark.
+  const PatchMatchResult f = planePatchMatch(0.0, 1.0, 0.0, &faint);
+  const size_t inside = f.verdicts.pixels - f.verdicts.border;
+  EXPECT_GT(f.verdicts.flat, 0.9 * inside);
+  const PatchMatchResult k = planePatchMatch(0.0, 0.01, 0.0, &black);
+  EXPECT_GT(k.verdicts.dark, 0.9 * inside);
+  EXPECT_EQ(faint + black, 0.0);
 }
