@@ -314,12 +314,9 @@ int cmdTask(const Pipeline& pipeline, const std::string& dir, const std::string&
   return kOk;
 }
 
-int cmdSample(const std::string& dir, int views, int width, int height) {
-  SampleOptions opt;
-  opt.views = views;
-  opt.width = width;
-  opt.height = height;
-  opt.focal = 620.0 * width / 640.0;
+int cmdSample(const std::string& dir, const SampleOptions& options) {
+  SampleOptions opt = options;
+  opt.focal = 620.0 * opt.width / 640.0;
   ProgressPrinter printer("sample");
   const int n = writeSyntheticSample(dir, opt, progressFor(printer));
   printer.finish();

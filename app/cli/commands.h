@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "eval/synthetic_scene.h"
 #include "pipeline/pipeline.h"
 #include "project/project_lock.h"
 
@@ -48,7 +49,7 @@ int cmdFillHole(const Pipeline& pipeline, const RunRequest& req, const std::vect
 int cmdCheck(const Pipeline& pipeline, const std::string& dir);
 // Runs task `index` of the stage's current plan (what a cluster job runs); no project lock.
 int cmdTask(const Pipeline& pipeline, const std::string& dir, const std::string& stage, size_t index);
-int cmdSample(const std::string& dir, int views, int width, int height);
+int cmdSample(const std::string& dir, const SampleOptions& options);
 int cmdRender(const std::string& source, const std::string& out, const std::string& view, int width, int height,
               double point_size, bool cameras, bool verbose = false, const std::string& mode = "auto", int turntable = 0);
 

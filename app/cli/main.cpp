@@ -116,12 +116,18 @@ int main(int argc, char** argv) {
   c_evc->add_option("--json", json_out, "also write the result as JSON here");
 
   std::string sample_dir;
-  int views = 24, width = 640, height = 480;
+  SampleOptions sample;
+  std::string sample_scene = "objects";
   auto* c_sample = app.add_subcommand("sample", "render the built-in synthetic sample scene");
   c_sample->add_option("dir", sample_dir, "output folder")->required();
-  c_sample->add_option("--views", views, "number of views")->check(CLI::Range(3, 3000));
-  c_sample->add_option("--width", width, "image width")->check(CLI::Range(64, 8192));
-  c_sample->add_option("--height", height, "image height")->check(CLI::Range(64, 8192));
+  c_sample->add_option("--views", sample.views, "number of views")->check(CLI::Range(3, 3000));
+  c_sample->add_option("--width", sample.width, "image width")->check(CLI::Range(64, 8192));
+  c_sample->add_option("--height", sample.height, "image height")->check(CLI::Range(64, 8192));
+  c_sample->add_option("--fov", sample.fov_deg, "horizontal field of view of the cameras, degrees (the ring moves back for a narrow one)")
+      ->check(CLI::Range(1.0, 120.0));
+  c_sample->add_option("--exposure", sample.exposure, "grey levels scaled by this (a darker photo)")->check(CLI::Range(0.05, 1.0));
+  c_sample->add_option("--scene", sample_scene, "objects | sparse-texture (faint textures on black)")
+      ->check(CLI::IsMember({"objects", "sparse-texture"}));
 
   std::string render_out, render_view = "iso", render_size = "1024x768";
   double point_size = 3.0;
@@ -218,7 +224,10 @@ int main(int argc, char** argv) {
     if (c_export->parsed()) return cmdExport(src, format, out);
     if (c_eval->parsed()) return cmdEvalPoses(src, gt, gt_format, json_out);
     if (c_check->parsed()) return cmdCheck(pipeline, check_dir);
-    if (c_sample->parsed()) return cmdSample(sample_dir, views, width, height);
+    if (c_sample->parsed()) {
+      sample.scene = sample_scene == "sparse-texture" ? SampleScene::SparseTexture : SampleScene::Objects;
+      return cmdSample(sample_dir, sample);
+    }
     if (c_render->parsed()) {
       int w = 0, h = 0;
       if (std::sscanf(render_size.c_str(), "%dx%d", &w, &h) != 2 || w < 16 || h < 16 || w > 8192 || h > 8192) {

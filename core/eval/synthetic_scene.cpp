@@ -63,17 +63,17 @@ struct Material {
   unsigned seed;
 };
 
-// A colourful, high-contrast texture defined on 3D position, so every view sees the same surface.
-Eigen::Vector3d albedo(const Material& m, const Eigen::Vector3d& p) {
+// A colourful texture defined on 3D position, so every view sees the same surface: high contrast
+// with dark spots (SIFT's crisp blobs at several scales), or faint (`contrast` 0.25, rarer spots).
+Eigen::Vector3d albedo(const Material& m, const Eigen::Vector3d& p, double contrast) {
   const Eigen::Vector3d q = p * m.freq;
   Eigen::Vector3d c;
   for (int k = 0; k < 3; ++k) {
     const double n = fbm(q + Eigen::Vector3d(17.0 * k, 5.0 * k, 11.0 * k), m.seed + 101 * k);
-    c[k] = std::clamp((n - 0.5) * 3.0 + m.base[k], 0.03, 0.97);
+    c[k] = std::clamp((n - 0.5) * 3.0 * contrast + m.base[k], 0.03, 0.97);
   }
-  // Sparse dark spots give SIFT crisp blobs at several scales.
   const double spots = fbm(q * 2.7, m.seed + 999);
-  if (spots > 0.68) c *= 0.25;
+  if (spots > (contrast < 1.0 ? 0.74 : 0.68)) c *= 1.0 - 0.75 * contrast;
   return c;
 }
 
@@ -148,26 +148,44 @@ Scene makeScene(unsigned seed) {
   return s;
 }
 
-Eigen::Vector3d shade(const Scene& s, const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
+Eigen::Vector3d shade(const Scene& s, const Eigen::Vector3d& o, const Eigen::Vector3d& d, SampleScene kind) {
+  const bool sparse = kind == SampleScene::SparseTexture;
   const Hit h = s.intersect(o, d);
   if (h.material < 0) {
+    if (sparse) return Eigen::Vector3d::Zero();  // a black background
     // Plain sky gradient: no texture, so no features off the objects.
     const double a = std::clamp(0.5 + 0.5 * d.z(), 0.0, 1.0);
     return Eigen::Vector3d(0.75, 0.82, 0.92) * (0.8 + 0.2 * a);
   }
+  if (sparse && h.material == s.ground.mat) return Eigen::Vector3d::Zero();  // a black cloth under the objects
   const Eigen::Vector3d p = o + h.t * d;
   const Eigen::Vector3d light = Eigen::Vector3d(0.4, -0.3, 0.85).normalized();
   // Lambertian with a fixed light: the same surface point has the same colour in every view.
   const double diffuse = std::max(0.0, h.n.dot(light));
   const bool shadowed = s.intersect(p + 1e-4 * h.n, light).material >= 0;
   const double lit = 0.35 + 0.65 * diffuse * (shadowed ? 0.35 : 1.0);
-  return albedo(s.materials[h.material], p) * lit;
+  return albedo(s.materials[h.material], p, sparse ? 0.25 : 1.0) * lit;
 }
 
 }  // namespace
 
-int writeSyntheticSample(const fs::path& dir, const SampleOptions& opt, const Progress& progress) {
-  if (opt.views < 3) throw Error("sample", "needs at least 3 views");
+double sampleFocal(const SampleOptions& o) {
+  return o.fov_deg > 0 ? 0.5 * o.width / std::tan(0.5 * o.fov_deg * M_PI / 180.0) : o.focal;
+}
+
+double sampleRingScale(const SampleOptions& o) { return sampleFocal(o) / o.focal; }
+
+int writeSyntheticSample(const fs::path& dir, const SampleOptions& options, const Progress& progress) {
+  if (options.views < 3) throw Error("sample", "needs at least 3 views");
+  if (!(options.fov_deg == 0 || (options.fov_deg >= 1 && options.fov_deg <= 120)))
+    throw Error("sample", "the field of view must be 1 to 120 degrees");
+  if (!(options.exposure >= 0.05 && options.exposure <= 1.0)) throw Error("sample", "the exposure must be 0.05 to 1");
+  // A narrower lens: the ring moves back (radius and height over the target) by the focal length's
+  // factor, so the objects keep their size in the frame.
+  SampleOptions opt = options;
+  const double scale = sampleRingScale(options);
+  opt.focal = sampleFocal(options);
+  opt.radius = options.radius * scale;
   const fs::path img_dir = dir / "images", gt_dir = dir / "gt";
   ensureWritableDir(img_dir);
   ensureWritableDir(gt_dir);
@@ -185,7 +203,7 @@ int writeSyntheticSample(const fs::path& dir, const SampleOptions& opt, const Pr
     const double radius = rings == 1 ? opt.radius : opt.radius * (1.12 - 0.12 * ring);
     const double lift = rings == 1 ? 0.0 : 0.8 * (ring - 1);
     // Alternate heights a little so the ring is not planar (better conditioned SfM).
-    const double z = opt.height_z + lift + 0.25 * std::sin(3 * a);
+    const double z = target.z() + (opt.height_z - target.z() + lift + 0.25 * std::sin(3 * a)) * scale;
     const Eigen::Vector3d C(radius * std::cos(a), radius * std::sin(a), z);
     const Eigen::Vector3d zc = (target - C).normalized();
     const Eigen::Vector3d xc = zc.cross(Eigen::Vector3d(0, 0, 1)).normalized();
@@ -211,9 +229,9 @@ int writeSyntheticSample(const fs::path& dir, const SampleOptions& opt, const Pr
           for (int sx = 0; sx < ss; ++sx) {
             const double u = x - 0.5 + (sx + 0.5) / ss, w = y - 0.5 + (sy + 0.5) / ss;
             const Eigen::Vector3d dc((u - cx) / opt.focal, (w - cy) / opt.focal, 1.0);
-            acc += shade(scene, view.C, (view.R.transpose() * dc).normalized());
+            acc += shade(scene, view.C, (view.R.transpose() * dc).normalized(), opt.scene);
           }
-        acc /= ss * ss;
+        acc *= opt.exposure / (ss * ss);
         img.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uchar>(std::clamp(acc.z() * 255, 0.0, 255.0)),
                                             static_cast<uchar>(std::clamp(acc.y() * 255, 0.0, 255.0)),
                                             static_cast<uchar>(std::clamp(acc.x() * 255, 0.0, 255.0)));
@@ -249,6 +267,9 @@ int writeSyntheticSample(const fs::path& dir, const SampleOptions& opt, const Pr
   j["width"] = opt.width;
   j["height"] = opt.height;
   j["focal"] = opt.focal;
+  j["fov_deg"] = 2.0 * std::atan(0.5 * opt.width / opt.focal) * 180.0 / M_PI;
+  j["exposure"] = opt.exposure;
+  j["scene"] = opt.scene == SampleScene::SparseTexture ? "sparse-texture" : "objects";
   j["ground_disc_radius"] = scene.ground.r;
   for (const auto& b : scene.boxes) j["boxes"].push_back({{"min", {b.lo.x(), b.lo.y(), b.lo.z()}}, {"max", {b.hi.x(), b.hi.y(), b.hi.z()}}});
   for (const auto& s : scene.spheres) j["spheres"].push_back({{"centre", {s.c.x(), s.c.y(), s.c.z()}}, {"radius", s.r}});

@@ -12,6 +12,11 @@
 
 namespace parallax {
 
+enum class SampleScene {
+  Objects,        // colourful, high-contrast textures under a sky
+  SparseTexture,  // the same objects with faint textures, on a black background and a black ground
+};
+
 struct SampleOptions {
   int views = 24;
   int width = 640, height = 480;
@@ -20,7 +25,16 @@ struct SampleOptions {
   double height_z = 1.6;  // camera height above the ground
   int supersample = 2;    // per axis
   unsigned seed = 7;
+  // Horizontal field of view (degrees; 0: the one `focal` gives). A narrower lens is a longer
+  // focal length, and the ring moves back so that the scene fills the frame as before.
+  double fov_deg = 0;
+  double exposure = 1.0;  // rendered grey levels scaled by this (0.05..1: a darker photo, 8 bits all the same)
+  SampleScene scene = SampleScene::Objects;
 };
+
+// The focal length (pixels) and the ring's scale (1 for the given focal) of these options.
+double sampleFocal(const SampleOptions& options);
+double sampleRingScale(const SampleOptions& options);
 
 // Returns the number of images written.
 int writeSyntheticSample(const std::filesystem::path& dir, const SampleOptions& options, const Progress& progress);

@@ -57,8 +57,35 @@ cv::Mat stretchContrast(const cv::Mat& grey) {
   }
   if (hi - lo < 8 || (lo <= 2 && hi >= 253)) return grey;  // flat, or already full range
   cv::Mat out;
-  grey.convertTo(out, CV_8U, 255.0 / (hi - lo), -255.0 * lo / (hi - lo));
+  const double gain = 255.0 / (hi - lo);
+  grey.convertTo(out, CV_8U, gain, -gain * lo);
   return out;
+}
+
+// One detection at the given contrast threshold (the AKAZE threshold scaled alike).
+void detect(const cv::Mat& work, const FeatureOptions& opt, double contrast, std::vector<cv::KeyPoint>* kps, cv::Mat* desc) {
+  kps->clear();
+  *desc = cv::Mat();
+  auto sift = cv::SIFT::create(opt.max_features, 3, contrast, opt.edge_threshold, 1.6);
+  switch (opt.type) {
+    case FeatureType::Sift:
+      sift->detectAndCompute(work, cv::noArray(), *kps, *desc);
+      break;
+    case FeatureType::Asift: {
+      // Affine simulation multiplies the detections; cap each simulated view so the total stays bounded.
+      auto base = cv::SIFT::create(std::max(500, opt.max_features / 8), 3, contrast, opt.edge_threshold, 1.6);
+      auto asift = cv::AffineFeature::create(base, 3, 0, 1.41421356, 72.0);
+      asift->detectAndCompute(work, cv::noArray(), *kps, *desc);
+      break;
+    }
+    case FeatureType::Akaze: {
+      auto akaze = cv::AKAZE::create(cv::AKAZE::DESCRIPTOR_MLDB, 0, 3, static_cast<float>(0.0008 * contrast / 0.02));
+      akaze->detect(work, *kps);
+      for (auto& k : *kps) k.size = std::max(k.size, 2.0f);
+      sift->compute(work, *kps, *desc);
+      break;
+    }
+  }
 }
 
 }  // namespace
@@ -77,28 +104,15 @@ ImageFeatures extractFeatures(const cv::Mat& image, const FeatureOptions& opt) {
     scale = static_cast<double>(long_side) / opt.max_image_size;
     cv::resize(grey, work, cv::Size(), 1.0 / scale, 1.0 / scale, cv::INTER_AREA);
   }
-
-  auto sift = cv::SIFT::create(opt.max_features, 3, opt.contrast_threshold, opt.edge_threshold, 1.6);
   std::vector<cv::KeyPoint> kps;
   cv::Mat desc;
-  switch (opt.type) {
-    case FeatureType::Sift:
-      sift->detectAndCompute(work, cv::noArray(), kps, desc);
-      break;
-    case FeatureType::Asift: {
-      // Affine simulation multiplies the detections; cap each simulated view so the total stays bounded.
-      auto base = cv::SIFT::create(std::max(500, opt.max_features / 8), 3, opt.contrast_threshold, opt.edge_threshold, 1.6);
-      auto asift = cv::AffineFeature::create(base, 3, 0, 1.41421356, 72.0);
-      asift->detectAndCompute(work, cv::noArray(), kps, desc);
-      break;
-    }
-    case FeatureType::Akaze: {
-      auto akaze = cv::AKAZE::create(cv::AKAZE::DESCRIPTOR_MLDB, 0, 3, 0.0008f);
-      akaze->detect(work, kps);
-      for (auto& k : kps) k.size = std::max(k.size, 2.0f);
-      sift->compute(work, kps, desc);
-      break;
-    }
+  detect(work, opt, opt.contrast_threshold, &kps, &desc);
+  // Faint textures (a white statue, a dim room, a black background) give few features at the usual
+  // threshold, however the photo is stretched: such a photo is searched again at a half and a
+  // quarter of it, as one would by hand.
+  for (double t = 0.5 * opt.contrast_threshold; opt.adapt_contrast && t >= 0.24 * opt.contrast_threshold; t *= 0.5) {
+    if (static_cast<int>(kps.size()) >= std::min(opt.max_features, 8000) / 16) break;
+    detect(work, opt, t, &kps, &desc);
   }
   // Keep the strongest responses when a detector returned more than asked for.
   if (static_cast<int>(kps.size()) > opt.max_features && opt.max_features > 0) {

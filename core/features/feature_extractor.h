@@ -22,6 +22,9 @@ struct FeatureOptions {
   // Stretch the 1st..99th intensity percentiles to the full range first: SIFT's contrast threshold
   // is absolute, so dark or hazy photos otherwise yield almost no features.
   bool normalize_contrast = true;
+  // A photo that gives fewer than 1/16 of max_features (at most 500) is searched again at a half,
+  // then a quarter of contrast_threshold: faint textures have real features below it.
+  bool adapt_contrast = true;
 };
 
 struct ImageFeatures {

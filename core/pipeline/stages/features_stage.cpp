@@ -41,6 +41,9 @@ const BoundSchema<FeatureOptions>& bound() {
     b.add(&O::normalize_contrast, "normalize_contrast", "Even out dark or hazy photos",
           "stretch each photo's brightness range before detection (dark or hazy photos)")
         .more();
+    b.add(&O::adapt_contrast, "adapt_contrast", "Look again in faint photos",
+          "a photo with very few features (faint textures, a black background) is searched again at a lower contrast threshold")
+        .more().addedLater();
     return b;
   }();
   return s;
