@@ -70,6 +70,10 @@ std::vector<fs::path> listPhotos(const Project& project, const std::string& came
 struct ImportParams {
   std::string camera_mode = "per-model";
   double default_focal_factor = 1.2;  // times the long image side, for photos without an EXIF focal length
+  // The lens of photos without an EXIF focal length, when the user knows it (0: not given): in pixels
+  // of the photo's long side, or as the focal length that gives the same view on a 36 mm wide frame.
+  double focal_px = 0;
+  double focal_35mm = 0;
 };
 
 const BoundSchema<ImportParams>& bound() {
@@ -88,6 +92,18 @@ const BoundSchema<ImportParams>& bound() {
     b.add(&P::default_focal_factor, "default_focal_factor", "Focal length guess without EXIF",
           "focal length guess, as a multiple of the long image side, for images without EXIF focal length")
         .more().range(0.3, 5.0).units("x max(w,h)");
+    b.add(&P::focal_px, "focal_px", "Focal length without EXIF (pixels)",
+          "the focal length of photos without EXIF, in pixels along the long side, when you know it (a machine-vision "
+          "lens, a calibrated camera); taken as known, not guessed. 0: not known")
+        .more().range(0.0, 1e6).units("px").addedLater();
+    b.add(&P::focal_35mm, "focal_35mm", "Focal length without EXIF (35 mm equivalent)",
+          "the same as a 35 mm equivalent focal length (50 for a normal lens, 200 for a telephoto): the lens that "
+          "would see as much on a 36 mm wide frame. 0: not known")
+        .more().range(0.0, 5000.0).units("mm").addedLater();
+    b.then([](P& o) {
+      if (o.focal_px > 0 && o.focal_35mm > 0)
+        throw Error("import", "give the focal length of photos without EXIF once: focal_px or focal_35mm, not both");
+    });
     return b;
   }();
   return s;
@@ -190,7 +206,13 @@ class ImportStage : public Stage {
         std::string source;
         for (size_t i : members) {
           FocalPrior p = focalPrior(meta[i]);
-          if (!p.from_exif) p.focal_px = factor * std::max(meta[i].width, meta[i].height);
+          const double long_side = std::max(meta[i].width, meta[i].height);
+          if (!p.from_exif && (options.focal_px > 0 || options.focal_35mm > 0)) {
+            p.focal_px = options.focal_px > 0 ? options.focal_px : options.focal_35mm / 36.0 * long_side;
+            p.from_exif = true;  // a prior the user gave, as good as EXIF's
+            p.source = options.focal_px > 0 ? "given in pixels" : "given as 35 mm equivalent";
+          }
+          if (!p.from_exif) p.focal_px = factor * long_side;
           f.push_back(p.focal_px);
           from_exif = from_exif && p.from_exif;
           source = p.source;

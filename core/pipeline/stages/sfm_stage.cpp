@@ -14,6 +14,7 @@
 #include "pipeline/param_binding.h"
 #include "pipeline/stage.h"
 #include "sfm/colorize.h"
+#include "sfm/focal_search.h"
 #include "sfm/incremental_mapper.h"
 
 namespace parallax {
@@ -182,7 +183,10 @@ class SfmStage : public Stage {
       if (!stored_colours.count(im.image_id) && !im.points2d.empty()) photos.push_back({im.image_id, im.name, &im.points2d});
     KeypointColourSampler sampler(project.imageDir(), std::move(photos));  // on its own thread, from here
     const bool global = p.mapper == MapperKind::Global;
-    std::vector<Reconstruction> models = global ? mapper.runGlobal(progress.sub(0.0, 0.9)) : mapper.run(progress.sub(0.0, 0.9));
+    const auto runMapper = [global](IncrementalMapper& m, const Progress& pr) { return global ? m.runGlobal(pr) : m.run(pr); };
+    FocalSearchReport focal_search;
+    std::vector<Reconstruction> models = searchFocalLengths(mapper.input(), mo, runMapper(mapper, progress.sub(0.0, 0.45)), runMapper,
+                                                            progress.sub(0.45, 0.9), &focal_search);
     if (models.empty())
       throw Error(project.dir().string(), "no model could be built: the images share too few verified matches "
                                           "(too little overlap, or no texture)");
@@ -211,6 +215,7 @@ class SfmStage : public Stage {
         summary["other_models"].push_back(modelSummary(models[k], total));
       }
       for (const auto& [cam, f] : mapper.selfCalibratedFocals()) summary["self_calibrated_focal"][std::to_string(cam)] = f;
+      summary["focal_search"] = focal_search.toJson();
       summary["sfm_seconds"] = timer.seconds();
       nlohmann::json times;
       for (const auto& [name, rec] : project.stages)
