@@ -9,6 +9,10 @@ target_compile_definitions(parallax_testlib PUBLIC
   PARALLAX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PARALLAX_CLI="$<TARGET_FILE:parallax-cli>")
 
+# Photos darkened or grained for the exposure bench (tests/bench/exposure.sh).
+add_executable(spoil_photos bench/spoil_photos.cpp)
+target_link_libraries(spoil_photos PRIVATE parallax_testlib)
+
 # parallax_test(NAME sources... [FILTER gtest-filter]): FILTER picks what ctest runs of it.
 function(parallax_test name)
   cmake_parse_arguments(PT "" "FILTER" "" ${ARGN})

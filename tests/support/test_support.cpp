@@ -121,6 +121,40 @@ void copyKittiFrames(const fs::path& kitti, const fs::path& dir, int frames) {
   fs::copy_file(kitti / "calib.txt", dir / "calib.txt", fs::copy_options::overwrite_existing);
 }
 
+int spoilPhotos(const fs::path& from, const fs::path& to, double gain, double noise_sigma, unsigned seed) {
+  fs::create_directories(to);
+  int changed = 0;
+  std::mt19937 rng(seed);
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(from))
+    if (e.is_regular_file()) files.push_back(e.path());
+  std::sort(files.begin(), files.end());  // the same draw for the same folder
+  for (const fs::path& f : files) {
+    std::string ext = f.extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+    if (ext != ".png" && ext != ".jpg" && ext != ".jpeg") {
+      fs::copy_file(f, to / f.filename(), fs::copy_options::overwrite_existing);
+      continue;
+    }
+    cv::Mat m = cv::imread(f.string(), cv::IMREAD_UNCHANGED);
+    if (m.empty() || m.depth() != CV_8U) throw std::runtime_error(f.string() + ": not an 8-bit photo");
+    const int colour = m.channels() == 2 || m.channels() == 4 ? m.channels() - 1 : m.channels();
+    std::normal_distribution<double> noise(0.0, noise_sigma);
+    for (int y = 0; y < m.rows; ++y) {
+      uint8_t* p = m.ptr<uint8_t>(y);
+      for (int x = 0; x < m.cols; ++x, p += m.channels())
+        for (int c = 0; c < colour; ++c) p[c] = cv::saturate_cast<uint8_t>(p[c] * gain + (noise_sigma > 0 ? noise(rng) : 0.0));
+    }
+    // A JPEG keeps its name (the cameras and truth files name it) but holds lossless PNG data;
+    // OpenCV's reader and Parallax's decoder both look at the bytes, not the name.
+    std::vector<uchar> bytes;
+    cv::imencode(".png", m, bytes);
+    std::ofstream(to / f.filename(), std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+    ++changed;
+  }
+  return changed;
+}
+
 std::vector<Eigen::Vector3f> cutRoundHoles(TriangleMesh& mesh, size_t count, float radius, float spacing, float rim_clearance,
                                            const std::function<bool(const Eigen::Vector3f&)>& accept) {
   std::vector<Eigen::Vector3f> rims;

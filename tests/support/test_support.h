@@ -53,6 +53,13 @@ std::vector<Eigen::Vector3f> cutRoundHoles(TriangleMesh& mesh, size_t count, flo
 // poses.txt (their poses) and calib.txt, a sequence of its own to cut down or spoil.
 void copyKittiFrames(const fs::path& kitti, const fs::path& dir, int frames);
 
+// Photos as a dim room or a high ISO takes them: every file of `from` copied into `to`, the PNG and
+// JPEG photos with their grey levels (not the alpha) multiplied by `gain` and Gaussian noise of
+// `noise_sigma` grey levels added (a seeded draw), rounded to 8 bits as a camera writes them; JPEGs
+// are written as PNG under the same name so that no second compression blurs the comparison.
+// Returns the number of photos changed.
+int spoilPhotos(const fs::path& from, const fs::path& to, double gain, double noise_sigma, unsigned seed = 1);
+
 // A client program that must be there in CI (install-deps installs it), and may be missing elsewhere.
 bool haveClient(const std::string& name);
 // What Blender 3.4 (`blender -b`) sees in a model file: {"faces", "vertices", "images", "colours"}, or
