@@ -51,6 +51,52 @@ void robovisionDense(const std::string& method) {
 }  // namespace
 
 TEST(DatasetDense, RobovisionRingFromKnownCameras) { robovisionDense("patchmatch"); }
+
+// Issue 33: the ring's photos as a dim room or a high ISO takes them (grey levels x 0.25 and x 0.1,
+// rounded to 8 bits as a camera writes them; Gaussian noise of 4 grey levels), against the photos
+// as they are, all from the given cameras at 640 px by PatchMatch. Noise: F at 1 mm within 0.05
+// (measured 0.889 vs 0.906). Darkened, the texture below a few original grey levels is rounded
+// away at full size: measured 0.25: 66 % of the points, F 0.869; 0.1: 22 %, F 0.672; the bounds
+// below keep those from falling back (before: 0.25 gave 15 % and F 0.61).
+namespace {
+struct SpoiledRun {
+  size_t points = 0;
+  double fscore = 0;
+  nlohmann::json pixels;
+};
+SpoiledRun robovisionSpoiled(const fs::path& data, const fs::path& dir, double gain, double noise) {
+  spoilPhotos(data / "images", dir / "images", gain, noise);
+  Pipeline pipeline;
+  Project p = Project::create(dir / "p", dir / "images");
+  importKnownCameras(pipeline, p, dir / "images", "robovision", Progress());
+  const auto r = pipeline.runStage(p, "dense", {{"max_image_size", 640}}, Progress());
+  const PointCloud cloud = readCloudPly(p.denseDir() / "fused.ply");
+  const CloudEvaluation ev = evaluateCloud(cloud, readCloudPly(data / "reference" / "reference.ply"), {0.001});
+  std::cout << "[ MEASURED ] robovision_ring12 x " << gain << ", noise " << noise << ": " << cloud.size() << " points, F at 1 mm "
+            << ev.scores[0].fscore << "; pixels " << r.summary["pixels"]["total"].dump() << "\n";
+  return {cloud.size(), ev.scores[0].fscore, r.summary["pixels"]};
+}
+}  // namespace
+
+TEST(DatasetDense, RobovisionDarkAndNoisyPhotos) {
+  PARALLAX_REQUIRE_DATASET(data, "robovision_ring12");
+  TempDir dir("rv_dark");
+  const SpoiledRun normal = robovisionSpoiled(data, dir / "normal", 1.0, 0.0);
+  const SpoiledRun dark = robovisionSpoiled(data, dir / "dark", 0.25, 0.0);
+  const SpoiledRun darker = robovisionSpoiled(data, dir / "darker", 0.1, 0.0);
+  const SpoiledRun grainy = robovisionSpoiled(data, dir / "grainy", 1.0, 4.0);
+  EXPECT_GT(normal.fscore, 0.88);
+  EXPECT_GT(dark.points, 0.6 * normal.points);
+  EXPECT_GT(dark.fscore, normal.fscore - 0.06);
+  EXPECT_GT(darker.points, 0.15 * normal.points);
+  EXPECT_GT(darker.fscore, 0.6);
+  EXPECT_GT(grainy.fscore, normal.fscore - 0.05);
+  // Where the points went, in the summary a user reads: per view, and more of the darker photos
+  // too dark to match.
+  ASSERT_EQ(darker.pixels["views"].size(), 12u);
+  EXPECT_GT(darker.pixels["total"]["dark"].get<double>(), 2.0 * normal.pixels["total"]["dark"].get<double>());
+  EXPECT_GT(normal.pixels["total"]["matched"].get<double>(), 40.0);
+}
 TEST(DatasetDense, RobovisionRingFromKnownCamerasByPmvs) { robovisionDense("pmvs"); }
 
 // Issue 10's view clustering: the fountain's 11 given cameras split into clusters of at most 6

@@ -50,15 +50,19 @@ class SampleDense : public ::testing::Test {
  protected:
   // Accuracy against the true surface, completeness against the surface the true cameras see (a
   // ray every 4 pixels), and normals: the same bounds for every dense method.
-  static void expectCloudOnTheTrueSurface(const PointCloud& cloud, const std::string& method) {
-    ASSERT_GT(cloud.size(), 100000u);
-    ASSERT_TRUE(cloud.hasNormals() && cloud.hasColors());
+  static CloudEvaluation againstTheTruth(const PointCloud& cloud) {
     std::vector<double> acc(cloud.size());
     for (size_t i = 0; i < cloud.size(); ++i) acc[i] = sampleSurfaceDistance(cloud.xyz[i].cast<double>());
     PointCloud truth;
     for (const auto& X : sampleSurfacePoints(readColmapText(scene() / "gt"), 4)) truth.xyz.push_back(X.cast<float>());
     const std::vector<double> comp = nearestDistances(truth, cloud);
-    const CloudEvaluation ev = evaluateCloudDistances(acc, comp, {kTau1, kTau2});
+    return evaluateCloudDistances(acc, comp, {kTau1, kTau2});
+  }
+
+  static void expectCloudOnTheTrueSurface(const PointCloud& cloud, const std::string& method) {
+    ASSERT_GT(cloud.size(), 100000u);
+    ASSERT_TRUE(cloud.hasNormals() && cloud.hasColors());
+    const CloudEvaluation ev = againstTheTruth(cloud);
     std::cout << "[ MEASURED ] sample dense, " << method << ": " << cloud.size() << " points, accuracy median " << ev.accuracy_median
               << " mean " << ev.accuracy_mean << " p90 " << ev.accuracy_p90 << "; precision/completeness/F at "
               << kTau1 << ": " << ev.scores[0].precision << " / " << ev.scores[0].completeness << " / " << ev.scores[0].fscore
@@ -116,6 +120,34 @@ TEST_F(SampleDense, KnownCamerasCloudMatchesTheTrueSurface) {
   EXPECT_EQ(again.summary["depth_maps_reused"].get<int>(), 12);
   EXPECT_EQ(readTextFile(p.denseDir() / "fused.ply"), before);
 
+}
+
+// Issue 33: the same scene photographed darker (grey levels x 0.15, 8 bits as rendered) gives the
+// same cloud: completeness against the truth at least 95 % of the bright photos', colours the
+// dark photos' own (invariance is for decisions, not colours).
+TEST_F(SampleDense, DarkPhotosGiveTheSameCompleteness) {
+  SampleOptions opt;
+  opt.views = 12;
+  opt.exposure = 0.15;
+  writeSyntheticSample(dir_->path() / "dark_scene", opt, Progress());
+  Pipeline pipeline;
+  Project bright = knownCamerasProject(scene(), dir_->path() / "bright");
+  pipeline.runStage(bright, "dense", {}, Progress());
+  Project dark = knownCamerasProject(dir_->path() / "dark_scene", dir_->path() / "dark");
+  const auto r = pipeline.runStage(dark, "dense", {}, Progress());
+  const PointCloud b = readCloudPly(bright.denseDir() / "fused.ply"), d = readCloudPly(dark.denseDir() / "fused.ply");
+  const CloudEvaluation eb = againstTheTruth(b), ed = againstTheTruth(d);
+  double grey_b = 0, grey_d = 0;
+  for (const auto& c : b.rgb) grey_b += (c[0] + c[1] + c[2]) / 3.0;
+  for (const auto& c : d.rgb) grey_d += (c[0] + c[1] + c[2]) / 3.0;
+  grey_b /= b.size();
+  grey_d /= d.size();
+  std::cout << "[ MEASURED ] sample at exposure 0.15: " << d.size() << " points (bright " << b.size() << "), completeness at "
+            << kTau1 << " " << ed.scores[0].completeness << " (bright " << eb.scores[0].completeness << "), mean colour " << grey_d
+            << " (bright " << grey_b << "); pixels " << r.summary["pixels"]["total"].dump() << "\n";
+  EXPECT_GE(ed.scores[0].completeness, 0.95 * eb.scores[0].completeness);
+  EXPECT_GE(ed.scores[0].precision, eb.scores[0].precision - 0.02);
+  EXPECT_NEAR(grey_d, 0.15 * grey_b, 0.03 * grey_b);
 }
 
 // The second method, PMVS, on the same project and at the same bounds; its patch file lists every

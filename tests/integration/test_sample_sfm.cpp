@@ -169,3 +169,32 @@ TEST_F(SampleSfm, ChangedParameterReRunsOnlyFromThatStage) {
   EXPECT_FALSE(pipeline.upToDate(p, "sfm"));
   EXPECT_EQ(Project::open(proj).stages.at("match").params["ratio"].get<double>(), 0.75);
 }
+
+// Issue 33: narrow lenses without EXIF. A 16-view ring with a 10 and a 6 degree field of view (focal
+// length 5.7 and 9.5 image widths), the texture-poor scene on black: self-calibration cannot pin
+// the focal length down (a ring round one point), bundle adjustment finds it from the guess.
+// Measured: 16/16 both; 10 deg: 3,589 px for 3,658 (1.9 %), 0.12 deg; 6 deg: 5,895 px for 6,106
+// (3.5 %: along a ring this narrow the focal length trades against distance), 0.12 deg.
+namespace {
+void narrowLensRing(double fov, double focal_tolerance) {
+  TempDir dir("narrow");
+  SampleOptions opt;
+  opt.views = 16;
+  opt.fov_deg = fov;
+  opt.scene = SampleScene::SparseTexture;
+  writeSyntheticSample(dir / "scene", opt, Progress());
+  Project p = runAll(dir / "scene" / "images", dir / "p");
+  const Reconstruction rec = readColmapText(dir / "p" / "sparse");
+  const PoseEvaluation ev = evaluatePoses(rec, readGroundTruth(dir / "scene" / "gt", "colmap"));
+  const double truth = sampleFocal(opt), found = rec.cameras.begin()->second.focalX();
+  std::cout << "[ MEASURED ] narrow lens " << fov << " deg: " << ev.registered << " / 16, focal " << found << " px for " << truth
+            << ", rotation " << ev.rotation_mean_deg << " deg, features a photo "
+            << p.stages.at("features").summary["features_per_image"] << "\n";
+  EXPECT_GE(ev.registered, 15);
+  EXPECT_NEAR(found, truth, focal_tolerance * truth);
+  EXPECT_LT(ev.rotation_mean_deg, 0.3);
+}
+}  // namespace
+
+TEST(SampleNarrowLens, TenDegreesOnBlack) { narrowLensRing(10.0, 0.03); }
+TEST(SampleNarrowLens, SixDegreesOnBlack) { narrowLensRing(6.0, 0.05); }
