@@ -16,6 +16,8 @@ DenseMapFiles denseMapFiles(const fs::path& dense_dir, const std::string& image_
     if (files.depth.empty() && fs::exists(d)) files.depth = d;
     if (files.normal.empty() && fs::exists(n)) files.normal = n;
   }
+  const fs::path v = dense_dir / "stereo" / "verdicts" / (image_name + ".png");
+  if (fs::exists(v)) files.verdicts = v;
   return files;
 }
 
@@ -68,6 +70,21 @@ cv::Mat normalPicture(const NormalMap& n, MapPictureStats* stats) {
     stats->covered = n.normal.empty() ? 0 : double(covered) / (n.normal.size() / 3);
     stats->near = stats->far = 0;
   }
+  return out;
+}
+
+cv::Mat verdictPicture(const cv::Mat& verdicts, double shares[6]) {
+  static const cv::Vec3b kColours[6] = {{60, 180, 60}, {128, 128, 128}, {160, 60, 30}, {0, 140, 255}, {40, 40, 200}, {0, 0, 0}};
+  cv::Mat out(verdicts.rows, verdicts.cols, CV_8UC3, cv::Scalar(0, 0, 0));
+  size_t counts[6] = {0, 0, 0, 0, 0, 0};
+  for (int y = 0; y < verdicts.rows; ++y)
+    for (int x = 0; x < verdicts.cols; ++x) {
+      const int k = std::min<int>(verdicts.at<uint8_t>(y, x), 5);
+      ++counts[k];
+      out.at<cv::Vec3b>(y, x) = kColours[k];
+    }
+  const double n = std::max<double>(1.0, static_cast<double>(verdicts.total()));
+  for (int k = 0; k < 6; ++k) shares[k] = counts[k] / n;
   return out;
 }
 

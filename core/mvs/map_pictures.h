@@ -14,6 +14,7 @@ namespace parallax {
 // geometric ones when they exist, else the photometric ones; empty paths when there are none.
 struct DenseMapFiles {
   std::filesystem::path depth, normal;
+  std::filesystem::path verdicts;  // why each pixel has a depth or none (PatchMatch's photometric pass)
 };
 DenseMapFiles denseMapFiles(const std::filesystem::path& dense_dir, const std::string& image_name);
 
@@ -26,5 +27,10 @@ struct MapPictureStats {
 cv::Mat depthPicture(const DepthMap& depth, MapPictureStats* stats = nullptr);
 // x to red, y (image down) to green, towards the camera to blue, each mapped from [-1, 1].
 cv::Mat normalPicture(const NormalMap& normals, MapPictureStats* stats = nullptr);
+
+// The verdicts (PixelVerdicts' codes: 0 matched, 1 flat, 2 dark, 3 noisy, 4 unmatched, 5 border) in
+// colours: matched green, flat grey, too dark blue, too noisy orange, no match red, border black.
+// shares[k]: the share of pixels with code k.
+cv::Mat verdictPicture(const cv::Mat& verdicts, double shares[6]);
 
 }  // namespace parallax

@@ -242,6 +242,14 @@ class GuiTest : public QObject {
       if (std::string(mode) == "normal") QVERIFY2(ms.b > ms.r, qPrintable(QString("normal map mean %1 %2 %3").arg(ms.r).arg(ms.g).arg(ms.b)));
       saveShot(w.grab().toImage(), (std::string("image_browser_") + mode + ".png").c_str());
     }
+    // Why the rest has no depth: the verdicts in colour, the shares in words.
+    w.images()->setMapMode("why");
+    w.images()->showImage(1);
+    QTest::qWait(50);
+    QVERIFY2(w.images()->caption().contains("too dark") && w.images()->mapCoverage() > 0.2, qPrintable(w.images()->caption()));
+    const PixelStats why = stats(w.images()->currentPicture(), QColor(0, 0, 0));
+    QVERIFY2(why.g > why.r && why.coverage > 0.5, qPrintable(QString("verdicts mean %1 %2 %3").arg(why.r).arg(why.g).arg(why.b)));
+    saveShot(w.grab().toImage(), "image_browser_why.png");
     w.images()->setMapMode("photo");
     w.show3DTab();
   }

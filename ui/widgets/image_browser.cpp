@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "io/database.h"
+#include "io/image_codec.h"
 #include "io/image_metadata.h"
 #include "mvs/map_pictures.h"
 
@@ -40,6 +41,9 @@ ImageBrowser::ImageBrowser(QWidget* parent) : QWidget(parent) {
   show_->addItem(tr("Photo"), "photo");
   show_->addItem(tr("Depth map"), "depth");
   show_->addItem(tr("Normal map"), "normal");
+  show_->addItem(tr("Why no depth"), "why");
+  show_->setItemData(3, tr("Which parts of the photo could not be matched, and why: too flat, too dark, too noisy, or no other photo agreed"),
+                     Qt::ToolTipRole);
   show_->setToolTip(tr("The photo with its features and matches, or what the dense stage measured in it: the distance "
                        "to the surface (near red, far blue) or the surface's direction; black where nothing was measured"));
   row->addWidget(show_);
@@ -132,6 +136,7 @@ bool ImageBrowser::showMap(const ProjectImage& im) {
     return false;
   }
   const DenseMapFiles files = denseMapFiles(project_->denseDir(), im.name);
+  if (map_mode_ == "why") return showVerdicts(im, files.verdicts);
   const std::filesystem::path& file = depth ? files.depth : files.normal;
   if (file.empty()) {
     view_->clear();
@@ -155,6 +160,30 @@ bool ImageBrowser::showMap(const ProjectImage& im) {
                           : tr("%1: normal map, %2 x %3 px, %4 % measured (facing the camera: blue)")
                                 .arg(QString::fromStdString(im.name)).arg(picture.cols).arg(picture.rows)
                                 .arg(100 * st.covered, 0, 'f', 0));
+  return true;
+}
+
+bool ImageBrowser::showVerdicts(const ProjectImage& im, const std::filesystem::path& file) {
+  const QString name = QString::fromStdString(im.name);
+  if (file.empty()) {
+    view_->clear();
+    caption_->setText(tr("%1: nothing to say yet (run the dense stage; PMVS and older projects make no such picture)").arg(name));
+    return false;
+  }
+  double shares[6];
+  cv::Mat picture;
+  try {
+    picture = verdictPicture(readImage(file, ImageMode::Grey), shares);
+  } catch (const std::exception& e) {
+    caption_->setText(QString::fromStdString(e.what()));
+    return false;
+  }
+  map_coverage_ = shares[0];
+  view_->setPixmap(QPixmap::fromImage(toQImage(picture)).scaled(view_->size(), Qt::KeepAspectRatio, Qt::SmoothTransformation));
+  const auto pct = [&](int k) { return QString::number(100 * shares[k], 'f', 0); };
+  caption_->setText(tr("%1: matched %2 % (green); flat %3 % (grey), too dark %4 % (blue), too noisy %5 % (orange), "
+                       "no other photo agreed %6 % (red)")
+                        .arg(name, pct(0), pct(1), pct(2), pct(3), pct(4)));
   return true;
 }
 

@@ -4,6 +4,7 @@
 // dense stage.
 #include <QWidget>
 
+#include <filesystem>
 #include <map>
 #include <string>
 #include <vector>
@@ -27,7 +28,8 @@ class ImageBrowser : public QWidget {
   int keypointsShown() const { return keypoints_shown_; }
   int matchesShown() const { return matches_shown_; }
   QImage currentPicture() const;
-  // "photo" (keypoints / matches), "depth" or "normal": what showImage draws.
+  // "photo" (keypoints / matches), "depth", "normal" or "why" (why pixels have no depth): what
+  // showImage draws.
   void setMapMode(const QString& mode);
   QString mapMode() const { return map_mode_; }
   double mapCoverage() const { return map_coverage_; }  // share of the shown map's pixels with an estimate
@@ -44,6 +46,7 @@ class ImageBrowser : public QWidget {
   QString map_mode_ = "photo";
   double map_coverage_ = 0;
   bool showMap(const ProjectImage& image);
+  bool showVerdicts(const ProjectImage& image, const std::filesystem::path& file);
   QLabel* view_;
   QLabel* caption_;
   int keypoints_shown_ = 0, matches_shown_ = 0;
