@@ -30,7 +30,7 @@ poses() {
 sceaux() {
   local cli=$1 p="$WORK/$2/sceaux"
   rm -rf "$p"
-  "$cli" run --images "$DATA/sceaux_castle/images" --project "$p" --until sfm -q > "$p.log" 2>&1 || { echo "sceaux failed"; return; }
+  "$cli" run --images "$DATA/sceaux_castle" --project "$p" --until sfm -q > "$p.log" 2>&1 || { echo "sceaux failed"; return; }
   json "$p/project.json" "'%-14s %10s  focal %.0f px (K.txt 2906), principal point %.2f %% of the width from K.txt\'s' % ('sceaux', '%d/%d' % (d['stages']['sfm']['summary']['registered'], d['stages']['sfm']['summary']['images']), d['stages']['sfm']['summary']['cameras'][0]['params'][0], 100 * ((d['stages']['sfm']['summary']['cameras'][0]['params'][1] - 1416) ** 2 + (d['stages']['sfm']['summary']['cameras'][0]['params'][2] - 1064) ** 2) ** 0.5 / 2832)"
 }
 
