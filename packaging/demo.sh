@@ -24,5 +24,5 @@ echo "  Sparse model (COLMAP text): $OUT/project/sparse/cameras.txt, images.txt,
 echo "  Coloured point cloud:       $OUT/project/sparse/sparse.ply  (open in MeshLab or Blender)"
 echo "  Dense cloud:                $OUT/project/dense/fused.ply  (points with normals and colours)"
 echo "  Textured model:             $OUT/project/export/model.obj (+ model.mtl, texture_0.png) and model.glb"
-echo "                              (MeshLab: model.ply or model.obj; Blender: model.glb or model.obj)"
+echo "                              (MeshLab: model.ply; Blender: model.glb or model.obj)"
 echo "  Rendered pictures:          $OUT/sparse.png, $OUT/dense.png, $OUT/model.png"

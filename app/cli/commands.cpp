@@ -96,7 +96,7 @@ void printSurfaceSummary(const Project& project, const std::vector<std::string>&
                 s.value("pages", size_t(0)), s.value("page_width", 0), s.value("unseen_faces", size_t(0)));
   }
   if (ran("export")) {
-    std::printf("Model: %s  (model.obj or model.ply in MeshLab; model.glb or model.obj in Blender)\n",
+    std::printf("Model: %s  (model.ply in MeshLab; model.glb or model.obj in Blender)\n",
                 project.exportDir().string().c_str());
   }
 }

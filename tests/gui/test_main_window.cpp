@@ -9,6 +9,9 @@
 #include <QImage>
 #include <QSignalSpy>
 #include <QComboBox>
+#include <QDialogButtonBox>
+#include <QDir>
+#include <QLineEdit>
 #include <QLabel>
 #include <QFormLayout>
 #include <QToolButton>
@@ -118,6 +121,28 @@ class GuiTest : public QObject {
       QTest::qWait(50);
       QVERIFY(dlg.projectDir().size() > 0);
       saveShot(dlg.grab().toImage(), "new_project.png");
+    }
+    {
+      // Typed instead of browsed: the same count and proposal; an emptied project folder is refused
+      // in words, and the dialog stays open.
+      ui::NewProjectDialog dlg(&w);
+      dlg.show();
+      auto* images = dlg.findChild<QLineEdit*>("imagesDir");
+      auto* project = dlg.findChild<QLineEdit*>("projectDir");
+      QVERIFY(images && project);
+      QTest::keyClicks(images, QString::fromStdString(images_.string()));
+      QVERIFY2(dlg.message().contains("photos found"), qPrintable(dlg.message()));
+      QCOMPARE(dlg.projectDir(), QDir::cleanPath(QString::fromStdString(images_.string())) + "-parallax");
+      project->clear();
+      QVERIFY(dlg.problemWithChoice().contains("project folder"));
+      auto* box = dlg.findChild<QDialogButtonBox*>();
+      QAbstractButton* create = nullptr;
+      for (QAbstractButton* b : box->buttons())
+        if (box->buttonRole(b) == QDialogButtonBox::AcceptRole) create = b;
+      QVERIFY(create);
+      QTest::mouseClick(create, Qt::LeftButton);
+      QVERIFY(dlg.isVisible());
+      QVERIFY2(dlg.message().contains("Choose a project folder"), qPrintable(dlg.message()));
     }
     QVERIFY(w.createProject(QString::fromStdString(images_.string()), QString::fromStdString(project_.string()), "fast"));
     QSignalSpy spy(&w, &MainWindow::runFinished);
@@ -269,6 +294,8 @@ class GuiTest : public QObject {
     w.show();
     QVERIFY(QTest::qWaitForWindowExposed(&w));
     QVERIFY(w.openProject(QString::fromStdString(project_.string())));
+    // The status bar speaks of the project on show, not of none.
+    QVERIFY2(w.statusText().startsWith("Project ") && !w.statusText().contains("No project"), qPrintable(w.statusText()));
     w.parameters()->showStage(w.project(), "holes");
     QCOMPARE(w.parameters()->setValueText("auto_fill", "false"), QString());
     QSignalSpy spy(&w, &MainWindow::runFinished);

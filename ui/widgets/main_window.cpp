@@ -388,6 +388,7 @@ bool MainWindow::openProject(const QString& dir) {
   rebuildUndoStack();
   refresh();
   showSparse();
+  status_->setText(tr("Project %1: %2 photo(s)").arg(QString::fromStdString(project_->dir().filename().string())).arg(project_->images.size()));
   // A cluster run whose window was closed: its jobs may still be queued or running.
   QStringList jobs;
   for (const auto& [plan, job] : recordedClusterJobs(*project_)) jobs << tr("%1 (Slurm job %2)").arg(planInWords(plan), QString::fromStdString(job));

@@ -49,7 +49,11 @@ NewProjectDialog::NewProjectDialog(QWidget* parent) : QDialog(parent) {
   buttons->addButton(tr("Create and run"), QDialogButtonBox::AcceptRole);
   buttons->addButton(QDialogButtonBox::Cancel);
   form->addRow(buttons);
-  connect(buttons, &QDialogButtonBox::accepted, this, &QDialog::accept);
+  connect(buttons, &QDialogButtonBox::accepted, this, [this] {
+    const QString problem = problemWithChoice();
+    if (problem.isEmpty()) accept();
+    else count_->setText(problem);
+  });
   connect(buttons, &QDialogButtonBox::rejected, this, &QDialog::reject);
   connect(browse, &QPushButton::clicked, this, [this] {
     const QString d = QFileDialog::getExistingDirectory(this, tr("Folder of photos"), images_->text());
@@ -60,19 +64,32 @@ NewProjectDialog::NewProjectDialog(QWidget* parent) : QDialog(parent) {
 
 QString NewProjectDialog::imagesDir() const { return images_->text(); }
 QString NewProjectDialog::projectDir() const { return project_->text(); }
+QString NewProjectDialog::message() const { return count_->text(); }
 QString NewProjectDialog::preset() const { return preset_->currentData().toString(); }
 
-void NewProjectDialog::setImagesDir(const QString& dir) {
-  images_->setText(dir);
-  if (project_->text().isEmpty()) project_->setText(QDir::cleanPath(dir) + "-parallax");
-}
+void NewProjectDialog::setImagesDir(const QString& dir) { images_->setText(dir); }
 
+// Browsed, dropped or typed alike: the photo folder proposes a project folder beside it, unless
+// the user wrote one of their own.
 void NewProjectDialog::updateCount() {
   const QDir d(images_->text());
   int n = 0;
   for (const QFileInfo& f : d.entryInfoList(QDir::Files))
     if (isImageExtension(f.fileName().toStdString())) ++n;
-  count_->setText(d.exists() ? tr("%1 photos found").arg(n) : tr("folder not found"));
+  const bool found = !images_->text().trimmed().isEmpty() && d.exists();
+  count_->setText(found ? tr("%1 photos found").arg(n) : tr("folder not found"));
+  if (found && (project_->text().isEmpty() || project_->text() == proposed_)) {
+    proposed_ = QDir::cleanPath(images_->text().trimmed()) + "-parallax";
+    project_->setText(proposed_);
+  }
+}
+
+QString NewProjectDialog::problemWithChoice() const {
+  if (images_->text().trimmed().isEmpty() || !QDir(images_->text().trimmed()).exists())
+    return tr("Choose the folder that holds your photos (Browse..., or drop it here).");
+  if (project_->text().trimmed().isEmpty())
+    return tr("Choose a project folder: where Parallax keeps what it makes from the photos.");
+  return QString();
 }
 
 void NewProjectDialog::dragEnterEvent(QDragEnterEvent* e) {

@@ -16,6 +16,9 @@ class NewProjectDialog : public QDialog {
   QString projectDir() const;
   QString preset() const;
   void setImagesDir(const QString& dir);
+  // What keeps Create from going ahead, in words (empty: nothing). Create shows it instead of closing.
+  QString problemWithChoice() const;
+  QString message() const;
 
  protected:
   void dragEnterEvent(class QDragEnterEvent* e) override;
@@ -27,6 +30,7 @@ class NewProjectDialog : public QDialog {
   QLineEdit* project_;
   QComboBox* preset_;
   QLabel* count_;
+  QString proposed_;  // the project folder last proposed from the photo folder
 };
 
 }  // namespace parallax::ui
