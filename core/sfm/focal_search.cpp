@@ -9,6 +9,8 @@ namespace parallax {
 
 namespace {
 
+constexpr double kSearchBelow = 0.9;  // share of the photos in the first run's largest model
+
 // A camera's first focal length among those without a prior, or 0 when every camera has one.
 int firstUnknownCamera(const std::map<int, Camera>& cameras) {
   for (const auto& [id, cam] : cameras)
@@ -67,8 +69,10 @@ std::vector<Reconstruction> searchFocalLengths(const MapperInput& input, const M
     r.why = "every camera has a focal length from EXIF or the user";
     return first;
   }
-  if (first.size() == 1 && r.trials[0].registered == total) {
-    r.why = "the first run registered every photo";
+  // A few photos left out of a large model are the photos' doing, not the lens's, and each trial
+  // is a whole run: search only where the first run lost a tenth or more.
+  if (r.trials[0].registered >= kSearchBelow * total) {
+    r.why = "the first run registered " + std::to_string(r.trials[0].registered) + " of " + std::to_string(total) + " photos";
     return first;
   }
   r.searched = true;

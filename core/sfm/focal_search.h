@@ -2,10 +2,11 @@
 // Focal lengths tried when self-calibration cannot be trusted. Photos without an EXIF focal
 // length start from a guess that self-calibration refines from the fundamental matrices; for a ring
 // of cameras converging on one point, or a narrow lens, those matrices leave the focal length free
-// (a flat cost) or point to a wrong one, and then most photos do not register. Where the model
-// leaves photos out and some camera has no focal prior, the mapper is run again from focal lengths
-// on a log grid (0.5 to 10 times the long image side); the run that registers the most photos, at
-// the lowest reprojection error, is kept, and bundle adjustment has refined its focal length.
+// (a flat cost) or point to a wrong one, and then most photos do not register. Where the largest
+// model leaves out a tenth of the photos or more and some camera has no focal prior, the mapper is
+// run again from focal lengths on a log grid (0.5 to 10 times the long image side); the run that
+// registers the most photos, at the lowest reprojection error, is kept, and bundle adjustment has
+// refined its focal length.
 #include <functional>
 #include <string>
 #include <vector>
