@@ -113,136 +113,195 @@ void runDensePhasesHere(const std::vector<DensePhase>& phases, const Progress& p
   }
 }
 
-DenseReport reconstructDense(const Reconstruction& sparse, const fs::path& image_dir, const fs::path& workspace,
-                             const DenseOptions& opt, const Progress& progress) {
-  DenseReport report;
-  if (sparse.numRegistered() < 2)
-    throw Error(workspace.string(), "dense reconstruction needs at least 2 registered cameras (this model has " +
-                                        std::to_string(sparse.numRegistered()) + "): run sfm or import known cameras first");
-  const Workspace ws{workspace};
-  for (const char* sub : {"images", "sparse", "stereo/depth_maps", "stereo/normal_maps", ".tasks"}) ensureWritableDir(workspace / sub);
+namespace {
 
-  Timer step;
-  const Reconstruction model = undistortedModel(sparse, opt.max_image_size);
-  std::vector<DenseView> views = denseViewsOf(model);
-  report.views = static_cast<int>(views.size());
-  const int n = static_cast<int>(views.size());
-  std::vector<std::string> problem(n);
-  std::vector<char> photo_ok(n, 1);  // the undistorted photo exists (it can serve as a source)
+// One call of reconstructDense, as named steps sharing the views, their problems and their sources.
+class DenseRun {
+ public:
+  DenseRun(const Reconstruction& sparse, const fs::path& image_dir, const fs::path& workspace, const DenseOptions& opt,
+           const Progress& progress)
+      : sparse_(sparse), image_dir_(image_dir), ws_{workspace}, opt_(opt), progress_(progress) {}
 
-  // 1. Undistortion, one task per image.
-  std::vector<std::string> image_fp(n);
-  {
+  DenseReport run() {
+    if (sparse_.numRegistered() < 2)
+      throw Error(ws_.root.string(), "dense reconstruction needs at least 2 registered cameras (this model has " +
+                                         std::to_string(sparse_.numRegistered()) + "): run sfm or import known cameras first");
+    for (const char* sub : {"images", "sparse", "stereo/depth_maps", "stereo/normal_maps", ".tasks"}) ensureWritableDir(ws_.root / sub);
+    Timer step;
+    undistortPhotos();
+    report_.seconds["undistort"] = step.seconds();
+    progress_.report(0.05, "undistorted " + std::to_string(n_) + " images");
+    loadWorkspace();
+    chooseSources();
+    writeStereoConfigs();
+    return opt_.method == DenseMethod::Pmvs ? patchDenseCloud() : depthMapCloud();
+  }
+
+ private:
+  // Undistortion, one task per image; a photo that has gone or cannot be read is a problem of its
+  // view (and no source for the others).
+  void undistortPhotos() {
+    const Reconstruction model = undistortedModel(sparse_, opt_.max_image_size);
+    views_ = denseViewsOf(model);
+    n_ = static_cast<int>(views_.size());
+    report_.views = n_;
+    problem_.assign(n_, std::string());
+    photo_ok_.assign(n_, 1);
+    image_fp_.assign(n_, std::string());
     std::mutex mu;
-    ThreadPool::global().parallelFor(n, [&](size_t i) {
-      progress.check();
-      const Image& img = model.images.at(views[i].image_id);
-      const Camera& src = sparse.cameras.at(sparse.images.at(img.image_id).camera_id);
+    ThreadPool::global().parallelFor(n_, [&](size_t i) {
+      progress_.check();
+      const Image& img = model.images.at(views_[i].image_id);
+      const Camera& src = sparse_.cameras.at(sparse_.images.at(img.image_id).camera_id);
       const Camera& dst = model.cameras.at(img.image_id);
-      const fs::path in = image_dir / img.name, out = ws.images() / img.name;
+      const fs::path in = image_dir_ / img.name, out = ws_.images() / img.name;
       std::string key = fileStamp(in) + "|luminance|" + cameraModelName(src.model);
       for (double p : src.params) key += "|" + keyNumber(p);
-      key += "|" + viewKey(views[i]);
+      key += "|" + viewKey(views_[i]);
       const std::string fp = hexHash(fnv1a(key));
-      image_fp[i] = fp;
-      if (!fs::exists(in)) {
+      image_fp_[i] = fp;
+      const auto fail = [&](const std::string& why) {
         std::lock_guard<std::mutex> lock(mu);
-        problem[i] = "its photo " + in.string() + " has gone (moved or deleted)";
-        photo_ok[i] = 0;
-        return;
-      }
-      const fs::path luminance = luminancePath(workspace, img.name);
-      if (taskDone(ws.task(img.name, "undistort"), fp) && fs::exists(out) && fs::exists(luminance)) return;
+        problem_[i] = why;
+        photo_ok_[i] = 0;
+      };
+      if (!fs::exists(in)) return fail("its photo " + in.string() + " has gone (moved or deleted)");
+      const fs::path luminance = luminancePath(ws_.root, img.name);
+      if (taskDone(ws_.task(img.name, "undistort"), fp) && fs::exists(out) && fs::exists(luminance)) return;
       try {
         undistortImage(src, dst, in, out, luminance);
       } catch (const Error& e) {
-        std::lock_guard<std::mutex> lock(mu);
-        problem[i] = e.what();
-        photo_ok[i] = 0;
-        return;
+        return fail(e.what());
       }
-      markTaskDone(ws.task(img.name, "undistort"), fp);
+      markTaskDone(ws_.task(img.name, "undistort"), fp);
     });
-    writeColmapText(model, workspace / "sparse");
+    writeColmapText(model, ws_.root / "sparse");
   }
-  report.seconds["undistort"] = step.seconds();
-  progress.report(0.05, "undistorted " + std::to_string(n) + " images");
 
   // Everything from here on reads the model back from the workspace, as a cluster's job does, so
   // the depth maps are the same wherever they are computed.
-  const DepthMapContext ctx = loadDepthMapContext(workspace);
-  const Reconstruction& model_ws = ctx.model;
-  bool same_views = ctx.views.size() == views.size();
-  for (size_t i = 0; same_views && i < views.size(); ++i) same_views = ctx.views[i].name == views[i].name;
-  if (!same_views) throw Error((workspace / "sparse").string(), "does not hold the views just written (changed by another program?)");
-  views = ctx.views;
+  void loadWorkspace() {
+    ctx_ = loadDepthMapContext(ws_.root);
+    bool same_views = ctx_.views.size() == views_.size();
+    for (size_t i = 0; same_views && i < views_.size(); ++i) same_views = ctx_.views[i].name == views_[i].name;
+    if (!same_views) throw Error((ws_.root / "sparse").string(), "does not hold the views just written (changed by another program?)");
+    views_ = ctx_.views;
+  }
 
-  // 2. Source views and depth ranges.
-  const std::vector<ViewPlan> plans = planViews(model_ws, views, opt.views);
-  for (int i = 0; i < n; ++i)
-    if (problem[i].empty() && !plans[i].problem.empty()) problem[i] = plans[i].problem;
-  // A source whose photo is unusable is dropped from its references' lists.
-  std::vector<std::vector<int>> sources(n);
-  for (int i = 0; i < n; ++i)
-    for (int s : plans[i].sources)
-      if (photo_ok[s]) sources[i].push_back(s);
-  for (int i = 0; i < n; ++i)
-    if (problem[i].empty() && sources[i].empty()) problem[i] = "none of its source views could be read";
-  {
+  // Source views and depth ranges; a source whose photo is unusable is dropped from its references' lists.
+  void chooseSources() {
+    plans_ = planViews(ctx_.model, views_, opt_.views);
+    for (int i = 0; i < n_; ++i)
+      if (problem_[i].empty() && !plans_[i].problem.empty()) problem_[i] = plans_[i].problem;
+    sources_.assign(n_, {});
+    for (int i = 0; i < n_; ++i)
+      for (int s : plans_[i].sources)
+        if (photo_ok_[s]) sources_[i].push_back(s);
+    for (int i = 0; i < n_; ++i)
+      if (problem_[i].empty() && sources_[i].empty()) problem_[i] = "none of its source views could be read";
+  }
+
+  // COLMAP's patch-match.cfg and fusion.cfg, so that its own tools read the workspace.
+  void writeStereoConfigs() const {
     std::string pm_cfg, fusion_cfg;
-    for (int i = 0; i < n; ++i) {
-      if (!problem[i].empty()) continue;
-      pm_cfg += views[i].name + "\n";
+    for (int i = 0; i < n_; ++i) {
+      if (!problem_[i].empty()) continue;
       std::string list;
-      for (int s : sources[i]) list += (list.empty() ? "" : ", ") + views[s].name;
-      pm_cfg += list + "\n";
-      fusion_cfg += views[i].name + "\n";
+      for (int s : sources_[i]) list += (list.empty() ? "" : ", ") + views_[s].name;
+      pm_cfg += views_[i].name + "\n" + list + "\n";
+      fusion_cfg += views_[i].name + "\n";
     }
-    writeTextAtomic(workspace / "stereo" / "patch-match.cfg", pm_cfg);
-    writeTextAtomic(workspace / "stereo" / "fusion.cfg", fusion_cfg);
+    writeTextAtomic(ws_.root / "stereo" / "patch-match.cfg", pm_cfg);
+    writeTextAtomic(ws_.root / "stereo" / "fusion.cfg", fusion_cfg);
   }
 
-  if (opt.method == DenseMethod::Pmvs) {
-    step = Timer();
-    report.method = "pmvs";
-    PatchDenseInput in;
-    in.context = &ctx;
-    in.plans = &plans;
-    in.image_fp = image_fp;
-    for (int i = 0; i < n; ++i) in.usable.push_back(problem[i].empty());
-    for (int i = 0; i < n; ++i)
-      if (!problem[i].empty()) {
-        report.problems.push_back({views[i].name, problem[i]});
-        logWarn("dense: view ", views[i].name, " skipped: ", problem[i]);
+  // The views that cannot be processed, in the report and the log; throws when fewer than 2 remain.
+  std::vector<int> usableViews() {
+    std::vector<int> usable;
+    for (int i = 0; i < n_; ++i) {
+      if (problem_[i].empty()) {
+        usable.push_back(i);
+        continue;
       }
-    if (std::count(in.usable.begin(), in.usable.end(), 1) < 2)
-      throw Error(workspace.string(), "fewer than 2 views could be processed; see the messages above");
-    const PmvsOptions po = pmvsOptionsOf(opt);
-    PatchDenseReport pr;
-    in.run_tasks = opt.run_tasks;
-    PointCloud cloud = patchDense(in, po, opt.max_cluster_views, progress.sub(0.05, 0.95), &pr);
-    report.depth_maps = pr.views_used;
-    report.reused = pr.reused;
-    report.pmvs = pr.toJson();
-    report.seconds["pmvs"] = step.seconds();
-    finishCloud(cloud, workspace, opt, report, progress);
-    return report;
+      report_.problems.push_back({views_[i].name, problem_[i]});
+      logWarn("dense: view ", views_[i].name, " skipped: ", problem_[i]);
+    }
+    if (usable.size() < 2) throw Error(ws_.root.string(), "fewer than 2 views could be processed; see the messages above");
+    return usable;
   }
 
-  const std::string pm_key = patchMatchKey(opt.patch_match);
-  std::vector<std::string> photo_fp(n);
-  for (int i = 0; i < n; ++i) {
-    const auto seeds = ctx.seeds.find(views[i].image_id);
-    std::string key = "photometric|" + pm_key + "|" + image_fp[i] + "|" + keyNumber(plans[i].depth_min) + "|" + keyNumber(plans[i].depth_max) +
-                      "|" + std::to_string(seeds == ctx.seeds.end() ? 0 : seeds->second.size());
-    for (int s : sources[i]) key += "|" + image_fp[s];
-    photo_fp[i] = hexHash(fnv1a(key));
+  DenseReport patchDenseCloud() {
+    Timer step;
+    report_.method = "pmvs";
+    PatchDenseInput in;
+    in.context = &ctx_;
+    in.plans = &plans_;
+    in.image_fp = image_fp_;
+    for (int i = 0; i < n_; ++i) in.usable.push_back(problem_[i].empty());
+    usableViews();
+    in.run_tasks = opt_.run_tasks;
+    PatchDenseReport pr;
+    PointCloud cloud = patchDense(in, pmvsOptionsOf(opt_), opt_.max_cluster_views, progress_.sub(0.05, 0.95), &pr);
+    report_.depth_maps = pr.views_used;
+    report_.reused = pr.reused;
+    report_.pmvs = pr.toJson();
+    report_.seconds["pmvs"] = step.seconds();
+    finishCloud(cloud, ws_.root, opt_, report_, progress_);
+    return report_;
   }
+
+  nlohmann::json viewTask(int i, const std::string& fp, const std::vector<int>& srcs) const {
+    return nlohmann::json{{"view", i}, {"name", views_[i].name}, {"fp", fp}, {"depth_min", plans_[i].depth_min},
+                          {"depth_max", plans_[i].depth_max}, {"sources", srcs}};
+  }
+
+  // A view's photometric maps are valid for its photo, its sources' photos, its depth range, its
+  // seeds and the PatchMatch options.
+  std::vector<std::string> photometricFingerprints() const {
+    const std::string pm_key = patchMatchKey(opt_.patch_match);
+    std::vector<std::string> fp(n_);
+    for (int i = 0; i < n_; ++i) {
+      const auto seeds = ctx_.seeds.find(views_[i].image_id);
+      std::string key = "photometric|" + pm_key + "|" + image_fp_[i] + "|" + keyNumber(plans_[i].depth_min) + "|" +
+                        keyNumber(plans_[i].depth_max) + "|" + std::to_string(seeds == ctx_.seeds.end() ? 0 : seeds->second.size());
+      for (int s : sources_[i]) key += "|" + image_fp_[s];
+      fp[i] = hexHash(fnv1a(key));
+    }
+    return fp;
+  }
+
+  // The photometric depth maps, and their geometric consistency against the sources' photometric
+  // maps: both phases planned now (the second reads only files the first writes).
+  nlohmann::json photometricPlan(const std::vector<std::string>& fp) const {
+    nlohmann::json plan = {{"phase", "photometric"}, {"views", nlohmann::json::array()}};
+    for (int i = 0; i < n_; ++i)
+      if (problem_[i].empty()) plan["views"].push_back(viewTask(i, fp[i], sources_[i]));
+    return plan;
+  }
+
+  nlohmann::json geometricPlan(const std::vector<std::string>& fp) const {
+    nlohmann::json plan = {{"phase", "geometric"}, {"views", nlohmann::json::array()}};
+    for (int i = 0; i < n_; ++i) {
+      if (!problem_[i].empty()) continue;
+      std::string key = "geometric|" + std::to_string(opt_.geometric_iterations) + "|" + fp[i];
+      std::vector<int> usable;
+      for (int s : sources_[i]) {
+        key += "|" + fp[s];
+        if (problem_[s].empty()) usable.push_back(s);
+      }
+      plan["views"].push_back(viewTask(i, hexHash(fnv1a(key)), usable));
+    }
+    return plan;
+  }
+
   // A phase's tasks: a view each (memory: the view and its sources only).
-  const auto phaseOf = [&](const nlohmann::json& plan, double weight) {
+  DensePhase depthPhase(const nlohmann::json& plan, double weight) const {
     DensePhase phase;
     phase.plan = plan;
     phase.items = plan.at("views").size();
+    const DepthMapContext& ctx = ctx_;
+    const DenseOptions& opt = opt_;
+    const fs::path& workspace = ws_.root;
     phase.local = [&ctx, &opt, plan](size_t k, const Progress& pr) {
       runDepthMapTask(ctx, plan, k, opt.patch_match, opt.geometric_iterations, pr);
     };
@@ -252,93 +311,102 @@ DenseReport reconstructDense(const Reconstruction& sparse, const fs::path& image
     };
     phase.weight = weight;
     return phase;
-  };
-  const auto viewTask = [&](int i, const std::string& fp, const std::vector<int>& srcs) {
-    return nlohmann::json{{"view", i}, {"name", views[i].name}, {"fp", fp}, {"depth_min", plans[i].depth_min},
-                          {"depth_max", plans[i].depth_max}, {"sources", srcs}};
-  };
-
-  // 3. Photometric depth maps, and 4. their geometric consistency against the sources'
-  // photometric maps: both phases planned now (the second reads only files the first writes).
-  step = Timer();
-  const double pm_share = opt.geometric_iterations > 0 ? 0.5 : 0.8;
-  nlohmann::json photometric = {{"phase", "photometric"}, {"views", nlohmann::json::array()}};
-  for (int i = 0; i < n; ++i)
-    if (problem[i].empty()) photometric["views"].push_back(viewTask(i, photo_fp[i], sources[i]));
-  for (size_t k = 0; k < photometric["views"].size(); ++k) report.reused += depthMapTaskDone(workspace, photometric, k) ? 1 : 0;
-  const char* final_kind = "geometric";
-  nlohmann::json geometric = {{"phase", "geometric"}, {"views", nlohmann::json::array()}};
-  for (int i = 0; i < n; ++i) {
-    if (!problem[i].empty()) continue;
-    std::string key = "geometric|" + std::to_string(opt.geometric_iterations) + "|" + photo_fp[i];
-    std::vector<int> usable;
-    for (int s : sources[i]) {
-      key += "|" + photo_fp[s];
-      if (problem[s].empty()) usable.push_back(s);
-    }
-    geometric["views"].push_back(viewTask(i, hexHash(fnv1a(key)), usable));
   }
-  // 5. The fusion of every view's final maps, a task of its own after the geometric phase.
-  std::vector<int> done;
-  for (int i = 0; i < n; ++i)
-    if (problem[i].empty()) done.push_back(i);
-  report.depth_maps = static_cast<int>(done.size());
-  for (int i = 0; i < n; ++i)
-    if (!problem[i].empty()) {
-      report.problems.push_back({views[i].name, problem[i]});
-      logWarn("dense: view ", views[i].name, " skipped: ", problem[i]);
+
+  // The fusion of every usable view's final maps, a task of its own after the geometric phase.
+  DensePhase fusionPhase(const std::vector<int>& done, const nlohmann::json& geometric) const {
+    const char* final_kind = "geometric";
+    std::vector<int> slot(n_, -1);
+    for (size_t k = 0; k < done.size(); ++k) slot[done[k]] = static_cast<int>(k);
+    nlohmann::json fusion = {{"phase", "fusion"}, {"kind", final_kind}, {"views", nlohmann::json::array()}};
+    std::string fusion_key = "fusion|" + fusedCloudKey(fused_options_) + "|" + final_kind;
+    for (size_t k = 0; k < done.size(); ++k) {
+      const int i = done[k];
+      std::vector<int> srcs;
+      for (int s : sources_[i])
+        if (slot[s] >= 0) srcs.push_back(slot[s]);
+      fusion["views"].push_back({{"view", i}, {"name", views_[i].name}, {"sources", srcs}});
+      fusion_key += "|" + geometric["views"][k]["fp"].get<std::string>();
+      for (int s : srcs) fusion_key += "," + std::to_string(s);
     }
-  if (done.size() < 2) throw Error(workspace.string(), "fewer than 2 views could be processed; see the messages above");
-  const FusedCloudOptions fused_options = fusedCloudOptionsOf(opt);
-  std::vector<int> slot(n, -1);
-  for (size_t k = 0; k < done.size(); ++k) slot[done[k]] = static_cast<int>(k);
-  nlohmann::json fusion = {{"phase", "fusion"}, {"kind", final_kind}, {"views", nlohmann::json::array()}};
-  std::string fusion_key = "fusion|" + fusedCloudKey(fused_options) + "|" + final_kind;
-  for (size_t k = 0; k < done.size(); ++k) {
-    const int i = done[k];
-    std::vector<int> srcs;
-    for (int s : sources[i])
-      if (slot[s] >= 0) srcs.push_back(slot[s]);
-    fusion["views"].push_back({{"view", i}, {"name", views[i].name}, {"sources", srcs}});
-    fusion_key += "|" + geometric["views"][k]["fp"].get<std::string>();
-    for (int s : srcs) fusion_key += "," + std::to_string(s);
+    fusion["fp"] = hexHash(fnv1a(fusion_key));
+    DensePhase fuse;
+    fuse.plan = fusion;
+    fuse.items = 1;
+    fuse.per_task = 1;
+    fuse.whole_node = true;
+    fuse.weight = 0.1;
+    const DepthMapContext& ctx = ctx_;
+    const FusedCloudOptions& fused_options = fused_options_;
+    const fs::path& workspace = ws_.root;
+    fuse.local = [&ctx, &fused_options, fusion](size_t, const Progress& pr) { runFusionTask(ctx, fusion, fused_options, pr); };
+    fuse.done = [&workspace, fusion](size_t) { return fusionTaskDone(workspace, fusion); };
+    fuse.output = [&workspace](size_t) { return fusionReportPath(workspace); };
+    return fuse;
   }
-  fusion["fp"] = hexHash(fnv1a(fusion_key));
-  DensePhase fuse;
-  fuse.plan = fusion;
-  fuse.items = 1;
-  fuse.per_task = 1;
-  fuse.whole_node = true;
-  fuse.weight = 0.1;
-  fuse.local = [&ctx, &fused_options, fusion](size_t, const Progress& pr) { runFusionTask(ctx, fusion, fused_options, pr); };
-  fuse.done = [&workspace, fusion](size_t) { return fusionTaskDone(workspace, fusion); };
-  fuse.output = [&workspace](size_t) { return fusionReportPath(workspace); };
-  const bool fused_before = fusionTaskDone(workspace, fusion);
 
-  const std::vector<DensePhase> phases = {phaseOf(photometric, pm_share), phaseOf(geometric, 0.8 - pm_share), fuse};
-  const Progress tasks_progress = progress.sub(0.05, 0.95);
-  if (opt.run_tasks) opt.run_tasks(phases, tasks_progress);
-  else runDensePhasesHere(phases, tasks_progress);
-  for (const DensePhase& phase : phases)
-    for (size_t k = 0; k < phase.items; ++k)
-      if (!phase.done(k)) throw Error(phase.output(k).string(), "the dense task finished without writing it");
+  DenseReport depthMapCloud() {
+    Timer step;
+    const std::vector<std::string> fp = photometricFingerprints();
+    const double pm_share = opt_.geometric_iterations > 0 ? 0.5 : 0.8;
+    const nlohmann::json photometric = photometricPlan(fp), geometric = geometricPlan(fp);
+    for (size_t k = 0; k < photometric["views"].size(); ++k) report_.reused += depthMapTaskDone(ws_.root, photometric, k) ? 1 : 0;
+    const std::vector<int> done = usableViews();
+    report_.depth_maps = static_cast<int>(done.size());
+    fused_options_ = fusedCloudOptionsOf(opt_);
+    const DensePhase fuse = fusionPhase(done, geometric);
+    const bool fused_before = fuse.done(0);
+    const std::vector<DensePhase> phases = {depthPhase(photometric, pm_share), depthPhase(geometric, 0.8 - pm_share), fuse};
+    const Progress tasks_progress = progress_.sub(0.05, 0.95);
+    if (opt_.run_tasks) opt_.run_tasks(phases, tasks_progress);
+    else runDensePhasesHere(phases, tasks_progress);
+    for (const DensePhase& phase : phases)
+      for (size_t k = 0; k < phase.items; ++k)
+        if (!phase.done(k)) throw Error(phase.output(k).string(), "the dense task finished without writing it");
+    reportFusion(fused_before, step.seconds());
+    std::vector<std::string> names;
+    for (int i : done) names.push_back(views_[i].name);
+    report_.pixels = pixelVerdictReport(ws_.root, names);
+    writeTextAtomic(ws_.root / "summary.json", report_.toJson().dump(2) + "\n");
+    progress_.report(1.0, std::to_string(report_.points) + " points");
+    return report_;
+  }
 
-  // The fusion task's own figures (it may have run on another machine).
-  const nlohmann::json fused = readJsonFile(fusionReportPath(workspace), "the fusion task's report");
-  // A cloud kept from an earlier run took no time in this one.
-  const double fusion_s = fused_before ? 0.0 : fused["seconds"].value("fusion", 0.0);
-  const double filter_s = fused_before ? 0.0 : fused["seconds"].value("filter", 0.0);
-  report.seconds["depth_maps"] = std::max(0.0, step.seconds() - fusion_s - filter_s);
-  report.seconds["fusion"] = fusion_s;
-  report.seconds["filter"] = filter_s;
-  report.points = fused.at("points").get<size_t>();
-  report.peak_memory_mb = std::max(peakMemoryMb(), fused.value("peak_memory_mb", 0.0));
-  std::vector<std::string> names;
-  for (int i : done) names.push_back(views[i].name);
-  report.pixels = pixelVerdictReport(workspace, names);
-  writeTextAtomic(workspace / "summary.json", report.toJson().dump(2) + "\n");
-  progress.report(1.0, std::to_string(report.points) + " points");
-  return report;
+  // The fusion task's own figures (it may have run on another machine); a cloud kept from an
+  // earlier run took no time in this one.
+  void reportFusion(bool fused_before, double tasks_seconds) {
+    const nlohmann::json fused = readJsonFile(fusionReportPath(ws_.root), "the fusion task's report");
+    const double fusion_s = fused_before ? 0.0 : fused["seconds"].value("fusion", 0.0);
+    const double filter_s = fused_before ? 0.0 : fused["seconds"].value("filter", 0.0);
+    report_.seconds["depth_maps"] = std::max(0.0, tasks_seconds - fusion_s - filter_s);
+    report_.seconds["fusion"] = fusion_s;
+    report_.seconds["filter"] = filter_s;
+    report_.points = fused.at("points").get<size_t>();
+    report_.peak_memory_mb = std::max(peakMemoryMb(), fused.value("peak_memory_mb", 0.0));
+  }
+
+  const Reconstruction& sparse_;
+  const fs::path image_dir_;
+  const Workspace ws_;
+  const DenseOptions& opt_;
+  const Progress& progress_;
+  DenseReport report_;
+  std::vector<DenseView> views_;
+  int n_ = 0;
+  std::vector<std::string> problem_;   // why a view cannot be processed (empty: it can)
+  std::vector<char> photo_ok_;         // the undistorted photo exists (it can serve as a source)
+  std::vector<std::string> image_fp_;  // the undistorted photo's fingerprint
+  DepthMapContext ctx_;
+  std::vector<ViewPlan> plans_;
+  std::vector<std::vector<int>> sources_;
+  FusedCloudOptions fused_options_;
+};
+
+}  // namespace
+
+DenseReport reconstructDense(const Reconstruction& sparse, const fs::path& image_dir, const fs::path& workspace,
+                             const DenseOptions& opt, const Progress& progress) {
+  return DenseRun(sparse, image_dir, workspace, opt, progress).run();
 }
 
 }  // namespace parallax
