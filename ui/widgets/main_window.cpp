@@ -56,7 +56,22 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   tabs_->addTab(viewport_, tr("3D view"));
   tabs_->addTab(browser_, tr("Images"));
   setCentralWidget(tabs_);
+  createDocks();
+  undo_ = new QUndoStack(this);
+  createStatusBar();
+  runner_ = new StageRunner(pipeline_, this);
+  connectRunner();
+  connectPanels();
+  // The core's log goes into the log dock (from any thread).
+  setLogSink([this](LogLevel level, const std::string& msg) {
+    const QString line = QString::fromStdString((level >= LogLevel::Warning ? "warning: " : "") + msg);
+    QMetaObject::invokeMethod(this, [this, line] { appendLog(line); }, Qt::QueuedConnection);
+  });
+  buildMenus();
+  refresh();
+}
 
+void MainWindow::createDocks() {
   auto* treeDock = new QDockWidget(tr("Project"), this);
   treeDock->setObjectName("projectDock");
   tree_ = new ProjectTree(treeDock);
@@ -81,7 +96,6 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   holes_panel_ = new HolesPanel(holesDock);
   holesDock->setWidget(holes_panel_);
   addDockWidget(Qt::RightDockWidgetArea, holesDock);
-  undo_ = new QUndoStack(this);
 
   auto* logDock = new QDockWidget(tr("Log"), this);
   logDock->setObjectName("logDock");
@@ -93,7 +107,9 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   // The 3D view gets the height; the log a few lines, the holes table more than the parameters need.
   resizeDocks({logDock}, {130}, Qt::Vertical);
   resizeDocks({paramDock, holesDock}, {300, 360}, Qt::Vertical);
+}
 
+void MainWindow::createStatusBar() {
   status_ = new QLabel(tr("No project: File > New project"), this);
   progress_ = new QProgressBar(this);
   progress_->setRange(0, 1000);
@@ -114,8 +130,10 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   statusBar()->addPermanentWidget(overall_);
   statusBar()->addPermanentWidget(progress_);
   statusBar()->addPermanentWidget(cancel_);
+}
 
-  runner_ = new StageRunner(pipeline_, this);
+// The runner's progress, finished stages and saved project, mirrored in the window.
+void MainWindow::connectRunner() {
   connect(cancel_, &QPushButton::clicked, this, &MainWindow::cancel);
   auto showOverall = [this] {
     const double left = estimate_.secondsLeft();
@@ -141,43 +159,49 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     project_ = std::make_unique<Project>(*p);
     refresh();
   });
-  connect(runner_, &StageRunner::finished, this, [this](bool ok, bool cancelled, QString message) {
-    last_message_ = message;
-    setBusyUi(false);
-    progress_->setVisible(false);
-    overall_->setVisible(false);
-    cancel_->setEnabled(false);
-    status_->setText(ok ? tr("Ready") : message);
-    appendLog(ok ? tr("finished") : (cancelled ? message : tr("error: ") + message));
-    if (project_ && !ok) {
-      // The project on disk is as it was: reload it so the window shows the truth.
+  connect(runner_, &StageRunner::finished, this, &MainWindow::runEnded);
+}
+
+void MainWindow::runEnded(bool ok, bool cancelled, const QString& message) {
+  last_message_ = message;
+  setBusyUi(false);
+  progress_->setVisible(false);
+  overall_->setVisible(false);
+  cancel_->setEnabled(false);
+  status_->setText(ok ? tr("Ready") : message);
+  appendLog(ok ? tr("finished") : (cancelled ? message : tr("error: ") + message));
+  if (project_ && !ok) {
+    // The project on disk is as it was: reload it so the window shows the truth.
+    try {
+      project_ = std::make_unique<Project>(Project::open(project_->dir()));
+    } catch (const std::exception&) {
+    }
+    refresh();
+  }
+  if (ok) explainUnregistered();
+  if (export_pending_) {
+    export_pending_ = false;
+    if (ok && project_) {
+      QStringList files;
       try {
-        project_ = std::make_unique<Project>(Project::open(project_->dir()));
+        const auto j = nlohmann::json::parse(readTextFile(project_->exportDir() / "summary.json"));
+        for (const auto& f : j.at("files")) files << QString::fromStdString(f.at("file").get<std::string>());
       } catch (const std::exception&) {
       }
-      refresh();
+      export_message_ = tr("Exported to %1: %2").arg(QString::fromStdString(project_->exportDir().string()), files.join(", "));
+      appendLog(export_message_);
+      status_->setText(export_message_);
+      auto* box = new QMessageBox(QMessageBox::Information, tr("Export finished"), export_message_, QMessageBox::Ok, this);
+      box->setObjectName("exportDone");
+      box->setAttribute(Qt::WA_DeleteOnClose);
+      box->open();
     }
-    if (ok) explainUnregistered();
-    if (export_pending_) {
-      export_pending_ = false;
-      if (ok && project_) {
-        QStringList files;
-        try {
-          const auto j = nlohmann::json::parse(readTextFile(project_->exportDir() / "summary.json"));
-          for (const auto& f : j.at("files")) files << QString::fromStdString(f.at("file").get<std::string>());
-        } catch (const std::exception&) {
-        }
-        export_message_ = tr("Exported to %1: %2").arg(QString::fromStdString(project_->exportDir().string()), files.join(", "));
-        appendLog(export_message_);
-        status_->setText(export_message_);
-        auto* box = new QMessageBox(QMessageBox::Information, tr("Export finished"), export_message_, QMessageBox::Ok, this);
-        box->setObjectName("exportDone");
-        box->setAttribute(Qt::WA_DeleteOnClose);
-        box->open();
-      }
-    }
-    emit runFinished(ok, cancelled);
-  });
+  }
+  emit runFinished(ok, cancelled);
+}
+
+// The tree, the holes panel, the viewport and the parameters speak to each other.
+void MainWindow::connectPanels() {
   connect(tree_, &ProjectTree::stageSelected, this, [this](QString stage) {
     params_->showStage(project_.get(), stage.toStdString());
   });
@@ -195,14 +219,6 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     tabs_->setCurrentWidget(browser_);
     browser_->showImage(image_id);
   });
-
-  // The core's log goes into the log dock (from any thread).
-  setLogSink([this](LogLevel level, const std::string& msg) {
-    const QString line = QString::fromStdString((level >= LogLevel::Warning ? "warning: " : "") + msg);
-    QMetaObject::invokeMethod(this, [this, line] { appendLog(line); }, Qt::QueuedConnection);
-  });
-  buildMenus();
-  refresh();
 }
 
 MainWindow::~MainWindow() {
@@ -212,6 +228,12 @@ MainWindow::~MainWindow() {
 }
 
 void MainWindow::buildMenus() {
+  buildFileMenu();
+  buildEditMenu();
+  buildToolbar();
+}
+
+void MainWindow::buildFileMenu() {
   QMenu* file = menuBar()->addMenu(tr("&File"));
   QAction* newAct = file->addAction(tr("&New project..."), this, [this] {
     NewProjectDialog dlg(this);
@@ -254,7 +276,9 @@ void MainWindow::buildMenus() {
   }
   file->addSeparator();
   file->addAction(tr("&Quit"), qApp, &QApplication::quit)->setShortcut(QKeySequence::Quit);
+}
 
+void MainWindow::buildEditMenu() {
   QMenu* edit = menuBar()->addMenu(tr("&Edit"));
   undo_act_ = edit->addAction(tr("Undo"), this, &MainWindow::undo);
   undo_act_->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_Z));
@@ -284,7 +308,9 @@ void MainWindow::buildMenus() {
   connect(undo_, &QUndoStack::cleanChanged, this, updateUndo);
   updateUndo();
   holes_panel_->setUndoActions(undo_act_, redo_act_);
+}
 
+void MainWindow::buildToolbar() {
   QToolBar* bar = addToolBar(tr("Run"));
   bar->setObjectName("runToolbar");
   QAction* runAct = bar->addAction(tr("Run all"), this, [this] { runAll(); });

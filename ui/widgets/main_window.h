@@ -78,7 +78,15 @@ class MainWindow : public QMainWindow {
   void overallProgress(double fraction, double seconds_left);
 
  private:
+  void createDocks();
+  void createStatusBar();
+  void connectRunner();
+  void connectPanels();
+  void runEnded(bool ok, bool cancelled, const QString& message);
   void buildMenus();
+  void buildFileMenu();
+  void buildEditMenu();
+  void buildToolbar();
   void refresh();
   void showSparse() { showItem(shown_item_); }
   void rebuildUndoStack();
