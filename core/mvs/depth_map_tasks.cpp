@@ -117,14 +117,16 @@ void runDepthMapTask(const DepthMapContext& c, const nlohmann::json& plan, size_
     if (sources.back() >= c.views.size()) throw Error("depth-map plan", "view " + v.name + " names a source that is not in the model");
   }
   const float smoothing = patchMatchSmoothing(options);
-  const auto imageOf = [&](size_t i) { return matchingImage(readLuminance(luminancePath(c.workspace, c.views[i].name)), smoothing, options.window_step); };
+  const auto imageOf = [&](size_t i, int noise_spacing) {
+    return matchingImage(readLuminance(luminancePath(c.workspace, c.views[i].name)), smoothing, noise_spacing);
+  };
   Timer timer;
   // The photos are needed unless the geometric phase only passes the photometric maps on.
   const bool match = phase == "photometric" || (geometric_iterations > 0 && !sources.empty());
-  const MatchingImage ref = match ? imageOf(vi) : MatchingImage();
+  const MatchingImage ref = match ? imageOf(vi, options.window_step) : MatchingImage();
   std::vector<cv::Mat> greys;
   if (match)
-    for (size_t s : sources) greys.push_back(imageOf(s).grey);
+    for (size_t s : sources) greys.push_back(imageOf(s, 0).grey);
   PatchMatchProblem prob;
   prob.ref = &v;
   prob.ref_grey = &ref.grey;

@@ -81,7 +81,7 @@ MatchingImage matchingImage(const cv::Mat& photo, float smoothing, int noise_spa
   cv::min(m.grey, 1.0, m.grey);
   m.level = 1.0f / top;
   if (smoothing > 0) cv::GaussianBlur(m.grey, m.grey, cv::Size(), smoothing);
-  m.noise = estimateNoise(m.grey, m.level, noise_spacing);
+  if (noise_spacing > 0) m.noise = estimateNoise(m.grey, m.level, noise_spacing);
   return m;
 }
 

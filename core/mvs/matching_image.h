@@ -11,7 +11,7 @@ namespace parallax {
 
 struct MatchingImage {
   cv::Mat grey;       // CV_32F, the 99.5th percentile of the photo's luminance at 1
-  float noise = 0;    // standard deviation of the sensor noise, in the units of grey
+  float noise = 0;    // standard deviation of the noise, in the units of grey (0: not measured)
   float level = 0;    // one grey level of the photo, in the units of grey (its quantisation step)
 };
 
@@ -20,9 +20,10 @@ struct MatchingImage {
 // is (there is nothing to stretch). `smoothing` is the standard deviation (pixels) of a Gaussian
 // applied after the stretch: a matcher that samples its window every few pixels sees the texture
 // between its samples instead of aliasing it, and a dark photo's few grey levels are averaged into
-// finer ones. The noise is measured on the result between pixels `noise_spacing` apart, the spacing
-// at which the matcher samples it (see estimateNoise).
-MatchingImage matchingImage(const cv::Mat& photo, float smoothing = 0.0f, int noise_spacing = 1);
+// finer ones. With noise_spacing > 0 the noise is measured on the result between pixels that far
+// apart, the spacing at which the matcher samples it (see estimateNoise); 0 leaves it unmeasured
+// (the source views' noise is never asked for).
+MatchingImage matchingImage(const cv::Mat& photo, float smoothing = 0.0f, int noise_spacing = 0);
 
 // Standard deviation of the noise of a grey image (CV_32F) as seen by samples `spacing` pixels apart
 // (a smoothed image's noise is correlated between neighbours, less so further apart), robust to

@@ -398,7 +398,7 @@ std::vector<DenseView> planeViews() {
 PatchMatchResult planePatchMatch(double contrast, double gain, double noise, double* on_plane) {
   const std::vector<DenseView> views = planeViews();
   std::vector<MatchingImage> images;
-  for (size_t i = 0; i < views.size(); ++i) images.push_back(matchingImage(planePhoto(views[i], contrast, gain, noise, 7 + i), 0.7f, 2));
+  for (size_t i = 0; i < views.size(); ++i) images.push_back(matchingImage(planePhoto(views[i], contrast, gain, noise, 7 + i), 0.7f, i == 0 ? 2 : 0));
   PatchMatchProblem prob;
   prob.ref = &views[0];
   prob.ref_grey = &images[0].grey;
@@ -446,16 +446,17 @@ TEST(MatchingImage, SameImageForAnyExposure) {
 // clean one, and seen between the samples of a smoothed image as the matcher sees them.
 TEST(MatchingImage, NoiseEstimateOnTexturedPhotos) {
   const DenseView v = planeViews()[0];
-  const MatchingImage clean = matchingImage(planePhoto(v, 0.5, 1.0, 0.0, 1));
-  const MatchingImage noisy = matchingImage(planePhoto(v, 0.5, 1.0, 6.0, 1));
+  const MatchingImage clean = matchingImage(planePhoto(v, 0.5, 1.0, 0.0, 1), 0.0f, 1);
+  const MatchingImage noisy = matchingImage(planePhoto(v, 0.5, 1.0, 6.0, 1), 0.0f, 1);
   const double expected = 6.0 / (1.0 / noisy.level);  // 6 grey levels in the stretched units
   std::cout << "[ MEASURED ] noise estimate: clean " << clean.noise << ", noisy " << noisy.noise << " (true " << expected << ")\n";
   EXPECT_LT(clean.noise, 0.25 * expected);
   EXPECT_NEAR(noisy.noise, expected, 0.15 * expected);
   // Smoothed by a Gaussian of 0.7 px, white noise keeps 1 / (2 sqrt(pi) 0.7) = 0.40 of its
   // standard deviation (on a grey wall: the plane's texture is as fine as the pixels).
-  const MatchingImage wall = matchingImage(planePhoto(v, 0.0, 1.0, 6.0, 1));
+  const MatchingImage wall = matchingImage(planePhoto(v, 0.0, 1.0, 6.0, 1), 0.0f, 1);
   const MatchingImage smoothed = matchingImage(planePhoto(v, 0.0, 1.0, 6.0, 1), 0.7f, 2);
+  EXPECT_EQ(matchingImage(planePhoto(v, 0.0, 1.0, 6.0, 1)).noise, 0.0f);  // not asked for
   EXPECT_NEAR(smoothed.noise, 0.40 * wall.noise, 0.1 * wall.noise);
 }
 
