@@ -140,7 +140,7 @@ void runDepthMapTask(const DepthMapContext& c, const nlohmann::json& plan, size_
     for (size_t k = 0; k < sources.size(); ++k) prob.sources.push_back({&c.views[sources[k]], &greys[k], nullptr});
     const auto seeds = c.seeds.find(v.image_id);
     if (seeds != c.seeds.end()) prob.seed_points = seeds->second;
-    prob.want_verdict_mask = true;
+    prob.want_verdicts = true;
     PatchMatchResult r = runPatchMatch(prob, options, progress);
     writeVerdicts(c.workspace, v.name, r, ref);
     depth = std::move(r.depth);

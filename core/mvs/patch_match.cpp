@@ -117,7 +117,7 @@ class PatchMatchSolver {
   }
 
   // Why each pixel has a depth or none, once the unreliable ones have been emptied.
-  void judge(PatchMatchResult* r, bool want_mask) const {
+  void judge(PatchMatchResult* r) const {
     const size_t N = static_cast<size_t>(W_) * H_;
     std::vector<uint8_t> verdict(N);
     ThreadPool::global().parallelFor(H_, [&](size_t y) {
@@ -132,7 +132,7 @@ class PatchMatchSolver {
     v.pixels = N;
     size_t* counts[] = {&v.matched, &v.flat, &v.dark, &v.noisy, &v.unmatched, &v.border};
     for (uint8_t k : verdict) ++*counts[k];
-    if (want_mask) r->verdict_mask = cv::Mat(H_, W_, CV_8U, verdict.data()).clone();
+    r->verdict_mask = cv::Mat(H_, W_, CV_8U, verdict.data()).clone();
   }
 
   PatchMatchResult solve(const Progress& progress) {
@@ -462,7 +462,7 @@ PatchMatchResult runPatchMatch(const PatchMatchProblem& problem, const PatchMatc
     PatchMatchSolver solver(problem, options);
     PatchMatchResult r = solver.solve(progress);
     dropUnreliable(r, threshold);
-    solver.judge(&r, problem.want_verdict_mask);
+    if (problem.want_verdicts) solver.judge(&r);
     return r;
   }
   // Coarse to fine: all rounds at half resolution (a quarter of the work), then one round at full
@@ -507,7 +507,7 @@ PatchMatchResult runPatchMatch(const PatchMatchProblem& problem, const PatchMatc
   PatchMatchSolver solver(fine, fo);
   PatchMatchResult r = solver.solve(progress.sub(0.45, 1.0));
   dropUnreliable(r, threshold);
-  solver.judge(&r, problem.want_verdict_mask);
+  if (problem.want_verdicts) solver.judge(&r);
   return r;
 }
 

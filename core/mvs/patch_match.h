@@ -63,7 +63,7 @@ struct PatchMatchProblem {
   const DepthMap* init_depth = nullptr;
   const NormalMap* init_normal = nullptr;
   bool geometric = false;
-  bool want_verdict_mask = false;
+  bool want_verdicts = false;  // fill PatchMatchResult::verdicts and verdict_mask (a pass over every pixel)
 };
 
 // Why the pixels without a depth have none, so that a user who gets few points is told why.
@@ -81,8 +81,8 @@ struct PatchMatchResult {
   DepthMap depth;
   NormalMap normal;
   std::vector<float> cost;
-  PixelVerdicts verdicts;
-  // Per pixel, when asked for (PatchMatchProblem::want_verdict_mask): 0 matched, 1 flat, 2 dark,
+  PixelVerdicts verdicts;  // when asked for (PatchMatchProblem::want_verdicts)
+  // Per pixel, when asked for: 0 matched, 1 flat, 2 dark,
   // 3 noisy, 4 unmatched, 5 border.
   cv::Mat verdict_mask;
 };

@@ -407,7 +407,7 @@ PatchMatchResult planePatchMatch(double contrast, double gain, double noise, dou
   for (size_t i = 1; i < views.size(); ++i) prob.sources.push_back({&views[i], &images[i].grey, nullptr});
   prob.depth_min = 1.5;
   prob.depth_max = 3.0;
-  prob.want_verdict_mask = true;
+  prob.want_verdicts = true;
   PatchMatchResult r = runPatchMatch(prob, PatchMatchOptions(), Progress());
   size_t good = 0;
   for (int y = 0; y < views[0].height; ++y)
