@@ -467,6 +467,17 @@ void writeDatabaseAtomic(const std::filesystem::path& path, const std::function<
     for (const char* suffix : {"", "-wal", "-shm", "-journal"}) std::filesystem::remove(tmp.string() + suffix, ec);
     throw;
   }
+  replaceDatabaseFile(tmp, path);
+}
+
+void replaceDatabaseFile(const std::filesystem::path& tmp, const std::filesystem::path& path) {
+  // SQLite finds a journal by the database's name and plays a hot one back into whatever file bears
+  // it: the old file's journals must not outlive it. The old file goes first, so that a crash before
+  // the rename leaves no database (its stage runs again), never one whose journal was taken away.
+  for (const char* suffix : {"", "-journal", "-wal", "-shm"}) {
+    std::error_code ec;
+    std::filesystem::remove(path.string() + suffix, ec);
+  }
   commitAtomic(tmp, path);
 }
 

@@ -120,5 +120,8 @@ class Database {
 // A new database file written whole: fill() writes into it inside one transaction under a
 // temporary name, which is renamed to `path` once closed (a task's output, pipeline/executor.h).
 void writeDatabaseAtomic(const std::filesystem::path& path, const std::function<void(Database&)>& fill);
+// Renames the finished database `tmp` to `path`, removing the old file's journals (-journal, -wal,
+// -shm) first: one left by a killed writer would otherwise be played back into the new file.
+void replaceDatabaseFile(const std::filesystem::path& tmp, const std::filesystem::path& path);
 
 }  // namespace parallax

@@ -127,3 +127,46 @@ TEST(Database, UnknownCameraModelIsRefusedByNumber) {
     EXPECT_NE(std::string(e.what()).find("camera 1 uses camera model number 99, which Parallax does not know"), std::string::npos) << e.what();
   }
 }
+
+namespace {
+// A rollback journal as a writer killed mid-transaction leaves it beside `path`: a transaction on the
+// database in rollback mode, its journal copied while open, the transaction rolled back, the copy put
+// back (synchronous=OFF so that the journal says "as many pages as the file holds" and is replayed).
+void leaveHotJournal(const std::filesystem::path& path) {
+  sqlite3* raw = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &raw), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(raw, "PRAGMA journal_mode=DELETE; PRAGMA synchronous=OFF; PRAGMA cache_size=1; BEGIN;"
+                              "UPDATE images SET name = name || '-renamed'; DELETE FROM cameras;",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  const std::string journal = path.string() + "-journal";
+  ASSERT_TRUE(std::filesystem::exists(journal));
+  std::filesystem::copy_file(journal, journal + ".kept");
+  sqlite3_exec(raw, "ROLLBACK;", nullptr, nullptr, nullptr);
+  sqlite3_close(raw);
+  std::filesystem::rename(journal + ".kept", journal);
+}
+}  // namespace
+
+// A database written whole over one whose writer was killed: the old file's leftover journal (hot:
+// SQLite would play it back into whatever file bears its name) goes with the old file, and the new
+// database reads back intact, with its own rows.
+TEST(Database, NewFileIsNotRolledBackByTheOldOnesJournal) {
+  TempDir dir("db_hot");
+  const auto path = dir / "database.db";
+  writeDatabaseAtomic(path, [](Database& db) {
+    const int cam = db.addCamera(Camera::makeRadial(640, 480, 700));
+    for (int i = 0; i < 200; ++i) db.addImage("old-" + std::to_string(i) + ".jpg", cam);
+  });
+  leaveHotJournal(path);
+  writeDatabaseAtomic(path, [](Database& db) {
+    const int cam = db.addCamera(Camera::makeRadial(320, 240, 300));
+    db.addImage("new.jpg", cam);
+  });
+  EXPECT_EQ(Database::integrityProblem(path), "");
+  Database db(path);
+  const auto images = db.readImages();
+  ASSERT_EQ(images.size(), 1u);
+  EXPECT_EQ(images[0].name, "new.jpg");
+  EXPECT_EQ(db.readCameras().size(), 1u);
+}

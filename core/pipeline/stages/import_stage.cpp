@@ -242,12 +242,7 @@ class ImportStage : public Stage {
       fs::remove(tmp, rm);
       throw;
     }
-    // A journal left beside the old database by a killed writer must not be replayed into the new one.
-    for (const char* suffix : {"-wal", "-shm"}) {
-      std::error_code rm;
-      fs::remove(db_path.string() + suffix, rm);
-    }
-    commitAtomic(tmp, db_path);
+    replaceDatabaseFile(tmp, db_path);
     project.images = images;
     nlohmann::json summary{{"images", images.size()}, {"usable", usable}, {"cameras", groups.size()},
                            {"cameras_without_focal", warned_focal}};
