@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer harnesses (clang, ASan + UBSan) and the TSan thread test into build-fuzz/,
 # replays every input that once crashed (tests/fuzz/regressions/HARNESS/), fuzzes each loader for
-# SECONDS (default 300; CI passes about 40), and runs the TSan test. FUZZ_SEED fixes libFuzzer's
+# SECONDS (default 300; CI passes 25), and runs the TSan test. FUZZ_SEED fixes libFuzzer's
 # seed (packaging/test.sh uses 1, so that CI explores the same inputs every time; 0 = random). Exit 1 on any finding; a new
 # crashing input is left in build-fuzz/findings/HARNESS/ (copy it into regressions/ with the fix).
 # Seeds come from the built-in sample (needs build/app/parallax-cli) and the data sets' small files.
