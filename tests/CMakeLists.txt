@@ -101,3 +101,7 @@ parallax_test(slurm_test integration/test_slurm.cpp)
 target_link_libraries(slurm_test PRIVATE PkgConfig::SQLITE3)
 add_dependencies(slurm_test parallax-cli)
 set_tests_properties(slurm_test PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
+
+# The house rules, checked on the sources: the layers of core/ (a deliberate upward include must be
+# refused; the real tree is checked at configure).
+add_test(NAME house_layers_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/house/layers_test.sh)

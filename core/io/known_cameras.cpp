@@ -13,7 +13,7 @@
 #include "base/atomic_file.h"
 #include "base/error.h"
 #include "io/model_io.h"
-#include "stereo/stereo_rig.h"
+#include "io/kitti_calib.h"
 
 namespace parallax {
 

@@ -11,7 +11,7 @@
 #include "mvs/patch_match.h"
 #include "mvs/undistort.h"
 #include "mvs/view_clusters.h"
-#include "pipeline/task_record.h"
+#include "tasks/task_record.h"
 
 namespace parallax {
 

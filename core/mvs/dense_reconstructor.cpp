@@ -17,7 +17,7 @@
 #include "mvs/dense_pmvs.h"
 #include "mvs/depth_map_tasks.h"
 #include "mvs/undistort.h"
-#include "pipeline/task_record.h"
+#include "tasks/task_record.h"
 
 namespace parallax {
 

@@ -12,7 +12,7 @@
 #include "mvs/depth_map.h"
 #include "mvs/matching_image.h"
 #include "mvs/undistort.h"
-#include "pipeline/task_record.h"
+#include "tasks/task_record.h"
 
 namespace parallax {
 

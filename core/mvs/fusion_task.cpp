@@ -8,7 +8,7 @@
 #include "mvs/dense_reconstructor.h"
 #include "mvs/depth_map.h"
 #include "mvs/undistort.h"
-#include "pipeline/task_record.h"
+#include "tasks/task_record.h"
 
 namespace parallax {
 

@@ -12,7 +12,7 @@
 #include "base/log.h"
 #include "base/thread_pool.h"
 #include "pipeline/stage.h"
-#include "pipeline/task_record.h"
+#include "tasks/task_record.h"
 
 namespace parallax {
 

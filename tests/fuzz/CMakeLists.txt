@@ -31,7 +31,7 @@ add_library(loaders STATIC
   ${CORE}/scene/point_cloud.cpp ${CORE}/scene/reconstruction.cpp ${CORE}/mesh/triangle_mesh.cpp
   ${CORE}/io/model_io.cpp ${CORE}/io/ply_cloud.cpp ${CORE}/io/ply_mesh.cpp ${CORE}/io/known_cameras.cpp
   ${CORE}/io/database.cpp ${CORE}/io/image_metadata.cpp ${CORE}/io/image_codec.cpp ${CORE}/io/sensor_table.cpp ${CORE}/project/project.cpp
-  ${CORE}/stereo/stereo_rig.cpp)
+  ${CORE}/io/kitti_calib.cpp)
 target_include_directories(loaders PUBLIC ${CORE} ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(loaders PUBLIC PARALLAX_VERSION="fuzz")
 target_compile_options(loaders PUBLIC ${SAN} -fsanitize=fuzzer-no-link)

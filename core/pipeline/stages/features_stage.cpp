@@ -14,7 +14,7 @@
 #include "io/photo_handoff.h"
 #include "pipeline/param_binding.h"
 #include "pipeline/stage.h"
-#include "pipeline/task_record.h"
+#include "tasks/task_record.h"
 #include "sfm/colorize.h"
 
 namespace parallax {

@@ -16,7 +16,7 @@
 #include "pipeline/param_binding.h"
 #include "pipeline/stage.h"
 #include "pipeline/stereo_project.h"
-#include "pipeline/task_record.h"
+#include "tasks/task_record.h"
 #include "stereo/stereo_fusion.h"
 
 namespace parallax {

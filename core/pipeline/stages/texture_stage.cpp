@@ -15,7 +15,7 @@
 #include "pipeline/executor.h"
 #include "pipeline/param_binding.h"
 #include "pipeline/stage.h"
-#include "pipeline/task_record.h"
+#include "tasks/task_record.h"
 #include "texture/texturing.h"
 
 namespace parallax {

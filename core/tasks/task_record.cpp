@@ -1,4 +1,4 @@
-#include "pipeline/task_record.h"
+#include "tasks/task_record.h"
 
 #include <fstream>
 

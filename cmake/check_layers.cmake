@@ -1,0 +1,75 @@
+cmake_policy(VERSION 3.20)  # IN_LIST and empty list elements, in script mode too
+# The layers of core/, checked against what each folder's files include. A folder may include its
+# own headers and those of the folders it declares (and theirs, transitively); any other folder's
+# header is an upward or sideways include and fails the configure step, naming the file, the
+# header and what the folder may use.
+#
+# Used by core/CMakeLists.txt at configure time and by tests/build (cmake -P) on a small tree with a
+# deliberate upward include. Inputs:
+#   LAYERS_ROOT  the folder holding one subfolder per layer (core/)
+#   LAYERS       a list of "name=dep1,dep2" entries, "name=" for a folder that uses no other
+# Only #include "folder/..." lines count: <...> includes are other libraries.
+
+function(parallax_layers_closure name out)
+  set(seen "")
+  set(todo ${name})
+  while(todo)
+    list(POP_FRONT todo cur)
+    if(cur IN_LIST seen)
+      continue()
+    endif()
+    list(APPEND seen ${cur})
+    list(APPEND todo ${_deps_${cur}})
+  endwhile()
+  set(${out} ${seen} PARENT_SCOPE)
+endfunction()
+
+function(parallax_check_layers root layers)
+  set(names "")
+  foreach(entry IN LISTS layers)
+    string(REPLACE "=" ";" parts "${entry}")
+    list(GET parts 0 name)
+    list(LENGTH parts n)
+    set(deps "")
+    if(n GREATER 1)
+      list(GET parts 1 deps)
+      string(REPLACE "," ";" deps "${deps}")
+    endif()
+    set(_deps_${name} ${deps})
+    list(APPEND names ${name})
+  endforeach()
+  set(problems "")
+  foreach(name IN LISTS names)
+    parallax_layers_closure(${name} allowed)
+    file(GLOB_RECURSE files "${root}/${name}/*.h" "${root}/${name}/*.cpp")
+    foreach(f IN LISTS files)
+      file(STRINGS "${f}" lines REGEX "^[ \t]*#[ \t]*include[ \t]+\"[A-Za-z0-9_]+/")
+      foreach(line IN LISTS lines)
+        string(REGEX REPLACE "^[ \t]*#[ \t]*include[ \t]+\"([A-Za-z0-9_]+)/([^\"]*)\".*" "\\1;\\2" inc "${line}")
+        list(GET inc 0 folder)
+        list(GET inc 1 header)
+        if(folder IN_LIST names AND NOT folder IN_LIST allowed)
+          file(RELATIVE_PATH rel "${root}/.." "${f}")
+          list(REMOVE_ITEM allowed ${name})
+          string(REPLACE ";" ", " may "${allowed}")
+          if(may STREQUAL "")
+            set(may "may use no other folder")
+          else()
+            set(may "may use only ${may}")
+          endif()
+          list(APPEND problems "${rel} includes ${folder}/${header}: ${name} ${may}")
+          list(APPEND allowed ${name})
+        endif()
+      endforeach()
+    endforeach()
+  endforeach()
+  if(problems)
+    string(REPLACE ";" "\n  " text "${problems}")
+    message(FATAL_ERROR "Includes against the layers of ${root} (declared in its CMakeLists.txt):\n  ${text}\n"
+                        "Move the code to a lower folder, or declare the dependency if it is truly one.")
+  endif()
+endfunction()
+
+if(CMAKE_SCRIPT_MODE_FILE AND DEFINED LAYERS_ROOT)
+  parallax_check_layers("${LAYERS_ROOT}" "${LAYERS}")
+endif()
