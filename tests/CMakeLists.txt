@@ -103,5 +103,6 @@ add_dependencies(slurm_test parallax-cli)
 set_tests_properties(slurm_test PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
 
 # The house rules, checked on the sources: the layers of core/ (a deliberate upward include must be
-# refused; the real tree is checked at configure).
+# refused; the real tree is checked at configure) and no function over 120 lines.
 add_test(NAME house_layers_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/house/layers_test.sh)
+add_test(NAME house_function_length_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/house/function_length_test.sh)

@@ -86,72 +86,114 @@ double decode(const char* p, const PlyProperty& prop) {
 
 }  // namespace
 
-PlyData readPly(const fs::path& path, bool with_faces) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path.string(), "cannot open for reading");
-  std::string line;
-  if (!std::getline(in, line) || line.rfind("ply", 0) != 0) throw Error(path.string(), "not a PLY file (no 'ply' header)");
+namespace {
+
+// Face element: lists (count type + item type) and scalars, in the order the header gives them.
+struct FaceProperty {
+  std::string name;
+  bool list = false;
+  PlyProperty count, item;
+};
+
+struct PlyHeader {
   std::string format;
-  enum class Element { None, Vertex, Face, Other } current = Element::None;
   bool vertex_seen = false, before_vertex_element = false, face_seen = false;
   size_t count = 0, face_count = 0;
   std::vector<PlyProperty> props;
-  // Face element: lists (count type + item type) and scalars, in the order the header gives them.
-  struct FaceProperty {
-    std::string name;
-    bool list = false;
-    PlyProperty count, item;
-  };
   std::vector<FaceProperty> face_props;
-  PlyData data;
+  std::vector<std::string> comments;
+  bool ascii() const { return format == "ascii"; }
+};
+
+FaceProperty facePropertyOf(std::istringstream& ss, const fs::path& path) {
+  std::string type, name;
+  ss >> type;
+  FaceProperty fp;
+  if (type == "list") {
+    std::string ct, it;
+    ss >> ct >> it >> name;
+    fp.list = true;
+    fp.count = propertyOf(ct, "", path);
+    fp.item = propertyOf(it, "", path);
+  } else {
+    ss >> name;
+    fp.item = propertyOf(type, name, path);
+  }
+  fp.name = name;
+  return fp;
+}
+
+// The header's lines up to end_header (the stream is left at the first byte of the data).
+PlyHeader readHeader(std::istream& in, const fs::path& path) {
+  std::string line;
+  if (!std::getline(in, line) || line.rfind("ply", 0) != 0) throw Error(path.string(), "not a PLY file (no 'ply' header)");
+  enum class Element { None, Vertex, Face, Other } current = Element::None;
+  PlyHeader h;
   while (std::getline(in, line)) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     std::istringstream ss(line);
     std::string word;
     ss >> word;
     if (word == "end_header") break;
-    if (word == "format") ss >> format;
-    else if (word == "comment") data.comments.push_back(line.size() > 8 ? line.substr(8) : "");
+    if (word == "format") ss >> h.format;
+    else if (word == "comment") h.comments.push_back(line.size() > 8 ? line.substr(8) : "");
     else if (word == "element") {
       std::string name;
       long long n = -1;
       ss >> name >> n;
       if (n < 0) throw Error(path.string(), "malformed element line '" + line + "'");
-      if (name == "vertex") { current = Element::Vertex; vertex_seen = true; count = static_cast<size_t>(n); }
-      else if (name == "face" && vertex_seen && !face_seen) { current = Element::Face; face_seen = true; face_count = static_cast<size_t>(n); }
+      if (name == "vertex") { current = Element::Vertex; h.vertex_seen = true; h.count = static_cast<size_t>(n); }
+      else if (name == "face" && h.vertex_seen && !h.face_seen) { current = Element::Face; h.face_seen = true; h.face_count = static_cast<size_t>(n); }
       else {
         current = Element::Other;
-        if (!vertex_seen && n > 0) before_vertex_element = true;
+        if (!h.vertex_seen && n > 0) h.before_vertex_element = true;
       }
     } else if (word == "property" && current == Element::Vertex) {
       std::string type, name;
       ss >> type;
       if (type == "list") throw Error(path.string(), "list properties on vertices are not supported");
       ss >> name;
-      props.push_back(propertyOf(type, name, path));
+      h.props.push_back(propertyOf(type, name, path));
     } else if (word == "property" && current == Element::Face) {
-      std::string type, name;
-      ss >> type;
-      FaceProperty fp;
-      if (type == "list") {
-        std::string ct, it;
-        ss >> ct >> it >> name;
-        fp.list = true;
-        fp.count = propertyOf(ct, "", path);
-        fp.item = propertyOf(it, "", path);
-      } else {
-        ss >> name;
-        fp.item = propertyOf(type, name, path);
-      }
-      fp.name = name;
-      face_props.push_back(fp);
+      h.face_props.push_back(facePropertyOf(ss, path));
     }
   }
   if (!in) throw Error(path.string(), "truncated PLY header (no end_header)");
-  if (!vertex_seen) throw Error(path.string(), "no vertex element");
-  if (before_vertex_element) throw Error(path.string(), "elements before the vertices are not supported");
-  if (format != "ascii" && format != "binary_little_endian")
-    throw Error(path.string(), "PLY format '" + format + "' is not supported (ascii or binary_little_endian)");
+  return h;
+}
+
+// The PLY that Parallax reads.
+void checkSupported(const PlyHeader& h, const fs::path& path) {
+  if (!h.vertex_seen) throw Error(path.string(), "no vertex element");
+  if (h.before_vertex_element) throw Error(path.string(), "elements before the vertices are not supported");
+  if (h.format != "ascii" && h.format != "binary_little_endian")
+    throw Error(path.string(), "PLY format '" + h.format + "' is not supported (ascii or binary_little_endian)");
+}
+
+// A header that promises more than the file could hold is refused before anything is allocated.
+void checkCounts(const PlyHeader& h, const fs::path& path) {
+  if (h.count > (size_t(1) << 31)) throw Error(path.string(), "implausible vertex count " + std::to_string(h.count));
+  if (h.face_count > (size_t(1) << 31)) throw Error(path.string(), "implausible face count " + std::to_string(h.face_count));
+  // Every vertex takes at least its properties' bytes (binary) or a digit and a space each
+  // (ascii); every face at least one byte.
+  size_t vbytes = 0;
+  for (const auto& p : h.props) vbytes += h.ascii() ? 2 : static_cast<size_t>(p.bytes);
+  std::error_code ec;
+  const double fsize = static_cast<double>(std::filesystem::file_size(path, ec));
+  const double need = double(h.count) * double(std::max<size_t>(vbytes, 1)) + double(h.face_count) * (h.face_props.empty() ? 0.0 : 1.0);
+  if (!ec && need > fsize)
+    throw Error(path.string(), "the header promises " + std::to_string(h.count) + " vertices and " + std::to_string(h.face_count) +
+                                   " faces, more than its " + std::to_string(static_cast<long long>(fsize)) + " bytes can hold (truncated?)");
+}
+
+// Values beyond what the target type holds are clamped (converting them is undefined). Found by fuzz_ply.
+float toFloat(double x) {
+  return std::isnan(x) ? std::numeric_limits<float>::quiet_NaN()
+                       : static_cast<float>(std::clamp(x, -double(std::numeric_limits<float>::max()), double(std::numeric_limits<float>::max())));
+}
+
+PointCloud readVertices(std::istream& in, const PlyHeader& h, const fs::path& path) {
+  const auto& props = h.props;
   int ix[3] = {-1, -1, -1}, in_[3] = {-1, -1, -1}, ic[3] = {-1, -1, -1};
   const char* kXyz[3] = {"x", "y", "z"};
   const char* kN[3] = {"nx", "ny", "nz"};
@@ -165,64 +207,48 @@ PlyData readPly(const fs::path& path, bool with_faces) {
   if (ix[0] < 0 || ix[1] < 0 || ix[2] < 0) throw Error(path.string(), "vertices have no x, y, z");
   const bool has_n = in_[0] >= 0 && in_[1] >= 0 && in_[2] >= 0;
   const bool has_c = ic[0] >= 0 && ic[1] >= 0 && ic[2] >= 0;
-  // A header that promises more points than the file could hold is refused before allocating.
-  if (count > (size_t(1) << 31)) throw Error(path.string(), "implausible vertex count " + std::to_string(count));
-  if (face_count > (size_t(1) << 31)) throw Error(path.string(), "implausible face count " + std::to_string(face_count));
-  {
-    // Every vertex takes at least its properties' bytes (binary) or a digit and a space each
-    // (ascii); every face at least one byte: a header promising more is refused before allocating.
-    size_t vbytes = 0;
-    for (const auto& p : props) vbytes += format == "ascii" ? 2 : static_cast<size_t>(p.bytes);
-    std::error_code ec;
-    const double fsize = static_cast<double>(std::filesystem::file_size(path, ec));
-    const double need = double(count) * double(std::max<size_t>(vbytes, 1)) + double(face_count) * (face_props.empty() ? 0.0 : 1.0);
-    if (!ec && need > fsize)
-      throw Error(path.string(), "the header promises " + std::to_string(count) + " vertices and " + std::to_string(face_count) +
-                                     " faces, more than its " + std::to_string(static_cast<long long>(fsize)) + " bytes can hold (truncated?)");
-  }
-  PointCloud& c = data.vertices;
+  checkCounts(h, path);
+  const size_t count = h.count;
+  PointCloud c;
   c.xyz.resize(count);
   if (has_n) c.normal.resize(count);
   if (has_c) c.rgb.resize(count);
   std::vector<double> v(props.size());
-  // Values beyond what the target type holds are clamped (converting them is undefined); NaN
-  // colours become 0. Found by fuzz_ply.
-  auto toFloat = [](double x) {
-    return std::isnan(x) ? std::numeric_limits<float>::quiet_NaN()
-                         : static_cast<float>(std::clamp(x, -double(std::numeric_limits<float>::max()), double(std::numeric_limits<float>::max())));
-  };
-  auto store = [&](size_t i) {
+  auto store = [&](size_t i) {  // NaN colours become 0
     c.xyz[i] = Eigen::Vector3f(toFloat(v[ix[0]]), toFloat(v[ix[1]]), toFloat(v[ix[2]]));
     if (has_n) c.normal[i] = Eigen::Vector3f(toFloat(v[in_[0]]), toFloat(v[in_[1]]), toFloat(v[in_[2]]));
     if (has_c)
       for (int a = 0; a < 3; ++a) c.rgb[i][a] = std::isnan(v[ic[a]]) ? 0 : static_cast<uint8_t>(std::clamp(v[ic[a]], 0.0, 255.0));
   };
-  const bool ascii = format == "ascii";
-  if (ascii) {
+  if (h.ascii()) {
     for (size_t i = 0; i < count; ++i) {
       for (double& x : v)
         if (!(in >> x)) throw Error(path.string(), "truncated: vertex " + std::to_string(i) + " of " + std::to_string(count));
       store(i);
     }
-  } else {
-    size_t stride = 0;
-    for (const auto& p : props) stride += p.bytes;
-    std::vector<char> rec(stride);
-    for (size_t i = 0; i < count; ++i) {
-      if (!in.read(rec.data(), static_cast<std::streamsize>(stride)))
-        throw Error(path.string(), "truncated: vertex " + std::to_string(i) + " of " + std::to_string(count));
-      size_t off = 0;
-      for (size_t k = 0; k < props.size(); ++k) {
-        v[k] = decode(rec.data() + off, props[k]);
-        off += props[k].bytes;
-      }
-      store(i);
-    }
+    return c;
   }
-  if (!with_faces || !face_seen) return data;
-  // Faces: polygons are fanned into triangles; "texcoord" lists (u v per corner) are kept for triangles.
+  size_t stride = 0;
+  for (const auto& p : props) stride += p.bytes;
+  std::vector<char> rec(stride);
+  for (size_t i = 0; i < count; ++i) {
+    if (!in.read(rec.data(), static_cast<std::streamsize>(stride)))
+      throw Error(path.string(), "truncated: vertex " + std::to_string(i) + " of " + std::to_string(count));
+    size_t off = 0;
+    for (size_t k = 0; k < props.size(); ++k) {
+      v[k] = decode(rec.data() + off, props[k]);
+      off += props[k].bytes;
+    }
+    store(i);
+  }
+  return c;
+}
+
+// Faces: polygons are fanned into triangles; "texcoord" lists (u v per corner) are kept for triangles.
+void readFaces(std::istream& in, const PlyHeader& h, const fs::path& path, PlyData& data) {
+  const size_t count = h.count, face_count = h.face_count;
   auto readValue = [&](const PlyProperty& p, size_t face) -> double {
-    if (ascii) {
+    if (h.ascii()) {
       double x;
       if (!(in >> x)) throw Error(path.string(), "truncated: face " + std::to_string(face) + " of " + std::to_string(face_count));
       return x;
@@ -234,7 +260,7 @@ PlyData readPly(const fs::path& path, bool with_faces) {
   data.faces.reserve(face_count);
   std::vector<double> items;
   for (size_t f = 0; f < face_count; ++f) {
-    for (const auto& fp : face_props) {
+    for (const auto& fp : h.face_props) {
       if (!fp.list) {
         const double x = readValue(fp.item, f);
         if (fp.item.name == "texnumber") data.texnumber.push_back(std::isnan(x) ? 0 : static_cast<int>(std::clamp(x, -1e9, 1e9)));
@@ -260,6 +286,19 @@ PlyData readPly(const fs::path& path, bool with_faces) {
   }
   if (!data.texcoords.empty() && data.texcoords.size() != data.faces.size() * 6) data.texcoords.clear();
   if (data.texnumber.size() != data.faces.size()) data.texnumber.clear();
+}
+
+}  // namespace
+
+PlyData readPly(const fs::path& path, bool with_faces) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path.string(), "cannot open for reading");
+  const PlyHeader header = readHeader(in, path);
+  checkSupported(header, path);
+  PlyData data;
+  data.comments = header.comments;
+  data.vertices = readVertices(in, header, path);
+  if (with_faces && header.face_seen) readFaces(in, header, path, data);
   return data;
 }
 

@@ -128,6 +128,58 @@ void quietGlog() {
   });
 }
 
+// Global adjustment: fix the first registered image, and the largest translation coordinate of
+// the second, which removes the seven-degree gauge freedom.
+void fixGauge(ceres::Problem& problem, const std::map<int, double*>& poses) {
+  auto it = poses.begin();
+  problem.SetParameterBlockConstant(it->second);
+  ++it;
+  if (it != poses.end()) {
+    int k = 3;
+    for (int j = 4; j < 6; ++j)
+      if (std::abs(it->second[j]) > std::abs(it->second[k])) k = j;
+    problem.AddResidualBlock(new GaugeCost(k - 3, it->second[k]), nullptr, it->second);
+  }
+}
+
+ceres::Solver::Options solverOptions(const BundleOptions& opt, size_t moving, int num_threads, ceres::Problem& problem,
+                                     const std::vector<std::pair<int64_t, double*>>& points, const std::map<int, double*>& poses,
+                                     const std::map<int, double*>& cams) {
+  ceres::Solver::Options so;
+  so.max_num_iterations = opt.max_iterations;
+  so.num_threads = num_threads;
+  so.function_tolerance = opt.function_tolerance;
+  so.gradient_tolerance = 1e-10;
+  so.parameter_tolerance = 1e-8;
+  // Dense Schur for small problems; sparse Cholesky of the reduced camera system up to
+  // iterative_above images; above, conjugate gradients on the implicit Schur complement, whose cost
+  // grows with the observations while the sparse factorisation's fill-in grows faster.
+  if (moving <= 60) {
+    so.linear_solver_type = ceres::DENSE_SCHUR;
+  } else if (static_cast<int>(moving) <= opt.iterative_above_images && ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)) {
+    so.linear_solver_type = ceres::SPARSE_SCHUR;
+  } else {
+    so.linear_solver_type = ceres::ITERATIVE_SCHUR;
+    so.preconditioner_type = ceres::SCHUR_JACOBI;
+  }
+  // Columns scaled to unit norm only where conjugate gradients need the conditioning. With a
+  // factorisation Levenberg-Marquardt takes the same steps either way (its damping follows the
+  // columns' scale), and skipping the scaling saves Ceres two passes over the Jacobian per iteration.
+  so.jacobi_scaling = so.linear_solver_type == ceres::ITERATIVE_SCHUR;
+  so.logging_type = ceres::SILENT;
+  // The elimination order given, not searched for: points first (the Schur complement's
+  // e-blocks), then poses and intrinsics. Ceres's automatic ordering finds the same split with a
+  // graph search at every solve.
+  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+  for (const auto& [pid, X] : points) ordering->AddElementToGroup(X, 0);
+  for (auto& [id, pose] : poses)
+    if (problem.HasParameterBlock(pose)) ordering->AddElementToGroup(pose, 1);
+  for (auto& [id, cam] : cams)
+    if (problem.HasParameterBlock(cam)) ordering->AddElementToGroup(cam, 1);
+  so.linear_solver_ordering = ordering;
+  return so;
+}
+
 }  // namespace
 
 BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& opt, const std::set<int>& variable_in,
@@ -219,54 +271,8 @@ BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& opt, const 
   for (auto& [id, pose] : poses)
     if (!variable.count(id) && problem.HasParameterBlock(pose)) problem.SetParameterBlockConstant(pose);
 
-  if (opt.fix_gauge && variable_in.empty()) {
-    // Global adjustment: fix the first registered image, and the largest translation coordinate of
-    // the second, which removes the seven-degree gauge freedom.
-    auto it = poses.begin();
-    problem.SetParameterBlockConstant(it->second);
-    ++it;
-    if (it != poses.end()) {
-      int k = 3;
-      for (int j = 4; j < 6; ++j)
-        if (std::abs(it->second[j]) > std::abs(it->second[k])) k = j;
-      problem.AddResidualBlock(new GaugeCost(k - 3, it->second[k]), nullptr, it->second);
-    }
-  }
-  ceres::Solver::Options so;
-  so.max_num_iterations = opt.max_iterations;
-  so.num_threads = num_threads;
-  so.function_tolerance = opt.function_tolerance;
-  so.gradient_tolerance = 1e-10;
-  so.parameter_tolerance = 1e-8;
-  // Dense Schur for small problems; sparse Cholesky of the reduced camera system up to
-  // iterative_above images; above, conjugate gradients on the implicit Schur complement, whose cost
-  // grows with the observations (the sparse factorisation's fill-in grew faster: 4.1 s per
-  // iteration at 643 synthetic views against 1.3 s iterative at 494, same accuracy at 150).
-  if (moving <= 60) {
-    so.linear_solver_type = ceres::DENSE_SCHUR;
-  } else if (static_cast<int>(moving) <= opt.iterative_above_images && ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)) {
-    so.linear_solver_type = ceres::SPARSE_SCHUR;
-  } else {
-    so.linear_solver_type = ceres::ITERATIVE_SCHUR;
-    so.preconditioner_type = ceres::SCHUR_JACOBI;
-  }
-  // Columns scaled to unit norm only where conjugate gradients need the conditioning. With a
-  // factorisation Levenberg-Marquardt takes the same steps either way (its damping follows the
-  // columns' scale), without Ceres's two passes over the Jacobian per iteration: the temple's points
-  // the same to 2.4e-10 (model units) with the same iterations in each of its 17 solves,
-  // adjustments 0.55 -> 0.51 s; sceaux 3.37 -> 3.24 s, the same model.
-  so.jacobi_scaling = so.linear_solver_type == ceres::ITERATIVE_SCHUR;
-  so.logging_type = ceres::SILENT;
-  // The elimination order given, not searched for: points first (the Schur complement's
-  // e-blocks), then poses and intrinsics. Ceres's automatic ordering finds the same split with a
-  // graph search at every solve (temple: preprocessing 0.04 -> 0.02 s of 0.5 s of adjustments).
-  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-  for (const auto& [pid, X] : points) ordering->AddElementToGroup(X, 0);
-  for (auto& [id, pose] : poses)
-    if (problem.HasParameterBlock(pose)) ordering->AddElementToGroup(pose, 1);
-  for (auto& [id, cam] : cams)
-    if (problem.HasParameterBlock(cam)) ordering->AddElementToGroup(cam, 1);
-  so.linear_solver_ordering = ordering;
+  if (opt.fix_gauge && variable_in.empty()) fixGauge(problem, poses);
+  const ceres::Solver::Options so = solverOptions(opt, moving, num_threads, problem, points, poses, cams);
   ceres::Solver::Summary s;
   ceres::Solve(so, &problem, &s);
   summary.converged = s.termination_type == ceres::CONVERGENCE;

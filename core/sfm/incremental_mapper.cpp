@@ -644,11 +644,71 @@ void IncrementalMapper::logTiming() const {
   logInfo("sfm timing (s):", t);
 }
 
+namespace {
+
+struct PairPose {
+  int a, b, inliers;
+  RelativePose pose;
+  bool ok = false;
+};
+using GlobalTrack = std::vector<std::pair<int, int>>;  // (image, feature)
+
+// Tracks: connected (image, feature) sets along the verified inliers, at most one feature per
+// image; the longest first, enough of them to hold every camera (the linear system stays small).
+std::vector<GlobalTrack> globalTracks(const std::vector<PairPose>& pp, const RotationAveragingResult& rot, const CorrespondenceGraph& graph) {
+  std::map<std::pair<int, int>, int> node;
+  std::vector<int> parent;
+  auto id_of = [&](int image, int f) {
+    auto [it, inserted] = node.try_emplace({image, f}, static_cast<int>(parent.size()));
+    if (inserted) parent.push_back(it->second);
+    return it->second;
+  };
+  std::function<int(int)> find = [&](int x) { return parent[x] == x ? x : parent[x] = find(parent[x]); };
+  for (const auto& p : pp) {
+    if (!p.ok || !rot.rotations.count(p.a) || !rot.rotations.count(p.b)) continue;
+    const auto& inl = graph.pairInliers(p.a, p.b);
+    for (size_t i = 0; i < inl.size(); ++i) {
+      if (!p.pose.inlier[i]) continue;
+      const int u = find(id_of(p.a, static_cast<int>(inl[i].first))), v = find(id_of(p.b, static_cast<int>(inl[i].second)));
+      if (u != v) parent[std::max(u, v)] = std::min(u, v);
+    }
+  }
+  std::map<int, std::vector<std::pair<int, int>>> members;
+  for (const auto& [key, id] : node) members[find(id)].push_back(key);
+  std::vector<GlobalTrack> tracks;
+  for (auto& [root, m] : members) {
+    std::set<int> imgs;
+    bool clash = false;
+    for (const auto& [img, f] : m) clash |= !imgs.insert(img).second;
+    if (!clash && m.size() >= 2) tracks.push_back(std::move(m));
+  }
+  // Longest tracks first, enough of them to hold every camera (the linear system stays small).
+  std::stable_sort(tracks.begin(), tracks.end(), [](const auto& x, const auto& y) { return x.size() > y.size(); });
+  const size_t max_tracks = std::max<size_t>(2000, 60 * rot.rotations.size());
+  if (tracks.size() > max_tracks) tracks.resize(max_tracks);
+  return tracks;
+}
+
+// Cameras the adjustment could not hold (too few points left): out, as the incremental mapper
+// would never have registered them.
+void unregisterWeakImages(Reconstruction& rec, int min_points) {
+  for (int id : rec.registeredIds()) {
+    int seen = 0;
+    for (int64_t p : rec.images.at(id).point3d_ids) seen += p >= 0;
+    if (seen < min_points) {
+      for (int i = 0; i < static_cast<int>(rec.images.at(id).point3d_ids.size()); ++i)
+        if (rec.images.at(id).point3d_ids[i] >= 0) rec.deleteObservation(id, i);
+      rec.images.at(id).registered = false;
+    }
+  }
+}
+
+}  // namespace
+
 std::vector<Reconstruction> IncrementalMapper::globalPass(const Progress& progress) {
   Reconstruction rec = emptyModel();
   progress.report(0.0, "relative poses of the photo pairs");
-  // 1. A relative pose per verified pair (essential matrix on its inliers).
-  struct PairPose { int a, b, inliers; RelativePose pose; bool ok = false; };
+  // A relative pose per verified pair (essential matrix on its inliers).
   std::vector<PairPose> pp;
   for (const auto& [key, info] : in_.graph.pairs())
     if (info.num_inliers >= 30 && info.config != TwoViewConfig::Degenerate) pp.push_back({key.first, key.second, info.num_inliers, {}, false});
@@ -667,7 +727,7 @@ std::vector<Reconstruction> IncrementalMapper::globalPass(const Progress& progre
     });
   }
   progress.check();
-  // 2. Rotations.
+  // Rotations.
   std::vector<RelativeRotation> rel;
   const PairPose* strongest = nullptr;
   for (const auto& p : pp) {
@@ -687,44 +747,14 @@ std::vector<Reconstruction> IncrementalMapper::globalPass(const Progress& progre
   logInfo("global sfm: ", rel.size(), " pair poses, rotations of ", rot.rotations.size(), " images averaged in ", rot.iterations,
           " iterations, ", rot.outlier_pairs, " pairs disagree (> 5 deg)");
   progress.report(0.2, "camera positions");
-  // 3. Tracks: connected (image, feature) sets along the verified inliers, at most one feature per image.
-  std::map<std::pair<int, int>, int> node;
-  std::vector<int> parent;
-  auto id_of = [&](int image, int f) {
-    auto [it, inserted] = node.try_emplace({image, f}, static_cast<int>(parent.size()));
-    if (inserted) parent.push_back(it->second);
-    return it->second;
-  };
-  std::function<int(int)> find = [&](int x) { return parent[x] == x ? x : parent[x] = find(parent[x]); };
-  for (const auto& p : pp) {
-    if (!p.ok || !rot.rotations.count(p.a) || !rot.rotations.count(p.b)) continue;
-    const auto& inl = in_.graph.pairInliers(p.a, p.b);
-    for (size_t i = 0; i < inl.size(); ++i) {
-      if (!p.pose.inlier[i]) continue;
-      const int u = find(id_of(p.a, static_cast<int>(inl[i].first))), v = find(id_of(p.b, static_cast<int>(inl[i].second)));
-      if (u != v) parent[std::max(u, v)] = std::min(u, v);
-    }
-  }
-  std::map<int, std::vector<std::pair<int, int>>> members;
-  for (const auto& [key, id] : node) members[find(id)].push_back(key);
-  std::vector<std::vector<std::pair<int, int>>> tracks;
-  for (auto& [root, m] : members) {
-    std::set<int> imgs;
-    bool clash = false;
-    for (const auto& [img, f] : m) clash |= !imgs.insert(img).second;
-    if (!clash && m.size() >= 2) tracks.push_back(std::move(m));
-  }
-  // Longest tracks first, enough of them to hold every camera (the linear system stays small).
-  std::stable_sort(tracks.begin(), tracks.end(), [](const auto& x, const auto& y) { return x.size() > y.size(); });
-  const size_t max_tracks = std::max<size_t>(2000, 60 * rot.rotations.size());
-  if (tracks.size() > max_tracks) tracks.resize(max_tracks);
+  const std::vector<GlobalTrack> tracks = globalTracks(pp, rot, in_.graph);
   std::vector<RayObservation> rays;
   for (size_t t = 0; t < tracks.size(); ++t)
     for (const auto& [img, f] : tracks[t]) {
       const Eigen::Vector3d v = rot.rotations.at(img).transpose() * normalized(rec, img, f).homogeneous();
       rays.push_back({img, static_cast<int>(t), v.normalized()});
     }
-  // 4. Positions, twice: the second time without the rays the first solution calls wrong.
+  // Positions, twice: the second time without the rays the first solution calls wrong.
   const Eigen::Vector3d dir = -(rot.rotations.at(strongest->b).transpose() * strongest->pose.t);
   PositionsResult pos;
   {
@@ -740,7 +770,7 @@ std::vector<Reconstruction> IncrementalMapper::globalPass(const Progress& progre
     img.registered = true;
   }
   progress.report(0.4, "triangulation and bundle adjustment");
-  // 5. Points along the correspondence graph, then the incremental mapper's refinement passes.
+  // Points along the correspondence graph, then the incremental mapper's refinement passes.
   for (int id : rec.registeredIds()) triangulateImage(rec, id);
   filterPoints(rec, nullptr);
   for (int pass = 0; pass < 3; ++pass) {
@@ -749,17 +779,7 @@ std::vector<Reconstruction> IncrementalMapper::globalPass(const Progress& progre
     completeAndMerge(rec);
     for (int id : rec.registeredIds()) triangulateImage(rec, id);
   }
-  // Cameras the adjustment could not hold (too few points left): out, as the incremental mapper
-  // would never have registered them.
-  for (int id : rec.registeredIds()) {
-    int seen = 0;
-    for (int64_t p : rec.images.at(id).point3d_ids) seen += p >= 0;
-    if (seen < opt_.abs_pose_min_inliers) {
-      for (int i = 0; i < static_cast<int>(rec.images.at(id).point3d_ids.size()); ++i)
-        if (rec.images.at(id).point3d_ids[i] >= 0) rec.deleteObservation(id, i);
-      rec.images.at(id).registered = false;
-    }
-  }
+  unregisterWeakImages(rec, opt_.abs_pose_min_inliers);
   // The three passes above adjusted the model; its tracks are completed once more before the
   // final adjustment.
   progress.check();

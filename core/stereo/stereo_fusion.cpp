@@ -194,6 +194,102 @@ std::string StereoFusionReport::table() const {
   return buf;
 }
 
+namespace {
+
+// What one block of the reference's rows gave: points, the neighbours' pixels they used, counts.
+struct FusedRows {
+  std::vector<Fused> points;
+  std::vector<Mark> marks;
+  long seen = 0, geometric = 0, photometric = 0;
+};
+
+// What the fusion of one reference keyframe reads, shared by its blocks of rows.
+struct FusionContext {
+  const KeyView& ref;
+  const std::vector<KeyView*>& nb;
+  const StereoRig& rig;
+  const StereoFusionOptions& o;
+  int W, H, half;
+  float t_cov;
+  double t_dist2;
+  Eigen::Matrix3d Rrt;  // the reference's camera -> world rotation
+};
+
+// Rows y0 .. y1 of the reference: each pixel's point, checked against the neighbours' points
+// (geometric) and windows (photometric), averaged with theirs by inverse uncertainty.
+void fuseRows(const FusionContext& fc, int y0, int y1, FusedRows& c) {
+  const KeyView& ref = fc.ref;
+  const std::vector<KeyView*>& nb = fc.nb;
+  const StereoRig& rig = fc.rig;
+  const StereoFusionOptions& o = fc.o;
+  const int W = fc.W, H = fc.H, half = fc.half;
+  const float t_cov = fc.t_cov;
+  const double t_dist2 = fc.t_dist2;
+  const Eigen::Matrix3d& Rrt = fc.Rrt;
+  struct Hit { int k; float x, y; int ix, iy; Eigen::Vector3d Y; double w; };
+  std::vector<Hit> hits;
+  for (int y = y0; y < y1; ++y) {
+    const float* tr = ref.trace.ptr<float>(y);
+    const cv::Vec3f* pt = ref.point.ptr<cv::Vec3f>(y);
+    const uint8_t* seen = ref.seen.ptr<uint8_t>(y);
+    for (int x = 0; x < W; ++x) {
+      if (!std::isfinite(tr[x])) continue;
+      if (o.visibility_masks && seen[x]) { ++c.seen; continue; }
+      if (tr[x] > t_cov) continue;
+      const Eigen::Vector3d h(pt[x][0], pt[x][1], pt[x][2]);
+      const Eigen::Vector3d Y = Rrt * (h - ref.t);
+      hits.clear();
+      for (int k = 0; k < static_cast<int>(nb.size()); ++k) {
+        const KeyView& v = *nb[k];
+        const Eigen::Vector3d hk = v.R * Y + v.t;
+        if (hk.z() <= 0) continue;
+        // Checked as the floats the window is sampled at: a double just inside the last
+        // column or row can round up onto it, and the bilinear sample would read past it.
+        const double ud = rig.fx * hk.x() / hk.z() + rig.cx, vd = rig.fy * hk.y() / hk.z() + rig.cy;
+        const float uk = static_cast<float>(ud), vk = static_cast<float>(vd);
+        if (!(uk >= half && vk >= half && uk < W - half - 1 && vk < H - half - 1)) continue;
+        const int ix = static_cast<int>(std::lround(ud)), iy = static_cast<int>(std::lround(vd));
+        const float trk = v.trace.at<float>(iy, ix);
+        if (!(trk <= t_cov)) continue;
+        const cv::Vec3f q = v.point.at<cv::Vec3f>(iy, ix);
+        const Eigen::Vector3d Yk = v.R.transpose() * (Eigen::Vector3d(q[0], q[1], q[2]) - v.t);
+        if ((Yk - Y).squaredNorm() > t_dist2) continue;
+        hits.push_back({k, uk, vk, ix, iy, Yk, 1.0 / std::max(1e-12, double(trk))});
+      }
+      if (1 + static_cast<int>(hits.size()) < o.min_views) continue;
+      ++c.geometric;
+      double score = 0;
+      const bool border = x < half || y < half || x >= W - half || y >= H - half;
+      if (border) continue;
+      for (const Hit& hk : hits) score += ncc(ref.norm, x, y, nb[hk.k]->norm, hk.x, hk.y, half);
+      if (!hits.empty()) score /= hits.size();
+      else score = 1.0;  // m = 1: nothing to compare with
+      if (score < o.min_photo) continue;
+      ++c.photometric;
+      const double w0 = 1.0 / std::max(1e-12, double(tr[x]));
+      Eigen::Vector3d sum = w0 * Y;
+      const cv::Vec3b c0 = ref.colour.at<cv::Vec3b>(y, x);
+      Eigen::Vector3d col = w0 * Eigen::Vector3d(c0[2], c0[1], c0[0]);
+      double wsum = w0;
+      for (const Hit& hk : hits) {
+        sum += hk.w * hk.Y;
+        const cv::Vec3b ck = nb[hk.k]->colour.at<cv::Vec3b>(hk.iy, hk.ix);
+        col += hk.w * Eigen::Vector3d(ck[2], ck[1], ck[0]);
+        wsum += hk.w;
+        c.marks.push_back({hk.k, hk.iy * W + hk.ix});
+      }
+      Fused f;
+      f.xyz = (sum / wsum).cast<float>();
+      f.normal = pixelNormal(ref, x, y, h);
+      col /= wsum;
+      for (int ch = 0; ch < 3; ++ch) f.rgb[ch] = static_cast<uint8_t>(std::clamp(std::lround(col[ch]), 0L, 255L));
+      c.points.push_back(f);
+    }
+  }
+}
+
+}  // namespace
+
 PointCloud fuseStereoSequence(const StereoSequence& seq, const std::vector<int>& keys, const StereoFusionOptions& o,
                               const Progress& progress, StereoFusionReport& report) {
   Timer total;
@@ -233,79 +329,14 @@ PointCloud fuseStereoSequence(const StereoSequence& seq, const std::vector<int>&
     Timer t;
     const int rows_per_task = 8;
     const int tasks = (H + rows_per_task - 1) / rows_per_task;
-    struct Chunk {
-      std::vector<Fused> points;
-      std::vector<Mark> marks;
-      long seen = 0, geometric = 0, photometric = 0;
-    };
-    std::vector<Chunk> chunks(tasks);
-    const Eigen::Matrix3d Rrt = ref.R.transpose();
+    std::vector<FusedRows> chunks(tasks);
+    const FusionContext fc{ref, nb, rig, o, W, H, half, t_cov, t_dist2, ref.R.transpose()};
     ThreadPool::global().parallelFor(tasks, [&](size_t task) {
       progress.check();
-      Chunk& c = chunks[task];
-      struct Hit { int k; float x, y; int ix, iy; Eigen::Vector3d Y; double w; };
-      std::vector<Hit> hits;
-      for (int y = static_cast<int>(task) * rows_per_task; y < std::min(H, static_cast<int>(task + 1) * rows_per_task); ++y) {
-        const float* tr = ref.trace.ptr<float>(y);
-        const cv::Vec3f* pt = ref.point.ptr<cv::Vec3f>(y);
-        const uint8_t* seen = ref.seen.ptr<uint8_t>(y);
-        for (int x = 0; x < W; ++x) {
-          if (!std::isfinite(tr[x])) continue;
-          if (o.visibility_masks && seen[x]) { ++c.seen; continue; }
-          if (tr[x] > t_cov) continue;
-          const Eigen::Vector3d h(pt[x][0], pt[x][1], pt[x][2]);
-          const Eigen::Vector3d Y = Rrt * (h - ref.t);
-          hits.clear();
-          for (int k = 0; k < static_cast<int>(nb.size()); ++k) {
-            const KeyView& v = *nb[k];
-            const Eigen::Vector3d hk = v.R * Y + v.t;
-            if (hk.z() <= 0) continue;
-            // Checked as the floats the window is sampled at: a double just inside the last
-            // column or row can round up onto it, and the bilinear sample would read past it.
-            const double ud = rig.fx * hk.x() / hk.z() + rig.cx, vd = rig.fy * hk.y() / hk.z() + rig.cy;
-            const float uk = static_cast<float>(ud), vk = static_cast<float>(vd);
-            if (!(uk >= half && vk >= half && uk < W - half - 1 && vk < H - half - 1)) continue;
-            const int ix = static_cast<int>(std::lround(ud)), iy = static_cast<int>(std::lround(vd));
-            const float trk = v.trace.at<float>(iy, ix);
-            if (!(trk <= t_cov)) continue;
-            const cv::Vec3f q = v.point.at<cv::Vec3f>(iy, ix);
-            const Eigen::Vector3d Yk = v.R.transpose() * (Eigen::Vector3d(q[0], q[1], q[2]) - v.t);
-            if ((Yk - Y).squaredNorm() > t_dist2) continue;
-            hits.push_back({k, uk, vk, ix, iy, Yk, 1.0 / std::max(1e-12, double(trk))});
-          }
-          if (1 + static_cast<int>(hits.size()) < o.min_views) continue;
-          ++c.geometric;
-          double score = 0;
-          const bool border = x < half || y < half || x >= W - half || y >= H - half;
-          if (border) continue;
-          for (const Hit& hk : hits) score += ncc(ref.norm, x, y, nb[hk.k]->norm, hk.x, hk.y, half);
-          if (!hits.empty()) score /= hits.size();
-          else score = 1.0;  // m = 1: nothing to compare with
-          if (score < o.min_photo) continue;
-          ++c.photometric;
-          const double w0 = 1.0 / std::max(1e-12, double(tr[x]));
-          Eigen::Vector3d sum = w0 * Y;
-          const cv::Vec3b c0 = ref.colour.at<cv::Vec3b>(y, x);
-          Eigen::Vector3d col = w0 * Eigen::Vector3d(c0[2], c0[1], c0[0]);
-          double wsum = w0;
-          for (const Hit& hk : hits) {
-            sum += hk.w * hk.Y;
-            const cv::Vec3b ck = nb[hk.k]->colour.at<cv::Vec3b>(hk.iy, hk.ix);
-            col += hk.w * Eigen::Vector3d(ck[2], ck[1], ck[0]);
-            wsum += hk.w;
-            c.marks.push_back({hk.k, hk.iy * W + hk.ix});
-          }
-          Fused f;
-          f.xyz = (sum / wsum).cast<float>();
-          f.normal = pixelNormal(ref, x, y, h);
-          col /= wsum;
-          for (int ch = 0; ch < 3; ++ch) f.rgb[ch] = static_cast<uint8_t>(std::clamp(std::lround(col[ch]), 0L, 255L));
-          c.points.push_back(f);
-        }
-      }
+      fuseRows(fc, static_cast<int>(task) * rows_per_task, std::min(H, static_cast<int>(task + 1) * rows_per_task), chunks[task]);
     });
     PointCloud part;
-    for (Chunk& c : chunks) {
+    for (FusedRows& c : chunks) {
       kr.seen += c.seen, kr.geometric += c.geometric, kr.photometric += c.photometric;
       for (const Fused& f : c.points) part.xyz.push_back(f.xyz), part.normal.push_back(f.normal), part.rgb.push_back(f.rgb);
       if (o.visibility_masks)

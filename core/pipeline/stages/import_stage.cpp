@@ -109,6 +109,33 @@ const BoundSchema<ImportParams>& bound() {
   return s;
 }
 
+// Cameras: one per (EXIF make+model, size), a single shared one, or one per photo. Names each
+// usable image's camera model; the groups are lists of indices into images.
+std::map<std::string, std::vector<size_t>> groupIntoCameras(std::vector<ProjectImage>& images, const std::vector<ImageMetadata>& meta,
+                                                            const std::string& camera_mode, const fs::path& dir) {
+  const bool single = camera_mode == "single", per_image = camera_mode == "per-image", per_folder = camera_mode == "per-folder";
+  std::map<std::string, std::vector<size_t>> groups;
+  for (size_t i = 0; i < images.size(); ++i) {
+    if (!images[i].usable()) continue;
+    const ImageMetadata& md = meta[i];
+    images[i].camera_model_name = (md.make + " " + md.model);
+    if (images[i].camera_model_name == " ") images[i].camera_model_name = "unknown";
+    const std::string size = std::to_string(md.width) + "x" + std::to_string(md.height);
+    std::string key = single       ? "single"
+                      : per_image  ? images[i].name
+                      : per_folder ? fs::path(images[i].name).parent_path().generic_string() + "|" + size
+                                   : images[i].camera_model_name + "|" + size;
+    groups[key].push_back(i);
+  }
+  if (single) {
+    const auto& g = groups["single"];
+    for (size_t i : g)
+      if (meta[i].width != meta[g[0]].width || meta[i].height != meta[g[0]].height)
+        throw Error(dir.string(), "camera_mode=single needs all images the same size; " + images[i].name + " differs");
+  }
+  return groups;
+}
+
 class ImportStage : public Stage {
  public:
   bool writesDatabase() const override { return true; }
@@ -168,29 +195,10 @@ class ImportStage : public Stage {
     if (usable < 2)
       throw Error(dir.string(), "has " + std::to_string(usable) + " usable image(s); at least 2 are needed");
 
-    // Cameras: one per (EXIF make+model, size), a single shared one, or one per photo.
     const std::string& camera_mode = options.camera_mode;
-    const bool single = camera_mode == "single", per_image = camera_mode == "per-image", per_folder = camera_mode == "per-folder";
+    const bool per_image = camera_mode == "per-image";
     const double factor = options.default_focal_factor;
-    std::map<std::string, std::vector<size_t>> groups;
-    for (size_t i = 0; i < images.size(); ++i) {
-      if (!images[i].usable()) continue;
-      const ImageMetadata& md = meta[i];
-      images[i].camera_model_name = (md.make + " " + md.model);
-      if (images[i].camera_model_name == " ") images[i].camera_model_name = "unknown";
-      const std::string size = std::to_string(md.width) + "x" + std::to_string(md.height);
-      std::string key = single       ? "single"
-                        : per_image  ? images[i].name
-                        : per_folder ? fs::path(images[i].name).parent_path().generic_string() + "|" + size
-                                     : images[i].camera_model_name + "|" + size;
-      groups[key].push_back(i);
-    }
-    if (single) {
-      const auto& g = groups["single"];
-      for (size_t i : g)
-        if (meta[i].width != meta[g[0]].width || meta[i].height != meta[g[0]].height)
-          throw Error(dir.string(), "camera_mode=single needs all images the same size; " + images[i].name + " differs");
-    }
+    const auto groups = groupIntoCameras(images, meta, camera_mode, dir);
 
     const fs::path db_path = project.databasePath();
     ensureWritableDir(project.dir());
