@@ -11,6 +11,7 @@
 #include "mvs/patch_match.h"
 #include "mvs/undistort.h"
 #include "mvs/view_clusters.h"
+#include "tasks/reuse_key.h"
 #include "tasks/task_record.h"
 
 namespace parallax {
@@ -37,14 +38,6 @@ namespace {
 // Bumped whenever the patch algorithm changes, so cluster results of an older build are not reused.
 constexpr int kPatchRevision = 1;
 
-std::string optionsKey(const PmvsOptions& o) {
-  return "pmvs-rev" + std::to_string(kPatchRevision) + "|" + std::to_string(o.cell_size) + "|" + std::to_string(o.window) + "|" +
-         keyNumber(o.min_correlation) + "|" + keyNumber(o.seed_correlation) + "|" + std::to_string(o.min_views) + "|" + std::to_string(o.rounds) +
-         "|" + keyNumber(o.max_angle_deg) + "|" + keyNumber(o.epipolar_px) + "|" + std::to_string(o.max_candidates) + "|" +
-         std::to_string(static_cast<int>(o.seed_order)) + "|" + std::to_string(o.sparse_seeds) + "|" + std::to_string(o.normal_correction) +
-         "|" + std::to_string(o.features.cell) + "|" + std::to_string(o.features.per_cell) + "|" + keyNumber(o.features.min_harris) + "|" +
-         keyNumber(o.features.min_dog) + "|" + std::to_string(o.batch);
-}
 
 std::string clusterName(size_t k) {
   char name[32];
@@ -216,7 +209,7 @@ PointCloud patchDense(const PatchDenseInput& in, const PmvsOptions& o, int max_c
   ensureWritableDir(ctx.workspace / "clusters");
 
   // The plan: each cluster's views, their depth ranges, and the fingerprint of all that goes in.
-  const std::string key = optionsKey(o);
+  const std::string key = reuseKey("pmvs", kPatchRevision, o);
   nlohmann::json plan = {{"phase", "pmvs"}, {"sparse_seeds", o.sparse_seeds}, {"clusters", nlohmann::json::array()}};
   for (size_t k = 0; k < clusters.size(); ++k) {
     std::string fp_key = key;

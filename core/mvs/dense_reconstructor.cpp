@@ -17,6 +17,7 @@
 #include "mvs/dense_pmvs.h"
 #include "mvs/depth_map_tasks.h"
 #include "mvs/undistort.h"
+#include "tasks/reuse_key.h"
 #include "tasks/task_record.h"
 
 namespace parallax {
@@ -47,24 +48,10 @@ nlohmann::json DenseReport::toJson() const {
 
 namespace {
 
-std::string viewKey(const DenseView& v) {
-  std::string s = v.name + "|" + std::to_string(v.width) + "x" + std::to_string(v.height);
-  for (int i = 0; i < 9; ++i) s += "|" + keyNumber(v.K(i / 3, i % 3));
-  for (int i = 0; i < 9; ++i) s += "|" + keyNumber(v.R(i / 3, i % 3));
-  for (int i = 0; i < 3; ++i) s += "|" + keyNumber(v.t(i));
-  return s;
-}
 
 // Bumped whenever the depth-map algorithm changes, so depth maps of an older build are not reused.
 constexpr int kDepthMapRevision = 3;
 
-std::string patchMatchKey(const PatchMatchOptions& o) {
-  return "rev" + std::to_string(kDepthMapRevision) + "|" + std::to_string(o.window_radius) + "|" + std::to_string(o.window_step) + "|" + std::to_string(o.iterations) + "|" +
-         keyNumber(o.sigma_color) + "|" + keyNumber(o.sigma_spatial) + "|" + std::to_string(o.top_k) + "|" + keyNumber(o.max_cost) + "|" +
-         keyNumber(o.geom_weight) + "|" + keyNumber(o.geom_max_error) + "|" + std::to_string(o.seed) + "|" +
-         std::to_string(o.coarse_to_fine) + "|" + std::to_string(o.fine_iterations) + "|" + std::to_string(o.coarse_min_size) +
-         "|" + std::to_string(o.geometric_neighbours);
-}
 
 struct Workspace {
   fs::path root;
@@ -157,7 +144,7 @@ class DenseRun {
       const fs::path in = image_dir_ / img.name, out = ws_.images() / img.name;
       std::string key = fileStamp(in) + "|luminance|" + cameraModelName(src.model);
       for (double p : src.params) key += "|" + keyNumber(p);
-      key += "|" + viewKey(views_[i]);
+      key += "|" + reuseKey("view", 0, views_[i]);
       const std::string fp = hexHash(fnv1a(key));
       image_fp_[i] = fp;
       const auto fail = [&](const std::string& why) {
@@ -258,7 +245,7 @@ class DenseRun {
   // A view's photometric maps are valid for its photo, its sources' photos, its depth range, its
   // seeds and the PatchMatch options.
   std::vector<std::string> photometricFingerprints() const {
-    const std::string pm_key = patchMatchKey(opt_.patch_match);
+    const std::string pm_key = reuseKey("patch_match", kDepthMapRevision, opt_.patch_match);
     std::vector<std::string> fp(n_);
     for (int i = 0; i < n_; ++i) {
       const auto seeds = ctx_.seeds.find(views_[i].image_id);
@@ -319,7 +306,7 @@ class DenseRun {
     std::vector<int> slot(n_, -1);
     for (size_t k = 0; k < done.size(); ++k) slot[done[k]] = static_cast<int>(k);
     nlohmann::json fusion = {{"phase", "fusion"}, {"kind", final_kind}, {"views", nlohmann::json::array()}};
-    std::string fusion_key = "fusion|" + fusedCloudKey(fused_options_) + "|" + final_kind;
+    std::string fusion_key = reuseKey("fused_cloud", 0, fused_options_) + "|" + final_kind;
     for (size_t k = 0; k < done.size(); ++k) {
       const int i = done[k];
       std::vector<int> srcs;

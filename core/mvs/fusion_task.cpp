@@ -30,12 +30,6 @@ double filterAndWriteCloud(PointCloud& cloud, const FusedCloudOptions& options, 
   return seconds;
 }
 
-std::string fusedCloudKey(const FusedCloudOptions& o) {
-  return std::to_string(o.fusion.min_views) + "|" + keyNumber(o.fusion.max_depth_error) + "|" + keyNumber(o.fusion.max_normal_deg) + "|" +
-         keyNumber(o.fusion.max_reproj_px) + "|" + keyNumber(o.outlier_std) + "|" + std::to_string(o.outlier_neighbours) + "|" +
-         keyNumber(o.voxel_size);
-}
-
 fs::path fusedCloudPath(const fs::path& workspace) { return workspace / "fused.ply"; }
 fs::path fusionReportPath(const fs::path& workspace) { return workspace / ".tasks" / "fusion.json"; }
 

@@ -33,8 +33,6 @@ struct FusedCloudOptions {
 // filters' seconds. Throws Error naming the workspace when no point is left.
 double filterAndWriteCloud(PointCloud& cloud, const FusedCloudOptions& options, const std::filesystem::path& workspace);
 
-// The text every option of the step adds to its fingerprint.
-std::string fusedCloudKey(const FusedCloudOptions& options);
 
 std::filesystem::path fusedCloudPath(const std::filesystem::path& workspace);
 // {"points", "seconds": {"fusion", "filter"}, "peak_memory_mb"} of the task that made fused.ply.

@@ -21,7 +21,7 @@ std::string fileStamp(const fs::path& path) {
   const auto size = fs::file_size(path, ec);
   if (ec) return "missing";
   const auto time = fs::last_write_time(path, ec);
-  return std::to_string(size) + "@" + std::to_string(time.time_since_epoch().count());
+  return std::to_string(size) + ":" + std::to_string(time.time_since_epoch().count());
 }
 
 }  // namespace parallax

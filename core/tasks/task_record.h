@@ -9,7 +9,8 @@ namespace parallax {
 
 bool taskDone(const std::filesystem::path& record, const std::string& fingerprint);
 void markTaskDone(const std::filesystem::path& record, const std::string& fingerprint);
-// Size and modification time of a file ("missing" when it is not there): a cheap input fingerprint.
+// Size and modification time of a file, "SIZE:MTIME" ("missing" when it is not there): the one cheap
+// fingerprint of an input file, for task plans, caches and the photo listing import checks.
 std::string fileStamp(const std::filesystem::path& path);
 
 }  // namespace parallax

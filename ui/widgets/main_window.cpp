@@ -33,6 +33,7 @@
 #include "scene/scene_builder.h"
 #include "pipeline/hole_edits.h"
 #include "scene/hole_list.h"
+#include "tasks/task_record.h"
 #include "widgets/export_dialog.h"
 #include "widgets/hole_commands.h"
 #include "widgets/holes_panel.h"
@@ -500,15 +501,6 @@ void MainWindow::refresh() {
   showSparse();
 }
 
-namespace {
-std::string fileKey(const std::filesystem::path& f) {
-  std::error_code ec;
-  if (!std::filesystem::exists(f, ec)) return "-";
-  return std::to_string(std::filesystem::file_size(f, ec)) + ":" +
-         std::to_string(std::filesystem::last_write_time(f, ec).time_since_epoch().count());
-}
-}  // namespace
-
 void MainWindow::showItem(const QString& key) {
   shown_item_ = key;
   if (!project_) return;
@@ -552,10 +544,10 @@ void MainWindow::showItem(const QString& key) {
     appendLog(QString::fromStdString(e.what()));
   }
   holes_panel_->setHoles(holes);
-  const std::string shown = key.toStdString() + "|" + mode.toStdString() + "|" + fileKey(mesh_file) + "|" +
-                            fileKey(project_->sparseDir() / "images.txt") + "|" +
-                            (dense ? fileKey(project_->denseDir() / "fused.ply") : "") + "|" +
-                            fileKey(project_->meshDir() / "holes.json");
+  const std::string shown = key.toStdString() + "|" + mode.toStdString() + "|" + fileStamp(mesh_file) + "|" +
+                            fileStamp(project_->sparseDir() / "images.txt") + "|" +
+                            (dense ? fileStamp(project_->denseDir() / "fused.ply") : "") + "|" +
+                            fileStamp(project_->meshDir() / "holes.json");
   if (shown == shown_model_) return;
   try {
     std::vector<Eigen::Vector3f> normals;

@@ -12,6 +12,7 @@
 #include "pipeline/hole_edits.h"
 #include "pipeline/param_binding.h"
 #include "pipeline/stage.h"
+#include "tasks/task_record.h"
 
 namespace parallax {
 
@@ -58,8 +59,7 @@ class HolesStage : public Stage {
     // Whether the mesh cuts through itself is checked once per mesh.ply (seconds on a million faces),
     // not again for every fill by hand.
     const auto cache = project.meshDir() / ".self_intersections.json";
-    const std::string key = std::to_string(std::filesystem::file_size(in)) + ":" +
-                            std::to_string(std::filesystem::last_write_time(in).time_since_epoch().count());
+    const std::string key = fileStamp(in);
     long long crossing = -1;
     if (std::filesystem::exists(cache)) {
       try {

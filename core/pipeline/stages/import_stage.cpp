@@ -15,6 +15,7 @@
 #include "io/photo_handoff.h"
 #include "pipeline/param_binding.h"
 #include "pipeline/stage.h"
+#include "tasks/task_record.h"
 
 namespace parallax {
 
@@ -144,12 +145,10 @@ class ImportStage : public Stage {
   std::string externalFingerprint(const Project& project, const nlohmann::json& params) const override {
     // The photo listing with sizes and modification times: new or changed photos re-run import.
     std::string listing = project.imageDir().string();
-    std::error_code ec;
     std::vector<std::string> rows;
     // (Fingerprints may be asked of partial parameters: a missing camera_mode lists one folder.)
     for (const fs::path& f : listPhotos(project, params.value("camera_mode", std::string()), /*quiet=*/true)) {
-      rows.push_back(f.lexically_relative(project.imageDir()).generic_string() + ":" + std::to_string(fs::file_size(f, ec)) + ":" +
-                     std::to_string(fs::last_write_time(f, ec).time_since_epoch().count()));
+      rows.push_back(f.lexically_relative(project.imageDir()).generic_string() + ":" + fileStamp(f));
     }
     std::sort(rows.begin(), rows.end());
     for (const auto& r : rows) listing += "|" + r;
