@@ -1,7 +1,7 @@
 #pragma once
 // The dense stage's second method (dense.method = pmvs): PMVS over the undistorted workspace,
 // optionally view cluster by view cluster, merged into patches.patch and one cloud. Each cluster
-// is a task (plan "dense.pmvs", ARCHITECTURE: tasks, not threads) that reads only the workspace's
+// is a task (plan "dense.pmvs", docs/ARCHITECTURE.md: tasks) that reads only the workspace's
 // files and writes clusters/cluster_NNN.patch and its .stats.json, recorded in .tasks/ and reused
 // by a resumed run; here one after another, or on the project's executor (a cluster's job array).
 //

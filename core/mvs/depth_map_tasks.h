@@ -1,6 +1,6 @@
 #pragma once
-// The per-view depth-map steps of the PatchMatch method as tasks (ARCHITECTURE: tasks, not
-// threads): task i of a phase computes one view's depth and normal maps from the dense
+// The per-view depth-map steps of the PatchMatch method as tasks (docs/ARCHITECTURE.md: tasks):
+// task i of a phase computes one view's depth and normal maps from the dense
 // workspace's files alone (images/, sparse/, the sources' photometric maps) and what the phase's
 // plan says of that view (its sources, depth range, fingerprint). The dense reconstruction runs
 // them here one after another, or hands them to an executor (a cluster's job array); either way

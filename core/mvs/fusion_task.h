@@ -1,5 +1,5 @@
 #pragma once
-// The PatchMatch method's last step as a task (ARCHITECTURE: tasks, not threads): the fusion of
+// The PatchMatch method's last step as a task (docs/ARCHITECTURE.md: tasks): the fusion of
 // every view's final depth and normal maps into one cloud, its filters, and fused.ply, from the
 // dense workspace's files alone. It needs every map at once, so it is one task; the dense stage
 // runs it here or, on a cluster, as a job of its own on a whole node, queued behind the depth maps'

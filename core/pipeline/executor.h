@@ -1,5 +1,5 @@
 #pragma once
-// Where a stage's tasks run (ARCHITECTURE: tasks, not threads). A stage that does the same work many
+// Where a stage's tasks run (docs/ARCHITECTURE.md: tasks). A stage that does the same work many
 // times splits it into tasks that read only project files and the task plan, and write only their
 // own output file under tasks/STAGE/ (atomically, then a done record). The local executor runs them
 // on the thread pool; the Slurm executor submits them as one job array whose array tasks run

@@ -1,5 +1,5 @@
 #pragma once
-// Manual hole repairs are data (ARCHITECTURE.md, "Edits are data"): mesh/hole_edits.json lists the
+// Manual hole repairs are data (docs/ARCHITECTURE.md, "Edits are data"): mesh/hole_edits.json lists the
 // fills asked for by hand, by hole id of mesh/mesh.ply. The holes stage applies them after the
 // automatic fills; undo drops the last one. The GUI's undo stack is a view of this list.
 #include <vector>

@@ -2,7 +2,7 @@
 // A stage's parameters bound to the members of its options struct: each declaration names the
 // member it fills, and takes its type and its default from that member (the struct's default is
 // the one default), so the schema (CLI flags, GUI panel, project.json) and the struct the stage
-// runs with cannot disagree, and a misspelt member does not compile. See ARCHITECTURE.md, "One
+// runs with cannot disagree, and a misspelt member does not compile. See docs/ARCHITECTURE.md, "One
 // parameter schema, three faces".
 //
 //   static const BoundSchema<MatchParams> s = [] {
