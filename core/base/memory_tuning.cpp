@@ -27,9 +27,9 @@ namespace parallax {
 
 namespace {
 
-// Heap reserved ahead, in huge pages: the sceaux castle's features stage peaks at 1.2 GB (two
-// photos' SIFT pyramids side by side); with 512 MB reserved the rest came in 4 KB pages (148,000
-// faults; 1.5 GB: 2,600 faults, the stage 4.4 -> 3.8 s). M_TOP_PAD is an int: below 2 GB.
+// Heap reserved ahead, in huge pages: enough for the features stage's peak on the castle's photos
+// (two SIFT pyramids side by side); a smaller reservation leaves the rest to 4 KB pages and their
+// faults (docs/benchmarks.md, "Memory and page faults"). M_TOP_PAD is an int: below 2 GB.
 constexpr size_t kReserve = size_t(1536) << 20;
 constexpr size_t kHugePage = size_t(2) << 20;
 bool g_tuned = false;
@@ -56,9 +56,8 @@ void touchPages(uintptr_t p, size_t n) {
 // Whether a huge page's first touch costs less than that of the 512 small pages it replaces,
 // timed on two 2 MB pieces of a block from the fresh reservation (memory the run would fault in
 // anyway: the block goes back to the heap, touched). Where the host takes back the guest's free
-// memory the answer changes from day to day: on 2026-12-21 a huge page took 0.11 ms or, just after
-// a 3.5 GB process ended, 3.1 ms, against 4.4 - 4.9 ms for 2 MB of small pages; on 2026-12-19 huge
-// pages cost the temple's features 0.2 s more than small ones (hostTakesBackFreeMemory).
+// memory the answer changes from day to day and even within a day, so it is timed at every start
+// (hostTakesBackFreeMemory; docs/benchmarks.md, "Memory and page faults").
 bool hugePagesPay() {
   // The two pieces from the block's end: its first megabyte held the reservation's probe, whose
   // headers touched a small page there (a huge page cannot be built where one is already).
@@ -107,12 +106,9 @@ void reserveHeap(bool time_pages) {
 // Whether this is a virtual machine whose balloon reports free memory to its host (virtio feature
 // bit 5, VIRTIO_BALLOON_F_REPORTING). The host then drops the 2 MB free blocks the guest reported,
 // and a huge page is built from exactly such a block: its first touch waits for the host to back it
-// again, where a 4 KB page still comes from memory the host backs. On this project's machines,
-// after any large process had ended (COLMAP in the bench), on 2026-12-19: the temple's features
-// 0.79-1.10 s with huge pages, 0.62-0.79 s without; the sceaux castle's run 3.0 s in the kernel,
-// 0.8-0.9 s without. On 2026-12-21 the other way round (the temple's run 1.69-1.80 s with, 1.87-
-// 1.93 s without): there the choice is measured (hugePagesPay). Plain reads of sysfs: this runs
-// before the C library's streams are used.
+// again, where a 4 KB page still comes from memory the host backs. Huge pages there may cost or
+// pay, from one day to the next, so the choice is timed (hugePagesPay). Plain reads of sysfs: this
+// runs before the C library's streams are used.
 bool hostTakesBackFreeMemory() {
   DIR* dir = opendir("/sys/bus/virtio/drivers/virtio_balloon");
   if (!dir) return false;
@@ -166,8 +162,7 @@ void tuneBeforeLibrariesStart(int, char**, char** env) {
   // Every block from the heap, none mapped on its own (glibc maps blocks above its threshold, at
   // most 32 MB, and unmaps them when freed): a pyramid level of a 1800-pixel photo upsampled is
   // 39 MB, and a fresh mapping is zeroed by the kernel on every first touch, for every photo.
-  // Without it: sceaux castle features 5.5 -> 4.4 s, 333,000 -> 139,000 page faults. (Where the
-  // heap cannot grow, glibc still maps the block instead.) The reserved part of the heap is not
+  // (Where the heap cannot grow, glibc still maps the block instead.) The reserved part of the heap is not
   // handed back when it empties.
   mallopt(M_MMAP_MAX, 0);
   mallopt(M_TRIM_THRESHOLD, static_cast<int>(kReserve + (size_t(64) << 20)));

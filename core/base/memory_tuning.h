@@ -3,8 +3,8 @@
 // maps and descriptor blocks are buffers of megabytes, allocated and freed again for every photo.
 // With glibc's defaults each thread gets its own arena, whose heaps are unmapped when they empty,
 // so every photo's buffers are fresh pages, and each first touch of a 4 KB page is a page fault.
-// On virtual machines a fault is dear (about 10 us measured on the CI machine's kind): the temple's
-// sparse run took 77,000 of them, a quarter of its CPU time in the kernel.
+// On virtual machines a fault is dear: a photo set's sparse run can spend a quarter of its CPU time
+// in the kernel (docs/benchmarks.md, "Memory and page faults").
 //
 // So, before any library starts (from the executable's .preinit_array): one arena for every
 // thread (each thread keeps its own cache of small blocks, so they rarely wait for each other), the
@@ -21,8 +21,7 @@
 namespace parallax {
 
 // What the program does after a stage: a batch run goes on to the next stage, which reuses what the
-// last one freed (handing it back and faulting it in again cost the temple's sparse run 0.13 s of
-// 1.95), then ends; an interactive program waits for its user holding whatever it kept.
+// last one freed (handing it back and faulting it in again costs a sparse run some 7 %), then ends; an interactive program waits for its user holding whatever it kept.
 enum class ProcessLife { Batch, Interactive };
 
 // Links the tuning into the program (call it first thing in main); the work itself has run by

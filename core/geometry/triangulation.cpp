@@ -11,9 +11,8 @@ namespace parallax {
 Eigen::Vector3d triangulateMultiView(const std::vector<Matrix34d>& P, const std::vector<Eigen::Vector2d>& x) {
   // The DLT's rows, each scaled to unit norm (which keeps the least-squares problem well
   // conditioned), summed into the 4x4 normal matrix: its eigenvector of the smallest eigenvalue is
-  // A's right singular vector of the smallest singular value. A fixed-size eigensolver instead of
-  // the SVD of the 2N x 4 matrix: the temple's triangulation 0.040 -> 0.021 s, its model the same
-  // (3,565 points, centre error 0.179 %).
+  // A's right singular vector of the smallest singular value: a fixed-size eigensolver, half the
+  // time of the SVD of the 2N x 4 matrix for the same points.
   Eigen::Matrix4d N = Eigen::Matrix4d::Zero();
   for (size_t i = 0; i < P.size(); ++i) {
     for (int k = 0; k < 2; ++k) {

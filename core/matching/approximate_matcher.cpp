@@ -9,9 +9,9 @@ namespace parallax {
 
 namespace {
 
-// Four trees, 64 leaves checked: on a pair of sceaux's photos (2026-12-22) 96 % of the exact search's
-// matches at 8,000 features, 92 % at 16,000 and 24,000, 88 % at 40,000; 32 checks took half the time
-// but kept 78 - 87 % above 16,000, 128 twice the time for 96 - 98 %; 8 trees cost more for the same.
+// Four trees, 64 leaves checked: nine in ten of the exact search's matches up to 40,000 features;
+// fewer checks lose matches faster than they save time, more trees cost more for the same
+// (docs/benchmarks.md, "Approximate matching").
 constexpr int kTrees = 4;
 constexpr int kChecks = 64;
 
@@ -28,12 +28,9 @@ void buildIndex(cv::flann::Index& index, const cv::Mat& points) {
 }  // namespace
 
 bool approximateSearchPays(int na, int nb) {
-  // Measured by tests/bench/matching_nn.sh (2026-12-22, 2 cores; the match stage on six pairs of
-  // sceaux's photos, verification included), at 8,000 / 16,000 / 24,000 / 40,000 features a photo:
-  // exact 8-bit (VNNI) 0.13 / 0.38 / 0.77 / 2.06 s, exact float 0.56 / 1.93 / 4.51 / 11.9 s, the trees
-  // 1.02 / 2.27 / 3.87 / 7.25 s (4 - 7 % fewer verified matches above 8,000). The trees never catch
-  // the 8-bit kernel below the 100,000 features a photo may have (3.5 times slower at 40,000, the
-  // gap closing about linearly); they pass the float search near 20,000.
+  // tests/bench/matching_nn.sh (figures in docs/benchmarks.md, "Approximate matching"): the trees
+  // never catch the exact 8-bit kernel below the 100,000 features a photo may have; they pass the
+  // exact float search near 20,000.
   if (byteMatchingAvailable()) return false;
   constexpr double kCrossover = 20000.0;
   return static_cast<double>(na) * nb > kCrossover * kCrossover;

@@ -88,11 +88,8 @@ __attribute__((target("avx512f,avx512bw,avx512vnni"))) inline void dotBytes(__m5
 // scores[r][c] = (a_r . b_c) / |b_c| for rows [r0, r0 + rows) (a multiple of kRowBlock) and
 // columns [c0, c0 + cols) (a multiple of 32), row stride kTileCols; col_best[c0 + c] raised to the
 // full scores (a_r . b_c) / (|a_r| |b_c|) of these rows. Eight rows by 32 columns at a
-// time: 16 accumulators hide the dot-product latency where two VNNI units issue each cycle (Zen 5;
-// four rows by 32 with 8 accumulators took 385-404 ms for the temple's 120 pairs on one thread,
-// eight rows 234-268 ms; the scores alone of 120 pairs of 1,547 x 1,547 descriptors: 145 ms with
-// the intrinsic, 89 ms with the assembly, 0.41 T multiply-adds a second, two VNNI instructions a
-// cycle).
+// time: 16 accumulators hide the dot-product latency where two VNNI units issue each cycle
+// (docs/benchmarks.md, "8-bit descriptor scores").
 __attribute__((target("avx512f,avx512bw,avx512vnni"), noinline)) void scoreTile(const Prepared& p, int r0, int rows, int c0, int cols,
                                                                     float* scores, float* col_best) {
   for (int r = 0; r < rows; r += kRowBlock) {

@@ -24,7 +24,7 @@ struct PoissonOptions {
   // The solver's threads (0: all cores). One by default: PoissonRecon's threads add their sums in
   // whatever order they finish, so two runs on the same cloud differed by a few faces (1,193,522 to
   // 1,193,526 of the sample at depth 10), and a rerun would renumber the holes that fills by hand
-  // name. Measured on 2 cores, the solve took the same either way (19.4 - 19.9 s).
+  // name. On 2 cores the solve takes as long either way.
   int threads = 1;
 };
 

@@ -35,7 +35,7 @@ struct PatchMatchOptions {
   int fine_iterations = 1;
   int coarse_min_size = 160;   // px: no coarse level when the half image would be smaller
   // The geometric pass starts from the photometric maps and tries this many neighbours: the 4
-  // adjacent ones (a third cheaper than 8, measured F at 1 mm on robovision 0.89 either way), or 8.
+  // adjacent ones (a third cheaper than 8, as accurate), or 8.
   int geometric_neighbours = 4;
 };
 

@@ -35,7 +35,7 @@ struct PmvsOptions {
   int max_candidates = 16;       // per feature, tried in order
   SeedOrder seed_order = SeedOrder::Depth;
   bool sparse_seeds = false;
-  bool normal_correction = true;   // measured: F +0.005 on robovision and the sample, 6 % more time
+  bool normal_correction = true;   // a patch's normal refined after expansion: a little more accurate, a little slower
   SeedFeatureOptions features;
   int batch = 16;                // patches expanded per parallel batch (small: each batch sees the cells the last one filled)
 };

@@ -138,8 +138,7 @@ class LocalExecutor : public Executor {
     std::mutex m;
     size_t done = plan.count - todo.size();
     // The tasks fill every core between them, so OpenCV's own parallel loops inside a task (SIFT's
-    // pyramid, its extrema, descriptors) would only add threads that compete for the same cores
-    // (the temple, medians of 5 runs side by side: features 0.684 -> 0.660 s, match 0.286 -> 0.268 s).
+    // pyramid, its extrema, descriptors) would only add threads that compete for the same cores.
     const OpenCvThreadsOff opencv_off;
     ThreadPool::global().parallelFor(todo.size(), [&](size_t k) {
       progress.check();

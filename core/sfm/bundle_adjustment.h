@@ -16,10 +16,9 @@ struct BundleOptions {
   int max_iterations = 100;
   double function_tolerance = 1e-6;  // stop when an iteration lowers the cost by less than this share
   // One thread for small problems: Ceres's threaded evaluation and Schur elimination sum in
-  // varying order (results differ in the last bits from run to run) and measured no faster there
-  // (fountain, 11 images: 16.3 s vs 16.2 s). Problems with more than threads_above_images
-  // adjusted images use every thread of the pool (300 synthetic views: 1.5 s per global iteration
-  // on one thread), and are then reproducible only to those last bits.
+  // varying order (results differ in the last bits from run to run) and are no faster there.
+  // Problems with more than threads_above_images adjusted images use every thread of the pool
+  // (one thread is too slow there), and are then reproducible only to those last bits.
   int num_threads = 1;      // 0 = the global pool's size
   int threads_above_images = 100;
   int iterative_above_images = 100;  // adjusted images above which the linear solver is iterative

@@ -469,9 +469,8 @@ void IncrementalMapper::globalAdjust(Reconstruction& rec, bool final_pass, std::
   bo.refine_distortion = bo.refine_distortion && n >= 4 && !wait;
   bo.refine_principal_point = false;
   // The passes while the model grows stop after 10 iterations: they move the model most of the
-  // way, and the final pass converges anyway (20 -> 10: temple sfm 1.42 -> 1.22 s, sceaux 7.3 ->
-  // 6.2 s, fountain 12.0 -> 9.2 s, with the same accuracy against ground truth; 6 cost the temple
-  // accuracy, 0.19 -> 0.28 % centre error).
+  // way, and the final pass converges anyway; fewer cost accuracy (docs/benchmarks.md, "Bundle
+  // adjustment's stopping rules").
   bo.max_iterations = final_pass ? opt_.ba_max_iterations : std::min(opt_.ba_max_iterations, 10);
   bo.function_tolerance = tolerance.value_or(whole_model_tolerance_);
   rec.normalize();
@@ -487,11 +486,9 @@ void IncrementalMapper::finalAdjust(Reconstruction& rec) {
   // With the principal point trial to follow, the pass with the centre held only has to bring the
   // model near its optimum: the trial starts from there and converges anyway, and the held pass is
   // taken to the usual tolerance only where its result is the one kept (the trial rejected or a
-  // close call). Stopping it at a relative cost change of 1e-4: temple 18 -> 16 iterations, sceaux
-  // 26 -> 14, the models' accuracy the same on every data set (temple 0.1794 -> 0.1801 % centre
-  // error, fountain 0.0577 -> 0.0578 %, Herz-Jesu 0.0916 %). Not looser: the trial must start near
-  // the held optimum or it settles elsewhere along the principal point's trade-off with tilt
-  // (3e-4: temple 10 iterations, 0.180 %; 1e-3: 6, 0.229 %, as a trial from the unadjusted model).
+  // close call), so it stops at a relative cost change of 1e-4. Not looser: the trial must start
+  // near the held optimum or it settles elsewhere along the principal point's trade-off with tilt
+  // (docs/benchmarks.md, "Bundle adjustment's stopping rules").
   globalAdjust(rec, true, trial_follows ? kNearOptimumTolerance : whole_model_tolerance_);
   if (!trial_follows) return;
   double before = rec.meanReprojectionError();
@@ -523,10 +520,9 @@ void IncrementalMapper::finalAdjust(Reconstruction& rec) {
 
 std::vector<Reconstruction> IncrementalMapper::run(const Progress& progress) {
   // The incremental model is already close when it is adjusted as a whole: stopping at a relative
-  // cost change of 1e-5 rather than 1e-6 halves the final passes (temple 33 -> 15 iterations) with
-  // the same accuracy on every data set (temple centre error 0.189 -> 0.186 %, fountain 0.057 ->
-  // 0.058 %, KITTI's frame-to-frame errors unchanged). The global mapper keeps 1e-6: its
-  // adjustments start far off (KITTI 0.19 -> 0.37 % with 1e-5).
+  // cost change of 1e-5 rather than 1e-6 halves the final passes with the same accuracy. The
+  // global mapper keeps 1e-6: its adjustments start far off (docs/benchmarks.md, "Bundle
+  // adjustment's stopping rules").
   whole_model_tolerance_ = 1e-5;
   {
     ScopedTiming st(timing_, "self_calibrate");
@@ -566,8 +562,7 @@ std::vector<Reconstruction> IncrementalMapper::run(const Progress& progress) {
         }
         registered = true;
         triangulateImage(rec, id);
-        // The local adjustment is left out where a global one follows at once (temple: 5 of 16,
-        // 0.1 s, centre error 0.187 -> 0.179 %).
+        // The local adjustment is left out where a global one follows at once: it would be undone.
         const bool global = rec.numRegistered() >= last_global * opt_.global_ba_growth || rec.numRegistered() <= 4;
         if (!global) localAdjust(rec, id);
         if (global) {
@@ -581,9 +576,8 @@ std::vector<Reconstruction> IncrementalMapper::run(const Progress& progress) {
       }
       if (!registered) break;
     }
-    // Final refinement: tracks completed, then everything free, principal point if asked. (A short
-    // global pass before completing the tracks changed nothing measurable: temple 0.1893 % centre
-    // error with it, 0.1893 % without, 0.13 s.)
+    // Final refinement: tracks completed, then everything free, principal point if asked. (No
+    // global pass before completing the tracks: it changed nothing measurable.)
     progress.check();
     completeAndMerge(rec);
     for (int rid : rec.registeredIds()) triangulateImage(rec, rid);
