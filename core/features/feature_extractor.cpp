@@ -7,6 +7,8 @@
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "base/option_check.h"
+
 namespace parallax {
 
 namespace {
@@ -91,6 +93,7 @@ void detect(const cv::Mat& work, const FeatureOptions& opt, double contrast, std
 }  // namespace
 
 ImageFeatures extractFeatures(const cv::Mat& image, const FeatureOptions& opt) {
+  opt.check();
   cv::Mat grey;
   if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
   else if (image.channels() == 4) cv::cvtColor(image, grey, cv::COLOR_BGRA2GRAY);
@@ -146,6 +149,13 @@ ImageFeatures extractFeatures(const cv::Mat& image, const FeatureOptions& opt) {
     k.orientation = static_cast<float>(kps[i].angle * CV_PI / 180.0);
   }
   return out;
+}
+
+void FeatureOptions::check() const {
+  requireAtLeast("features.max_features", max_features, 1);
+  requireAtLeast("features.max_image_size", max_image_size, 16);
+  requirePositive("features.contrast_threshold", contrast_threshold);
+  requirePositive("features.edge_threshold", edge_threshold);
 }
 
 }  // namespace parallax

@@ -25,6 +25,8 @@ struct FeatureOptions {
   // A photo that gives fewer than 1/16 of max_features (at most 500) is searched again at a half,
   // then a quarter of contrast_threshold: faint textures have real features below it.
   bool adapt_contrast = true;
+  // Throws Error naming the field when a value is one the algorithm cannot work with.
+  void check() const;
 };
 
 struct ImageFeatures {

@@ -10,6 +10,7 @@
 
 #include "base/error.h"
 #include "base/log.h"
+#include "base/option_check.h"
 #include "base/timer.h"
 #include "geometry/point_index.h"
 #include "mesh/open3d_api.h"
@@ -70,6 +71,7 @@ void ensureNormals(PointCloud& cloud, const std::vector<Eigen::Vector3d>& centre
 
 TriangleMesh poissonReconstruct(const PointCloud& cloud, const PoissonOptions& opt, const Progress& progress,
                                 PoissonReport& report) {
+  opt.check();
   if (cloud.size() < 10) throw Error("cloud", "has " + std::to_string(cloud.size()) + " points; a mesh needs at least 10");
   if (!cloud.hasNormals()) throw Error("cloud", "has no normals (estimate them first)");
   if (opt.depth < 4 || opt.depth > 14) throw Error("mesh.depth", "must be between 4 and 14");
@@ -165,6 +167,15 @@ TriangleMesh poissonReconstruct(const PointCloud& cloud, const PoissonOptions& o
   m.computeVertexNormals();
   progress.report(1.0, "mesh: " + std::to_string(m.faces.size()) + " faces");
   return m;
+}
+
+void PoissonOptions::check() const {
+  requireBetween("mesh.depth", depth, 1, 16);
+  requireAtLeast("mesh.scale", scale, 1);
+  requireBetween("mesh.trim_density", trim_density, 0, 0.999);
+  requireAtLeast("mesh.trim_distance", trim_distance, 0);
+  requireAtLeast("mesh.normal_neighbours", normal_neighbours, 3);
+  requireAtLeast("mesh.threads", threads, 0);
 }
 
 }  // namespace parallax

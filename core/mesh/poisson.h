@@ -22,10 +22,11 @@ struct PoissonOptions {
   double trim_distance = 2.0;    // drop faces farther than this many cells from every input point (0: off)
   int normal_neighbours = 24;    // for estimating normals when the cloud has none
   // The solver's threads (0: all cores). One by default: PoissonRecon's threads add their sums in
-  // whatever order they finish, so two runs on the same cloud differed by a few faces (1,193,522 to
-  // 1,193,526 of the sample at depth 10), and a rerun would renumber the holes that fills by hand
-  // name. On 2 cores the solve takes as long either way.
+  // whatever order they finish, so two runs on the same cloud differ by a few faces, and a rerun
+  // would renumber the holes that fills by hand name. On 2 cores the solve takes as long either way.
   int threads = 1;
+  // Throws Error naming the field when a value is one the algorithm cannot work with.
+  void check() const;
 };
 
 struct PoissonReport {

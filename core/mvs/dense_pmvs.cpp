@@ -38,6 +38,15 @@ namespace {
 // Bumped whenever the patch algorithm changes, so cluster results of an older build are not reused.
 constexpr int kPatchRevision = 1;
 
+// What a cluster's patches are made from: the options, its views' photos and depth ranges, and
+// the sparse points when they seed it.
+struct ClusterInputs {
+  PmvsOptions options;
+  std::vector<std::string> photos;
+  std::vector<double> depth_min, depth_max;
+  size_t sparse_points;
+};
+
 
 std::string clusterName(size_t k) {
   char name[32];
@@ -209,19 +218,17 @@ PointCloud patchDense(const PatchDenseInput& in, const PmvsOptions& o, int max_c
   ensureWritableDir(ctx.workspace / "clusters");
 
   // The plan: each cluster's views, their depth ranges, and the fingerprint of all that goes in.
-  const std::string key = reuseKey("pmvs", kPatchRevision, o);
   nlohmann::json plan = {{"phase", "pmvs"}, {"sparse_seeds", o.sparse_seeds}, {"clusters", nlohmann::json::array()}};
   for (size_t k = 0; k < clusters.size(); ++k) {
-    std::string fp_key = key;
-    std::vector<double> depth_min, depth_max;
+    ClusterInputs inputs{o, {}, {}, {}, o.sparse_seeds ? ctx.model.points.size() : 0};
     for (int v : clusters[k]) {
-      fp_key += "|" + in.image_fp[v] + "|" + keyNumber((*in.plans)[v].depth_min) + "|" + keyNumber((*in.plans)[v].depth_max);
-      depth_min.push_back((*in.plans)[v].depth_min);
-      depth_max.push_back((*in.plans)[v].depth_max);
+      inputs.photos.push_back(in.image_fp[v]);
+      inputs.depth_min.push_back((*in.plans)[v].depth_min);
+      inputs.depth_max.push_back((*in.plans)[v].depth_max);
     }
-    if (o.sparse_seeds) fp_key += "|sparse" + std::to_string(ctx.model.points.size());
+    const std::string fp = reuseFingerprint("pmvs", kPatchRevision, inputs);
     plan["clusters"].push_back(
-        {{"name", clusterName(k)}, {"fp", hexHash(fnv1a(fp_key))}, {"views", clusters[k]}, {"depth_min", depth_min}, {"depth_max", depth_max}});
+        {{"name", clusterName(k)}, {"fp", fp}, {"views", clusters[k]}, {"depth_min", inputs.depth_min}, {"depth_max", inputs.depth_max}});
   }
   DensePhase phase;
   phase.plan = plan;

@@ -10,6 +10,7 @@
 #include "base/error.h"
 #include "base/hash.h"
 #include "base/log.h"
+#include "base/option_check.h"
 #include "base/thread_pool.h"
 #include "base/timer.h"
 #include "io/model_io.h"
@@ -51,6 +52,41 @@ namespace {
 
 // Bumped whenever the depth-map algorithm changes, so depth maps of an older build are not reused.
 constexpr int kDepthMapRevision = 3;
+// Bumped whenever undistortion changes what it writes (the luminance beside the photo, for one).
+constexpr int kUndistortRevision = 1;
+
+// What an undistorted photo and its luminance are made from.
+struct UndistortInputs {
+  std::string photo;  // fileStamp
+  std::string camera_model;
+  std::vector<double> camera_params;
+  DenseView view;  // the undistorted camera
+};
+
+// What a view's photometric maps are made from: its photo, its sources' photos, its depth range,
+// its seeds and the PatchMatch options.
+struct PhotometricInputs {
+  PatchMatchOptions options;
+  std::string photo;  // the undistorted photo's fingerprint
+  double depth_min, depth_max;
+  size_t seeds;
+  std::vector<std::string> source_photos;
+};
+
+// What a view's geometric maps are made from: its photometric maps and its sources'.
+struct GeometricInputs {
+  int iterations;
+  std::string maps;  // the photometric task's fingerprint
+  std::vector<std::string> source_maps;
+};
+
+// What the fused cloud is made from: every fused view's final maps and the sources it checks.
+struct FusionInputs {
+  FusedCloudOptions options;
+  std::string final_kind;
+  std::vector<std::string> view_maps;
+  std::vector<std::vector<int>> view_sources;
+};
 
 
 struct Workspace {
@@ -142,10 +178,8 @@ class DenseRun {
       const Camera& src = sparse_.cameras.at(sparse_.images.at(img.image_id).camera_id);
       const Camera& dst = model.cameras.at(img.image_id);
       const fs::path in = image_dir_ / img.name, out = ws_.images() / img.name;
-      std::string key = fileStamp(in) + "|luminance|" + cameraModelName(src.model);
-      for (double p : src.params) key += "|" + keyNumber(p);
-      key += "|" + reuseKey("view", 0, views_[i]);
-      const std::string fp = hexHash(fnv1a(key));
+      const UndistortInputs inputs{fileStamp(in), cameraModelName(src.model), src.params, views_[i]};
+      const std::string fp = reuseFingerprint("undistort", kUndistortRevision, inputs);
       image_fp_[i] = fp;
       const auto fail = [&](const std::string& why) {
         std::lock_guard<std::mutex> lock(mu);
@@ -245,14 +279,13 @@ class DenseRun {
   // A view's photometric maps are valid for its photo, its sources' photos, its depth range, its
   // seeds and the PatchMatch options.
   std::vector<std::string> photometricFingerprints() const {
-    const std::string pm_key = reuseKey("patch_match", kDepthMapRevision, opt_.patch_match);
     std::vector<std::string> fp(n_);
     for (int i = 0; i < n_; ++i) {
       const auto seeds = ctx_.seeds.find(views_[i].image_id);
-      std::string key = "photometric|" + pm_key + "|" + image_fp_[i] + "|" + keyNumber(plans_[i].depth_min) + "|" +
-                        keyNumber(plans_[i].depth_max) + "|" + std::to_string(seeds == ctx_.seeds.end() ? 0 : seeds->second.size());
-      for (int s : sources_[i]) key += "|" + image_fp_[s];
-      fp[i] = hexHash(fnv1a(key));
+      PhotometricInputs inputs{opt_.patch_match, image_fp_[i], plans_[i].depth_min, plans_[i].depth_max,
+                               seeds == ctx_.seeds.end() ? 0 : seeds->second.size(), {}};
+      for (int s : sources_[i]) inputs.source_photos.push_back(image_fp_[s]);
+      fp[i] = reuseFingerprint("photometric", kDepthMapRevision, inputs);
     }
     return fp;
   }
@@ -270,13 +303,13 @@ class DenseRun {
     nlohmann::json plan = {{"phase", "geometric"}, {"views", nlohmann::json::array()}};
     for (int i = 0; i < n_; ++i) {
       if (!problem_[i].empty()) continue;
-      std::string key = "geometric|" + std::to_string(opt_.geometric_iterations) + "|" + fp[i];
+      GeometricInputs inputs{opt_.geometric_iterations, fp[i], {}};
       std::vector<int> usable;
       for (int s : sources_[i]) {
-        key += "|" + fp[s];
+        inputs.source_maps.push_back(fp[s]);
         if (problem_[s].empty()) usable.push_back(s);
       }
-      plan["views"].push_back(viewTask(i, hexHash(fnv1a(key)), usable));
+      plan["views"].push_back(viewTask(i, reuseFingerprint("geometric", kDepthMapRevision, inputs), usable));
     }
     return plan;
   }
@@ -306,17 +339,17 @@ class DenseRun {
     std::vector<int> slot(n_, -1);
     for (size_t k = 0; k < done.size(); ++k) slot[done[k]] = static_cast<int>(k);
     nlohmann::json fusion = {{"phase", "fusion"}, {"kind", final_kind}, {"views", nlohmann::json::array()}};
-    std::string fusion_key = reuseKey("fused_cloud", 0, fused_options_) + "|" + final_kind;
+    FusionInputs inputs{fused_options_, final_kind, {}, {}};
     for (size_t k = 0; k < done.size(); ++k) {
       const int i = done[k];
       std::vector<int> srcs;
       for (int s : sources_[i])
         if (slot[s] >= 0) srcs.push_back(slot[s]);
       fusion["views"].push_back({{"view", i}, {"name", views_[i].name}, {"sources", srcs}});
-      fusion_key += "|" + geometric["views"][k]["fp"].get<std::string>();
-      for (int s : srcs) fusion_key += "," + std::to_string(s);
+      inputs.view_maps.push_back(geometric["views"][k]["fp"].get<std::string>());
+      inputs.view_sources.push_back(srcs);
     }
-    fusion["fp"] = hexHash(fnv1a(fusion_key));
+    fusion["fp"] = reuseFingerprint("fusion", 0, inputs);
     DensePhase fuse;
     fuse.plan = fusion;
     fuse.items = 1;
@@ -394,6 +427,15 @@ class DenseRun {
 DenseReport reconstructDense(const Reconstruction& sparse, const fs::path& image_dir, const fs::path& workspace,
                              const DenseOptions& opt, const Progress& progress) {
   return DenseRun(sparse, image_dir, workspace, opt, progress).run();
+}
+
+void DenseOptions::check() const {
+  requireAtLeast("dense.max_image_size", max_image_size, 16);
+  requireAtLeast("dense.geometric_iterations", geometric_iterations, 0);
+  requireAtLeast("dense.max_cluster_views", max_cluster_views, 0);
+  patch_match.check();
+  fusedCloudOptionsOf(*this).check();
+  if (method == DenseMethod::Pmvs) pmvsOptionsOf(*this).check();
 }
 
 }  // namespace parallax

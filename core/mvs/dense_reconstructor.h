@@ -65,6 +65,9 @@ struct DenseOptions {
   PmvsOptions pmvs;         // method Pmvs (its min_views is fusion.min_views)
   int max_cluster_views = 0;  // method Pmvs: views per cluster (0: one cluster)
   DenseTaskRunner run_tasks;  // null: the depth maps (PMVS clusters) one after another, here
+  // Throws Error naming the field when a value is one the methods cannot work with (the checks
+  // of the nested options included).
+  void check() const;
 };
 
 // The PMVS options a dense run uses (its min_views is the fusion's).

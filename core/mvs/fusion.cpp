@@ -4,6 +4,7 @@
 #include <unordered_map>
 
 
+#include "base/option_check.h"
 #include "base/thread_pool.h"
 #include "geometry/point_index.h"
 
@@ -23,6 +24,7 @@ ViewGeom geomOf(const DenseView& v) {
 }  // namespace
 
 PointCloud fuseDepthMaps(const std::vector<FusionInput>& in, const FusionOptions& o, const Progress& progress) {
+  o.check();
   const size_t n = in.size();
   std::vector<ViewGeom> g(n);
   std::vector<std::vector<uint8_t>> used(n);
@@ -186,6 +188,13 @@ void removeRadiusOutliers(PointCloud& cloud, double radius, int min_neighbours) 
     keep[i] = found >= min_neighbours;
   }
   cloud.filter(keep);
+}
+
+void FusionOptions::check() const {
+  requireAtLeast("dense.min_views", min_views, 1);
+  requirePositive("dense.max_depth_error", max_depth_error);
+  requireBetween("dense.max_normal_deg", max_normal_deg, 1e-6, 180);
+  requirePositive("dense.max_reproj_px", max_reproj_px);
 }
 
 }  // namespace parallax

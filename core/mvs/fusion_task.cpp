@@ -3,6 +3,7 @@
 #include "base/atomic_file.h"
 #include "base/error.h"
 #include "base/hash.h"
+#include "base/option_check.h"
 #include "base/timer.h"
 #include "io/ply_cloud.h"
 #include "mvs/dense_reconstructor.h"
@@ -75,6 +76,13 @@ void runFusionTask(const DepthMapContext& c, const nlohmann::json& plan, const F
   writeTextAtomic(fusionReportPath(c.workspace), report.dump() + "\n");
   markTaskDone(fusionRecord(c.workspace), plan.at("fp").get<std::string>());
   progress.report(1.0, std::to_string(cloud.size()) + " points");
+}
+
+void FusedCloudOptions::check() const {
+  fusion.check();
+  requireAtLeast("dense.outlier_std", outlier_std, 0);
+  requireAtLeast("dense.outlier_neighbours", outlier_neighbours, 1);
+  requireAtLeast("dense.voxel_size", voxel_size, 0);
 }
 
 }  // namespace parallax

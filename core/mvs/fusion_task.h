@@ -27,6 +27,8 @@ struct FusedCloudOptions {
   double outlier_std = 0;  // 0: no statistical outlier removal
   int outlier_neighbours = 8;
   double voxel_size = 0;   // 0: no voxel downsampling (scene units)
+  // Throws Error naming the field when a value is one the algorithm cannot work with.
+  void check() const;
 };
 
 // The filters on a fused cloud (either method's), then fused.ply in the workspace; returns the

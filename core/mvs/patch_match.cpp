@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "base/error.h"
+#include "base/option_check.h"
 #include "base/thread_pool.h"
 
 namespace parallax {
@@ -453,6 +454,7 @@ cv::Mat halfImage(const cv::Mat& m) {
 float patchMatchSmoothing(const PatchMatchOptions& options) { return 0.35f * static_cast<float>(options.window_step); }
 
 PatchMatchResult runPatchMatch(const PatchMatchProblem& problem, const PatchMatchOptions& options, const Progress& progress) {
+  options.check();
   if (!(problem.depth_min > 0 && problem.depth_max > problem.depth_min))
     throw Error("view " + problem.ref->name, "empty depth range");
   const float threshold = options.max_cost + (problem.geometric ? options.geom_weight : 0.0f);
@@ -509,6 +511,21 @@ PatchMatchResult runPatchMatch(const PatchMatchProblem& problem, const PatchMatc
   dropUnreliable(r, threshold);
   if (problem.want_verdicts) solver.judge(&r);
   return r;
+}
+
+void PatchMatchOptions::check() const {
+  requireBetween("dense.window_radius", window_radius, 1, 32);
+  requireAtLeast("dense.window_step", window_step, 1);
+  requireAtLeast("dense.iterations", iterations, 1);
+  requirePositive("dense.sigma_color", sigma_color);
+  requirePositive("dense.sigma_spatial", sigma_spatial);
+  requireAtLeast("dense.top_k", top_k, 1);
+  requireBetween("dense.max_cost", max_cost, 1e-6, 2);
+  requireAtLeast("dense.geom_weight", geom_weight, 0);
+  requirePositive("dense.geom_max_error", geom_max_error);
+  requireAtLeast("dense.fine_iterations", fine_iterations, 0);
+  requireAtLeast("dense.coarse_min_size", coarse_min_size, 16);
+  requireThat(geometric_neighbours == 4 || geometric_neighbours == 8, "dense.geometric_neighbours", "4 or 8", geometric_neighbours);
 }
 
 }  // namespace parallax

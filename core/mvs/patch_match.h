@@ -37,6 +37,8 @@ struct PatchMatchOptions {
   // The geometric pass starts from the photometric maps and tries this many neighbours: the 4
   // adjacent ones (a third cheaper than 8, as accurate), or 8.
   int geometric_neighbours = 4;
+  // Throws Error naming the field when a value is one the algorithm cannot work with.
+  void check() const;
 };
 
 // The smoothing (pixels, matchingImage) of the images PatchMatch compares: a Gaussian of about a

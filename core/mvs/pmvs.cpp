@@ -7,6 +7,7 @@
 #include <unordered_map>
 
 #include "base/error.h"
+#include "base/option_check.h"
 #include "base/thread_pool.h"
 #include "base/timer.h"
 
@@ -483,6 +484,7 @@ class PmvsSolver {
 }  // namespace
 
 PmvsResult runPmvs(const PmvsInput& input, const PmvsOptions& options, const Progress& progress) {
+  options.check();
   if (!input.views || !input.greys || input.views->size() < 2) throw Error("pmvs", "at least 2 views are needed");
   PmvsSolver solver(input, options);
   return solver.solve(progress);
@@ -558,6 +560,21 @@ std::vector<Patch> mergePatchSets(const std::vector<std::vector<Patch>>& sets, c
       }
     }
   return out;
+}
+
+void PmvsOptions::check() const {
+  requireAtLeast("dense.pmvs_cell_size", cell_size, 1);
+  requireAtLeast("dense.pmvs_window", window, 3);
+  requireThat(window % 2 == 1, "dense.pmvs_window", "odd", window);
+  requireBetween("dense.pmvs_min_correlation", min_correlation, -1, 1);
+  requireBetween("dense.pmvs_seed_correlation", seed_correlation, -1, 1);
+  requireAtLeast("dense.pmvs_min_views", min_views, 2);
+  requireAtLeast("dense.pmvs_rounds", rounds, 0);
+  requireBetween("dense.pmvs_max_angle_deg", max_angle_deg, 1e-6, 180);
+  requirePositive("dense.pmvs_epipolar_px", epipolar_px);
+  requireAtLeast("dense.pmvs_max_candidates", max_candidates, 1);
+  requireAtLeast("dense.pmvs_batch", batch, 1);
+  features.check();
 }
 
 }  // namespace parallax

@@ -38,6 +38,8 @@ struct PmvsOptions {
   bool normal_correction = true;   // a patch's normal refined after expansion: a little more accurate, a little slower
   SeedFeatureOptions features;
   int batch = 16;                // patches expanded per parallel batch (small: each batch sees the cells the last one filled)
+  // Throws Error naming the field when a value is one the algorithm cannot work with.
+  void check() const;
 };
 
 struct PmvsStats {

@@ -5,6 +5,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "base/option_check.h"
+
 namespace parallax {
 
 namespace {
@@ -49,6 +51,13 @@ std::vector<SeedFeature> detectSeedFeatures(const cv::Mat& grey, const SeedFeatu
   cv::Mat dog = g1 - g2;
   keepCellMaxima(dog, 1, o, o.min_dog, &out);
   return out;
+}
+
+void SeedFeatureOptions::check() const {
+  requireAtLeast("dense.pmvs_features.cell", cell, 2);
+  requireAtLeast("dense.pmvs_features.per_cell", per_cell, 1);
+  requireAtLeast("dense.pmvs_features.min_harris", min_harris, 0);
+  requireAtLeast("dense.pmvs_features.min_dog", min_dog, 0);
 }
 
 }  // namespace parallax

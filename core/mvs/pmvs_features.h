@@ -18,6 +18,8 @@ struct SeedFeatureOptions {
   int per_cell = 4;       // strongest local maxima kept per detector and cell
   float min_harris = 1e-6f;  // on the [0, 1] grey image; weaker corners are noise
   float min_dog = 0.004f;
+  // Throws Error naming the field when a value is one the algorithm cannot work with.
+  void check() const;
 };
 
 // grey: CV_32F in [0, 1].

@@ -13,6 +13,7 @@
 #include <unordered_set>
 
 #include "base/log.h"
+#include "base/option_check.h"
 #include "base/thread_pool.h"
 #include "sfm/reprojection_cost.h"
 
@@ -184,6 +185,7 @@ ceres::Solver::Options solverOptions(const BundleOptions& opt, size_t moving, in
 
 BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& opt, const std::set<int>& variable_in,
                            const std::set<int>& constant_in) {
+  opt.check();
   quietGlog();
   BundleSummary summary;
   std::set<int> variable = variable_in;
@@ -286,6 +288,15 @@ BundleSummary bundleAdjust(Reconstruction& rec, const BundleOptions& opt, const 
   for (auto& [id, params] : cams) std::copy(params, params + 5, rec.cameras.at(id).params.begin());
   for (const auto& [pid, X] : points) rec.points.at(pid).xyz = Eigen::Vector3d(X[0], X[1], X[2]);
   return summary;
+}
+
+void BundleOptions::check() const {
+  requirePositive("bundle_adjustment.loss_scale", loss_scale);
+  requireAtLeast("bundle_adjustment.max_iterations", max_iterations, 0);
+  requirePositive("bundle_adjustment.function_tolerance", function_tolerance);
+  requireAtLeast("bundle_adjustment.num_threads", num_threads, 0);
+  requireAtLeast("bundle_adjustment.threads_above_images", threads_above_images, 0);
+  requireAtLeast("bundle_adjustment.iterative_above_images", iterative_above_images, 0);
 }
 
 }  // namespace parallax

@@ -23,6 +23,8 @@ struct BundleOptions {
   int threads_above_images = 100;
   int iterative_above_images = 100;  // adjusted images above which the linear solver is iterative
   bool fix_gauge = true;    // hold the first image and one translation coordinate of the second
+  // Throws Error naming the field when a value is one the algorithm cannot work with.
+  void check() const;
 };
 
 struct BundleSummary {

@@ -7,13 +7,14 @@
 //   const std::string key = reuseKey("patch_match", kDepthMapRevision, options.patch_match);
 //
 // The options must be aggregates (public fields, no constructors, no base classes) of numbers,
-// enums, flags, text, Eigen matrices and such aggregates, with at most 20 fields each; anything else does not
+// enums, flags, text, Eigen matrices, vectors of these and such aggregates, with at most 20 fields each; anything else does not
 // compile, so a field the key could not read is never silently left out.
 #include <cstddef>
 #include <string>
 #include <string_view>
 #include <type_traits>
 #include <utility>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -22,6 +23,11 @@
 namespace parallax {
 
 namespace reuse_key_detail {
+
+template <class T>
+struct IsVector : std::false_type {};
+template <class T, class A>
+struct IsVector<std::vector<T, A>> : std::true_type {};
 
 inline constexpr std::size_t kMaxFields = 20;
 
@@ -165,6 +171,13 @@ void appendValue(std::string& key, const T& value) {
     key += keyNumber(static_cast<double>(value));
   } else if constexpr (std::is_same_v<T, std::string>) {
     key += std::to_string(value.size()) + ':' + value;  // length first: no text can fake a separator
+  } else if constexpr (IsVector<T>::value) {
+    key += '(' + std::to_string(value.size());  // the count first: no run of items can fake another
+    for (const auto& item : value) {
+      key += '|';
+      appendValue(key, item);
+    }
+    key += ')';
   } else if constexpr (std::is_base_of_v<Eigen::DenseBase<T>, T>) {
     key += '[';
     for (Eigen::Index r = 0; r < value.rows(); ++r)
@@ -174,7 +187,7 @@ void appendValue(std::string& key, const T& value) {
       }
     key += ']';
   } else {
-    static_assert(std::is_aggregate_v<T>, "a reuse key holds numbers, enums, flags, text, Eigen matrices and aggregates of them");
+    static_assert(std::is_aggregate_v<T>, "a reuse key holds numbers, enums, flags, text, Eigen matrices, vectors and aggregates of them");
     key += '{';
     Appender append{key};
     forEachField(value, append);
@@ -189,6 +202,12 @@ std::string reuseKey(std::string_view algorithm, int revision, const Options& op
   std::string key = std::string(algorithm) + " rev" + std::to_string(revision);
   reuse_key_detail::appendValue(key, options);
   return key;
+}
+
+// The key's hash in 16 hex digits: what task records and plans keep.
+template <class Inputs>
+std::string reuseFingerprint(std::string_view algorithm, int revision, const Inputs& inputs) {
+  return hexHash(fnv1a(reuseKey(algorithm, revision, inputs)));
 }
 
 }  // namespace parallax

@@ -9,6 +9,7 @@
 
 #include "base/error.h"
 #include "base/log.h"
+#include "base/option_check.h"
 #include "base/thread_pool.h"
 #include "texture/rasterizer.h"
 
@@ -601,7 +602,17 @@ class TextureLayout {
 
 std::vector<TexturePage> layoutTexture(TriangleMesh& m, const std::vector<DenseView>& views, const std::vector<FacesSeen>& seen,
                                        const TextureOptions& o, const PhotoSource& photos, const Progress& progress, TextureReport& report) {
+  o.check();
   return TextureLayout(m, views, seen, o, photos, progress, report).run();
+}
+
+void TextureOptions::check() const {
+  requireAtLeast("texture.smoothness", smoothness, 0);
+  requireAtLeast("texture.smoothing_rounds", smoothing_rounds, 0);
+  requireAtLeast("texture.max_page_size", page_size, 64);
+  requireBetween("texture.padding", padding, 0, 64);
+  requireAtLeast("texture.level_rounds", level_rounds, 0);
+  requireBetween("texture.min_cos", min_cos, -1, 1);
 }
 
 }  // namespace parallax

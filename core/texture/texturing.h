@@ -26,6 +26,8 @@ struct TextureOptions {
   bool level_seams = true;
   int level_rounds = 30;      // offset diffusion rounds into each chart
   double min_cos = 0.1;       // faces seen at grazing angles (cosine under this) do not take that photo
+  // Throws Error naming the field when a value is one the algorithm cannot work with.
+  void check() const;
 };
 
 struct TextureReport {

@@ -89,6 +89,7 @@ const BoundSchema<DenseOptions>& bound() {
       if (o.max_cluster_views > 0 && o.max_cluster_views < o.fusion.min_views)
         throw Error("dense.max_cluster_views", "must be 0 or at least dense.min_views (" + std::to_string(o.fusion.min_views) + ")");
       o.patch_match.sigma_spatial = static_cast<float>(o.patch_match.window_radius);  // the window's size sets the weights' spread
+      o.check();
     });
     return b;
   }();

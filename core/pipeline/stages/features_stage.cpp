@@ -44,6 +44,7 @@ const BoundSchema<FeatureOptions>& bound() {
     b.add(&O::adapt_contrast, "adapt_contrast", "Look again in faint photos",
           "a photo with very few features (faint textures, a black background) is searched again at a lower contrast threshold")
         .more().addedLater();
+    b.then([](O& o) { o.check(); });
     return b;
   }();
   return s;

@@ -52,6 +52,7 @@ const BoundSchema<MeshParams>& bound() {
     b.add(member(&P::cleanup, &C::smooth_iterations), "smooth_iterations", "Smoothing rounds",
           "light smoothing that does not shrink the surface (0: none)")
         .range(0, 50).units("rounds");
+    b.then([](P& p) { p.poisson.check(); });
     return b;
   }();
   return s;

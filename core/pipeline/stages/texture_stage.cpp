@@ -37,6 +37,7 @@ const BoundSchema<TextureOptions>& bound() {
     b.add(&O::padding, "padding", "Padding around patches", "photo pixels kept around each patch, so filtering does not bleed")
         .more().range(0, 16).units("px");
     b.add(&O::level_seams, "level_seams", "Even out colours at seams", "even out brightness and colour where two photos meet");
+    b.then([](O& o) { o.check(); });
     return b;
   }();
   return s;

@@ -58,6 +58,22 @@ TEST(ReuseKey, EveryFieldAndTheRevisionChangeTheKey) {
   EXPECT_NE(reuseKey("other", 1, base), key);
 }
 
+TEST(ReuseKey, ListsAreReadItemByItemWithTheirCount) {
+  struct Inputs {
+    std::vector<std::string> photos;
+    std::vector<std::vector<int>> sources;
+  };
+  const Inputs a{{"a", "b"}, {{1, 2}, {3}}};
+  Inputs b = a;
+  b.sources = {{1}, {2, 3}};  // the same numbers, grouped otherwise
+  Inputs c = a;
+  c.photos = {"a|b"};
+  EXPECT_NE(reuseKey("in", 0, a), reuseKey("in", 0, b));
+  EXPECT_NE(reuseKey("in", 0, a), reuseKey("in", 0, c));
+  EXPECT_EQ(reuseFingerprint("in", 0, a), reuseFingerprint("in", 0, Inputs(a)));
+  EXPECT_EQ(reuseFingerprint("in", 0, a).size(), 16u);
+}
+
 TEST(ReuseKey, TextAndMatricesAreReadWhole) {
   struct Named {
     std::string name;
