@@ -72,39 +72,39 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   refresh();
 }
 
-void MainWindow::createDocks() {
-  auto* treeDock = new QDockWidget(tr("Project"), this);
-  treeDock->setObjectName("projectDock");
-  tree_ = new ProjectTree(treeDock);
-  treeDock->setWidget(tree_);
-  addDockWidget(Qt::LeftDockWidgetArea, treeDock);
+namespace {
+// A dock named for the layout QSettings keeps, holding the widget that make() builds inside it.
+template <class Make>
+QDockWidget* addDock(QMainWindow* window, const QString& title, const char* name, Qt::DockWidgetArea area, Make make) {
+  auto* dock = new QDockWidget(title, window);
+  dock->setObjectName(name);
+  dock->setWidget(make(dock));
+  window->addDockWidget(area, dock);
+  return dock;
+}
+}  // namespace
 
-  auto* paramDock = new QDockWidget(tr("Parameters"), this);
-  paramDock->setObjectName("parameterDock");
+void MainWindow::createDocks() {
+  addDock(this, tr("Project"), "projectDock", Qt::LeftDockWidgetArea, [&](QWidget* dock) { return tree_ = new ProjectTree(dock); });
   // Scrolled: with "More" open a stage has up to 20 rows, which the dock's 300 px would squeeze
   // until the two-line labels were cut.
-  auto* paramScroll = new QScrollArea(paramDock);
-  paramScroll->setWidgetResizable(true);
-  paramScroll->setFrameShape(QFrame::NoFrame);
-  paramScroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
-  params_ = new ParameterPanel(pipeline_, paramScroll);
-  paramScroll->setWidget(params_);
-  paramDock->setWidget(paramScroll);
-  addDockWidget(Qt::RightDockWidgetArea, paramDock);
-
-  auto* holesDock = new QDockWidget(tr("Holes"), this);
-  holesDock->setObjectName("holesDock");
-  holes_panel_ = new HolesPanel(holesDock);
-  holesDock->setWidget(holes_panel_);
-  addDockWidget(Qt::RightDockWidgetArea, holesDock);
-
-  auto* logDock = new QDockWidget(tr("Log"), this);
-  logDock->setObjectName("logDock");
-  log_ = new QPlainTextEdit(logDock);
-  log_->setReadOnly(true);
-  log_->setMaximumBlockCount(5000);
-  logDock->setWidget(log_);
-  addDockWidget(Qt::BottomDockWidgetArea, logDock);
+  QDockWidget* paramDock = addDock(this, tr("Parameters"), "parameterDock", Qt::RightDockWidgetArea, [&](QWidget* dock) {
+    auto* scroll = new QScrollArea(dock);
+    scroll->setWidgetResizable(true);
+    scroll->setFrameShape(QFrame::NoFrame);
+    scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+    params_ = new ParameterPanel(pipeline_, scroll);
+    scroll->setWidget(params_);
+    return scroll;
+  });
+  QDockWidget* holesDock = addDock(this, tr("Holes"), "holesDock", Qt::RightDockWidgetArea,
+                                   [&](QWidget* dock) { return holes_panel_ = new HolesPanel(dock); });
+  QDockWidget* logDock = addDock(this, tr("Log"), "logDock", Qt::BottomDockWidgetArea, [&](QWidget* dock) {
+    log_ = new QPlainTextEdit(dock);
+    log_->setReadOnly(true);
+    log_->setMaximumBlockCount(5000);
+    return log_;
+  });
   // The 3D view gets the height; the log a few lines, the holes table more than the parameters need.
   resizeDocks({logDock}, {130}, Qt::Vertical);
   resizeDocks({paramDock, holesDock}, {300, 360}, Qt::Vertical);
