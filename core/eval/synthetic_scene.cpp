@@ -11,6 +11,7 @@
 
 #include "base/atomic_file.h"
 #include "base/error.h"
+#include "base/option_check.h"
 #include "base/thread_pool.h"
 #include "io/image_codec.h"
 #include "io/model_io.h"
@@ -176,6 +177,7 @@ double sampleFocal(const SampleOptions& o) {
 double sampleRingScale(const SampleOptions& o) { return sampleFocal(o) / o.focal; }
 
 int writeSyntheticSample(const fs::path& dir, const SampleOptions& options, const Progress& progress) {
+  options.check();
   if (options.views < 3) throw Error("sample", "needs at least 3 views");
   if (!(options.fov_deg == 0 || (options.fov_deg >= 1 && options.fov_deg <= 120)))
     throw Error("sample", "the field of view must be 1 to 120 degrees");
@@ -310,6 +312,17 @@ std::vector<Eigen::Vector3d> sampleSurfacePoints(const Reconstruction& views, in
       }
   }
   return out;
+}
+
+void SampleOptions::check() const {
+  requireAtLeast("sample.views", views, 2);
+  requireAtLeast("sample.width", width, 16);
+  requireAtLeast("sample.height", height, 16);
+  requirePositive("sample.focal", focal);
+  requirePositive("sample.radius", radius);
+  requireAtLeast("sample.supersample", supersample, 1);
+  requireBetween("sample.fov", fov_deg, 0, 170);
+  requireBetween("sample.exposure", exposure, 0.01, 1);
 }
 
 }  // namespace parallax

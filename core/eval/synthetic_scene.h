@@ -30,6 +30,8 @@ struct SampleOptions {
   double fov_deg = 0;
   double exposure = 1.0;  // rendered grey levels scaled by this (0.05..1: a darker photo, 8 bits all the same)
   SampleScene scene = SampleScene::Objects;
+  // Throws Error naming the field when a value is one the algorithm cannot work with.
+  void check() const;
 };
 
 // The focal length (pixels) and the ring's scale (1 for the given focal) of these options.

@@ -14,11 +14,11 @@ enum class FeatureType { Sift, Asift, Akaze };
 
 struct FeatureOptions {
   FeatureType type = FeatureType::Sift;
-  int max_features = 8000;
+  int max_features = 8000;    // the strongest kept per photo
   int max_image_size = 1800;  // long side; larger images are downscaled for detection
-  bool root_sift = true;
-  double contrast_threshold = 0.02;
-  double edge_threshold = 10;
+  bool root_sift = true;      // descriptors compared as RootSIFT (Hellinger distance)
+  double contrast_threshold = 0.02;  // SIFT's, on grey levels in [0, 1]: weaker extrema are dropped
+  double edge_threshold = 10;        // SIFT's ratio of principal curvatures: edge-like extrema are dropped
   // Stretch the 1st..99th intensity percentiles to the full range first: SIFT's contrast threshold
   // is absolute, so dark or hazy photos otherwise yield almost no features.
   bool normalize_contrast = true;

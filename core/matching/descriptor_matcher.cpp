@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "base/error.h"
+#include "base/option_check.h"
 
 namespace parallax {
 
@@ -20,6 +21,7 @@ DescriptorMatrix toUnitFloat(const cv::Mat& desc) {
 }
 
 std::vector<FeatureMatch> matchDescriptors(const DescriptorMatrix& a, const DescriptorMatrix& b, const MatchOptions& opt) {
+  opt.check();
   const Eigen::Index na = a.rows(), nb = b.rows();
   if (na < 2 || nb < 2) return {};
   constexpr Eigen::Index kBlock = 1024;  // rows per GEMM block: bounded memory (block x nb floats)
@@ -102,6 +104,7 @@ MatchDescriptors prepareForMatching(const cv::Mat& desc_u8) {
 }
 
 std::vector<FeatureMatch> matchDescriptors(const MatchDescriptors& a, const MatchDescriptors& b, const MatchOptions& opt) {
+  opt.check();
   const bool approximate = opt.search == NeighbourSearch::Approximate ||
                            (opt.search == NeighbourSearch::Auto && approximateSearchPays(a.bytes.rows, b.bytes.rows));
   if (approximate) {
@@ -115,6 +118,11 @@ std::vector<FeatureMatch> matchDescriptors(const MatchDescriptors& a, const Matc
   }
   if (byteMatchingAvailable()) return matchDescriptorBytesVnni(a.bytes, b.bytes, opt);
   return matchDescriptors(a.unit, b.unit, opt);
+}
+
+void MatchOptions::check() const {
+  requireBetween("match.ratio", ratio, 1e-6, 1);
+  requireBetween("match.max_distance", max_distance, 1e-6, 2);
 }
 
 }  // namespace parallax

@@ -24,8 +24,10 @@ enum class NeighbourSearch { Auto, Exact, Approximate };
 struct MatchOptions {
   double ratio = 0.8;          // Lowe's ratio on distances
   double max_distance = 0.7;   // on unit vectors (Euclidean), as COLMAP's default
-  bool cross_check = true;
+  bool cross_check = true;     // keep a match only when it is each side's best
   NeighbourSearch search = NeighbourSearch::Auto;
+  // Throws Error naming the field when a value is one the algorithm cannot work with.
+  void check() const;
 };
 
 DescriptorMatrix toUnitFloat(const cv::Mat& desc_u8);

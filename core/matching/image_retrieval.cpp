@@ -4,6 +4,7 @@
 #include <cmath>
 #include <set>
 
+#include "base/option_check.h"
 #include "base/thread_pool.h"
 #include "matching/pair_selection.h"
 
@@ -56,6 +57,7 @@ std::vector<std::pair<int, float>> ImageIndex::mostSimilar(int i, int k) const {
 }
 
 std::vector<std::pair<int, int>> retrievalPairs(const std::vector<DescriptorMatrix>& desc, const RetrievalOptions& opt) {
+  opt.check();
   const int n = static_cast<int>(desc.size());
   const VocabularyTree tree = VocabularyTree::train(desc, opt.vocabulary);
   std::vector<std::vector<int>> words(n);
@@ -69,6 +71,12 @@ std::vector<std::pair<int, int>> retrievalPairs(const std::vector<DescriptorMatr
   if (opt.neighbours > 0)
     for (const auto& p : selectPairs(n, PairMode::Sequential, opt.neighbours, opt.wrap)) pairs.insert(p);
   return {pairs.begin(), pairs.end()};
+}
+
+void RetrievalOptions::check() const {
+  requireAtLeast("match.retrieval_images", images, 0);
+  requireAtLeast("match.retrieval_neighbours", neighbours, 0);
+  vocabulary.check();
 }
 
 }  // namespace parallax

@@ -26,6 +26,8 @@ struct RetrievalOptions {
   int neighbours = 0;   // plus this many following images in name order (photos taken in sequence)
   bool wrap = false;    // the name order closes a ring
   VocabularyOptions vocabulary;
+  // Throws Error naming the field when a value is one the algorithm cannot work with.
+  void check() const;
 };
 
 // Pairs (i < j) to match: each image with its most similar images and its name-order neighbours.

@@ -6,6 +6,8 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 
+#include "base/option_check.h"
+
 namespace parallax {
 
 namespace {
@@ -33,6 +35,7 @@ cv::UsacParams usacParams(const VerifyOptions& opt, double threshold, int max_it
 
 TwoViewGeometry verifyPair(const std::vector<Keypoint>& k1, const std::vector<Keypoint>& k2, const Camera& c1,
                            const Camera& c2, const std::vector<FeatureMatch>& matches, const VerifyOptions& opt) {
+  opt.check();
   TwoViewGeometry g;
   g.config = TwoViewConfig::Degenerate;
   if (static_cast<int>(matches.size()) < opt.min_inliers) return g;
@@ -111,6 +114,15 @@ TwoViewGeometry verifyPair(const std::vector<Keypoint>& k1, const std::vector<Ke
   }
   if (nH > opt.planar_ratio * static_cast<double>(g.inliers.size())) g.config = TwoViewConfig::PlanarOrPanoramic;
   return g;
+}
+
+void VerifyOptions::check() const {
+  requirePositive("match.max_error", max_error);
+  requireThat(confidence > 0 && confidence < 1, "match.confidence", "between 0 and 1 (both excluded)", confidence);
+  requireAtLeast("match.max_iterations", max_iterations, 1);
+  requireAtLeast("match.min_inliers", min_inliers, 0);
+  requireBetween("match.min_inlier_ratio", min_inlier_ratio, 0, 1);
+  requireAtLeast("match.planar_ratio", planar_ratio, 0);
 }
 
 }  // namespace parallax

@@ -4,9 +4,12 @@
 
 #include <algorithm>
 
+#include "base/option_check.h"
+
 namespace parallax {
 
 VocabularyTree VocabularyTree::train(const std::vector<DescriptorMatrix>& images, const VocabularyOptions& opt) {
+  opt.check();
   size_t total = 0;
   for (const auto& d : images) total += static_cast<size_t>(d.rows());
   // An even stride through every image's rows: each image contributes in proportion to its features.
@@ -78,6 +81,13 @@ std::vector<int> VocabularyTree::words(const DescriptorMatrix& d) const {
   std::vector<int> w(static_cast<size_t>(d.rows()));
   for (Eigen::Index r = 0; r < d.rows(); ++r) w[static_cast<size_t>(r)] = word(d.row(r).data());
   return w;
+}
+
+void VocabularyOptions::check() const {
+  requireAtLeast("match.vocabulary.branching", branching, 2);
+  requireBetween("match.vocabulary.depth", depth, 1, 8);
+  requireAtLeast("match.vocabulary.max_training", max_training, branching);
+  requireAtLeast("match.vocabulary.kmeans_iterations", kmeans_iterations, 1);
 }
 
 }  // namespace parallax

@@ -15,6 +15,8 @@ struct VocabularyOptions {
   int max_training = 120000;     // descriptors sampled (evenly over the images) for training
   int kmeans_iterations = 8;
   unsigned seed = 1;
+  // Throws Error naming the field when a value is one the algorithm cannot work with.
+  void check() const;
 };
 
 class VocabularyTree {

@@ -12,6 +12,7 @@
 
 #include "base/error.h"
 #include "base/log.h"
+#include "base/option_check.h"
 #include "mesh/holes.h"
 
 namespace parallax {
@@ -100,6 +101,7 @@ size_t countSelfIntersections(const TriangleMesh& m, size_t limit) {
 
 std::vector<FillResult> fillHoles(TriangleMesh& m, const std::vector<Hole>& holes, const std::vector<int>& ids,
                                   const FillOptions& o, const Progress& progress) {
+  o.check();
   SurfaceMesh sm = toSurfaceMesh(m);
   const size_t original_vertices = m.vertices.size();
   std::vector<FillResult> results;
@@ -211,5 +213,7 @@ std::vector<FillResult> fillHoles(TriangleMesh& m, const std::vector<Hole>& hole
   progress.report(1.0, "holes filled");
   return results;
 }
+
+void FillOptions::check() const { requireAtLeast("holes.max_edges", static_cast<double>(max_edges), 3); }
 
 }  // namespace parallax

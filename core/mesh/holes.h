@@ -33,6 +33,8 @@ struct FillOptions {
   bool refine = true;          // add vertices inside the patch to match the surrounding density
   bool fair = true;            // move them so the patch continues the surface's curvature
   size_t max_edges = 5000;     // larger loops are refused (triangulating them is slow and rarely wanted)
+  // Throws Error naming the field when a value is one the algorithm cannot work with.
+  void check() const;
 };
 
 struct FillResult {

@@ -5,6 +5,8 @@
 #include <array>
 #include <numeric>
 
+#include "base/option_check.h"
+
 namespace parallax {
 
 void repairManifold(TriangleMesh& m, CleanupReport& report) {
@@ -148,6 +150,7 @@ void taubinSmooth(TriangleMesh& m, int iterations, float lambda, float mu) {
 }
 
 void cleanMesh(TriangleMesh& m, const CleanupOptions& o, const Progress& progress, CleanupReport& report) {
+  o.check();
   progress.report(0.0, "repairing");
   repairManifold(m, report);
   progress.check();
@@ -175,6 +178,11 @@ void cleanMesh(TriangleMesh& m, const CleanupOptions& o, const Progress& progres
   taubinSmooth(m, o.smooth_iterations);
   if (!m.hasNormals() || m.normals.size() != m.vertices.size()) m.computeVertexNormals();
   progress.report(1.0, "clean: " + std::to_string(m.faces.size()) + " faces");
+}
+
+void CleanupOptions::check() const {
+  requireBetween("mesh.min_component_share", min_component_share, 0, 1);
+  requireAtLeast("mesh.smooth_iterations", smooth_iterations, 0);
 }
 
 }  // namespace parallax

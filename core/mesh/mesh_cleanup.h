@@ -13,6 +13,8 @@ struct CleanupOptions {
   double min_component_share = 0.01;  // drop pieces with fewer faces than this share of the largest
   size_t target_faces = 0;            // decimate to at most this many faces (0: no decimation)
   int smooth_iterations = 0;          // Taubin lambda|mu rounds (0: none)
+  // Throws Error naming the field when a value is one the algorithm cannot work with.
+  void check() const;
 };
 
 struct CleanupReport {

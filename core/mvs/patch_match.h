@@ -20,16 +20,16 @@
 namespace parallax {
 
 struct PatchMatchOptions {
-  int window_radius = 5;
-  int window_step = 2;
-  int iterations = 3;
+  int window_radius = 5;        // px: the matching window is 2r + 1 pixels square
+  int window_step = 2;          // px between the window's samples
+  int iterations = 3;           // rounds of propagation and refinement
   float sigma_color = 0.2f;    // on intensities in [0, 1]
   float sigma_spatial = 5.0f;  // pixels
-  int top_k = 3;
+  int top_k = 3;               // source views whose costs are averaged (the best k)
   float max_cost = 0.5f;       // pixels whose aggregated cost stays above this are left empty (NCC below 0.5)
   float geom_weight = 0.3f;    // geometric pass: cost += weight * min(reprojection error, geom_max_error)
   float geom_max_error = 3.0f; // pixels
-  unsigned seed = 1;
+  unsigned seed = 1;            // random initial depths and normals: the same seed, the same maps
   // Run `iterations` rounds at half resolution first, then `fine_iterations` at full resolution.
   bool coarse_to_fine = true;
   int fine_iterations = 1;

@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include "base/error.h"
+#include "base/option_check.h"
 
 namespace parallax {
 
@@ -38,6 +39,7 @@ std::pair<std::vector<int>, std::vector<int>> bisect(const std::vector<int>& vie
 }  // namespace
 
 ViewClusters clusterViews(const std::vector<std::vector<int>>& point_views, int n, const ViewClusterOptions& o) {
+  o.check();
   if (o.max_views < o.min_views || o.min_views < 2) throw Error("view clustering", "clusters must hold at least as many photos as a point needs (and 2 or more)");
   ViewClusters out;
   Eigen::MatrixXd W = Eigen::MatrixXd::Zero(n, n);
@@ -133,6 +135,12 @@ ViewClusters clusterViews(const std::vector<std::vector<int>>& point_views, int 
   }
   for (char c : covered) out.covered += c;
   return out;
+}
+
+void ViewClusterOptions::check() const {
+  requireAtLeast("dense.view_clusters.min_views", min_views, 1);
+  requireAtLeast("dense.max_cluster_views", max_views, min_views);
+  requireBetween("dense.view_clusters.coverage", coverage, 1e-6, 1);
 }
 
 }  // namespace parallax

@@ -15,6 +15,8 @@ struct ViewClusterOptions {
   int max_views = 6;  // at least min_views
   int min_views = 3;  // photos of a point that must lie in one cluster for it to count as covered
   double coverage = 0.9;  // share of each photo's points that must end up covered
+  // Throws Error naming the field when a value is one the algorithm cannot work with.
+  void check() const;
 };
 
 struct ViewClusters {

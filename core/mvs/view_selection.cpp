@@ -5,6 +5,8 @@
 #include <cmath>
 #include <map>
 
+#include "base/option_check.h"
+
 namespace parallax {
 
 namespace {
@@ -48,6 +50,7 @@ double quantile(std::vector<double> v, double q) {
 
 std::vector<ViewPlan> planViews(const Reconstruction& model, const std::vector<DenseView>& views,
                                 const ViewSelectionOptions& o) {
+  o.check();
   const int n = static_cast<int>(views.size());
   std::map<int, int> index_of;
   for (int i = 0; i < n; ++i) index_of[views[i].image_id] = i;
@@ -119,6 +122,13 @@ std::vector<ViewPlan> planViews(const Reconstruction& model, const std::vector<D
     if (plan.sources.empty()) plan.problem = "no other view sees the same part of the scene at a usable angle";
   }
   return plans;
+}
+
+void ViewSelectionOptions::check() const {
+  requireAtLeast("dense.max_sources", max_sources, 1);
+  requireBetween("dense.min_angle_deg", min_angle_deg, 0, good_angle_deg);
+  requireBetween("dense.good_angle_deg", good_angle_deg, min_angle_deg, max_angle_deg);
+  requireBetween("dense.max_angle_deg", max_angle_deg, good_angle_deg, 180);
 }
 
 }  // namespace parallax

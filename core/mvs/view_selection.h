@@ -17,6 +17,8 @@ struct ViewSelectionOptions {
   double min_angle_deg = 2.0;   // pairs under a smaller angle add little depth information
   double good_angle_deg = 10.0; // angles from here up score fully
   double max_angle_deg = 60.0;  // wider pairs see the surface too differently
+  // Throws Error naming the field when a value is one the algorithm cannot work with.
+  void check() const;
 };
 
 struct ViewPlan {

@@ -9,6 +9,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "base/log.h"
+#include "base/option_check.h"
 #include "base/thread_pool.h"
 #include "base/timer.h"
 #include "geometry/pose_estimation.h"
@@ -43,6 +44,7 @@ Matrix34d projectionOf(const Image& img) {
 
 IncrementalMapper::IncrementalMapper(MapperInput input, MapperOptions options)
     : in_(std::move(input)), opt_(options) {
+  opt_.check();
   // Bundle adjustment works on the RADIAL model; other models are converted once here.
   for (auto& [id, cam] : in_.cameras) cam = cam.asRadial();
 }
@@ -784,6 +786,23 @@ std::vector<Reconstruction> IncrementalMapper::globalPass(const Progress& progre
   std::vector<Reconstruction> models;
   if (rec.numRegistered() >= std::min(opt_.min_model_size, static_cast<int>(in_.images.size()))) models.push_back(std::move(rec));
   return models;
+}
+
+void MapperOptions::check() const {
+  requirePositive("sfm.max_reproj_error", max_reproj_error);
+  requireBetween("sfm.min_tri_angle", min_tri_angle_deg, 0, 90);
+  requireBetween("sfm.init_tri_angle_deg", init_tri_angle_deg, 1e-6, 90);
+  requireAtLeast("sfm.init_min_points", init_min_points, 5);
+  requireAtLeast("sfm.init_candidates", init_candidates, 1);
+  requireAtLeast("sfm.abs_pose_min_inliers", abs_pose_min_inliers, 3);
+  requireBetween("sfm.abs_pose_min_ratio", abs_pose_min_ratio, 0, 1);
+  requireAtLeast("sfm.local_ba_images", local_ba_images, 1);
+  requireAtLeast("sfm.global_ba_growth", global_ba_growth, 1);
+  if (refine_distortion != "auto" && refine_distortion != "none" && refine_distortion != "k1" && refine_distortion != "k1k2")
+    throw Error("sfm.refine_distortion '" + refine_distortion + "'", "is none of auto, none, k1, k1k2");
+  requireAtLeast("sfm.principal_point_min_gain", principal_point_min_gain, 0);
+  requireAtLeast("sfm.min_model_size", min_model_size, 2);
+  requireAtLeast("sfm.ba_max_iterations", ba_max_iterations, 1);
 }
 
 }  // namespace parallax

@@ -19,13 +19,13 @@ namespace parallax {
 
 struct MapperOptions {
   double max_reproj_error = 4.0;    // pixels, for triangulation, registration and filtering
-  double min_tri_angle_deg = 1.5;
+  double min_tri_angle_deg = 1.5;  // degrees: points seen under a smaller angle are not triangulated
   double init_tri_angle_deg = 12.0; // preferred median angle of the initial pair
-  int init_min_points = 50;
-  int init_candidates = 25;
-  int abs_pose_min_inliers = 15;
-  double abs_pose_min_ratio = 0.2;
-  int local_ba_images = 6;
+  int init_min_points = 50;         // the initial pair needs this many triangulated points
+  int init_candidates = 25;         // initial pairs tried, best first
+  int abs_pose_min_inliers = 15;    // a photo registers with this many 2D-3D inliers
+  double abs_pose_min_ratio = 0.2;  // that are at least this share of its 2D-3D matches
+  int local_ba_images = 6;          // photos adjusted together after each registration
   double global_ba_growth = 1.3;   // run global BA when the model grew by this factor
   bool refine_focal = true;
   // auto: none for narrow fields of view (k1/k2 then trade off against focal length), k1 for
@@ -36,10 +36,12 @@ struct MapperOptions {
   bool refine_principal_point = true;
   double principal_point_min_gain = 0.015;
   bool self_calibrate = true;       // estimate focal from F when the camera has no EXIF prior
-  bool multiple_models = true;
-  int min_model_size = 3;
-  int seed = 1;
-  int ba_max_iterations = 100;
+  bool multiple_models = true;      // photos left over start a model of their own
+  int min_model_size = 3;           // photos: smaller models are discarded
+  int seed = 1;                     // RANSAC's sampling: the same seed, the same model
+  int ba_max_iterations = 100;      // of the final adjustment
+  // Throws Error naming the field when a value is one the algorithm cannot work with.
+  void check() const;
 };
 
 struct MapperImage {

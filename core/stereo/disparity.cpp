@@ -4,19 +4,27 @@
 #include <opencv2/imgproc.hpp>
 
 #include "base/error.h"
+#include "base/option_check.h"
 #include "stereo/wls_api.h"
 
 namespace parallax {
 
-void checkDisparityOptions(const DisparityOptions& o) {
-  if (o.max_disparity <= 0 || o.max_disparity % 16 != 0) throw Error("stereo-rig.max_disparity", "must be a positive multiple of 16");
-  if (o.block_size < 1 || o.block_size % 2 == 0) throw Error("stereo-rig.block_size", "must be odd");
+void DisparityOptions::check() const {
+  requireThat(max_disparity > 0 && max_disparity % 16 == 0, "stereo-rig.max_disparity", "a positive multiple of 16", max_disparity);
+  requireThat(block_size >= 1 && block_size % 2 == 1, "stereo-rig.block_size", "odd", block_size);
+  requireBetween("stereo-rig.uniqueness", uniqueness, 0, 100);
+  requireAtLeast("stereo-rig.speckle_window", speckle_window, 0);
+  requireAtLeast("stereo-rig.speckle_range", speckle_range, 0);
+  requireAtLeast("stereo-rig.max_lr_difference", max_lr_difference, -1);
+  requirePositive("stereo-rig.wls_lambda", wls_lambda);
+  requirePositive("stereo-rig.wls_sigma", wls_sigma);
+  requireBetween("stereo-rig.wls_min_confidence", wls_min_confidence, 0, 1);
 }
 
 cv::Mat computeDisparity(const cv::Mat& left, const cv::Mat& right, const DisparityOptions& o) {
   if (left.empty() || right.empty() || left.size() != right.size() || left.type() != CV_8UC1 || right.type() != CV_8UC1)
     throw Error("disparity", "needs two 8-bit grey images of one size");
-  checkDisparityOptions(o);
+  o.check();
   const int bs = o.block_size;
   // P1, P2: the usual smoothness penalties for one channel (8 and 32 per block pixel).
   auto sgbm = cv::StereoSGBM::create(0, o.max_disparity, bs, 8 * bs * bs, 32 * bs * bs, o.max_lr_difference, 63, o.uniqueness,

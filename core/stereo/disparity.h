@@ -16,10 +16,11 @@ struct DisparityOptions {
   bool wls = false;          // weighted-least-squares filtering (denser, smoother)
   double wls_lambda = 8000, wls_sigma = 1.5;
   double wls_min_confidence = 0.0;  // WLS: pixels whose confidence is below this share of the best are invalid (0: keep all)
+  // Throws Error naming the field when a value is one the algorithm cannot work with.
+  void check() const;
 };
 
 // Throws Error naming the parameter (stereo-rig.max_disparity, stereo-rig.block_size) when invalid.
-void checkDisparityOptions(const DisparityOptions& options);
 
 // left, right: 8-bit grey of one size. Returns CV_32F disparity in px, 0 where there is none.
 cv::Mat computeDisparity(const cv::Mat& left, const cv::Mat& right, const DisparityOptions& options);

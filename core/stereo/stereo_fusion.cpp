@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "base/error.h"
+#include "base/option_check.h"
 #include "base/thread_pool.h"
 #include "base/timer.h"
 #include "io/image_codec.h"
@@ -294,9 +295,7 @@ PointCloud fuseStereoSequence(const StereoSequence& seq, const std::vector<int>&
                               const Progress& progress, StereoFusionReport& report) {
   Timer total;
   report = StereoFusionReport();
-  if (o.neighbourhood < 1 || o.neighbourhood % 2 == 0) throw Error("stereo-rig.neighbourhood", "must be odd (1, 3, 5, ...)");
-  if (o.ncc_window < 3 || o.ncc_window % 2 == 0) throw Error("stereo-rig.ncc_window", "must be odd and at least 3");
-  checkDisparityOptions(o.disparity);
+  o.check();
   for (int k : keys)
     if (k < 0 || k >= static_cast<int>(seq.frames.size()) || !seq.frames[k].has_pose)
       throw Error("stereo-rig", "keyframe " + std::to_string(k) + " has no pose");
@@ -368,6 +367,19 @@ PointCloud fuseStereoSequence(const StereoSequence& seq, const std::vector<int>&
   report.seconds = total.seconds();
   progress.report(1.0, std::to_string(cloud.size()) + " points");
   return cloud;
+}
+
+void StereoFusionOptions::check() const {
+  disparity.check();
+  requireThat(neighbourhood >= 1 && neighbourhood % 2 == 1, "stereo-rig.neighbourhood", "odd (1, 3, 5, ...)", neighbourhood);
+  requireThat(ncc_window >= 3 && ncc_window % 2 == 1, "stereo-rig.ncc_window", "odd and at least 3", ncc_window);
+  requirePositive("stereo-rig.max_uncertainty", max_covariance_trace);
+  requirePositive("stereo-rig.max_distance", max_distance);
+  requireBetween("stereo-rig.min_photo", min_photo, -1, 1);
+  requireAtLeast("stereo-rig.min_views", min_views, 1);
+  requireAtLeast("stereo-rig.outlier_radius", outlier_radius, 0);
+  requireAtLeast("stereo-rig.outlier_min_neighbours", outlier_min_neighbours, 0);
+  requireAtLeast("stereo-rig.voxel_size", voxel_size, 0);
 }
 
 }  // namespace parallax

@@ -33,6 +33,8 @@ struct StereoFusionOptions {
   double outlier_radius = 0.2;        // scene units (0: no radius filter)
   int outlier_min_neighbours = 3;
   double voxel_size = 0.05;           // scene units (0: no voxel grid)
+  // Throws Error naming the field when a value is one the algorithm cannot work with.
+  void check() const;
 };
 
 struct StereoKeyframeReport {

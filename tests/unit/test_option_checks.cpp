@@ -3,11 +3,21 @@
 #include "base/error.h"
 #include "base/progress.h"
 #include "features/feature_extractor.h"
+#include "eval/synthetic_scene.h"
+#include "matching/descriptor_matcher.h"
+#include "matching/image_retrieval.h"
+#include "matching/two_view_verifier.h"
+#include "mesh/holes.h"
+#include "mesh/mesh_cleanup.h"
 #include "mesh/poisson.h"
 #include "mvs/dense_reconstructor.h"
 #include "mvs/fusion.h"
 #include "mvs/patch_match.h"
+#include "mvs/view_clusters.h"
+#include "mvs/view_selection.h"
 #include "sfm/bundle_adjustment.h"
+#include "sfm/incremental_mapper.h"
+#include "stereo/stereo_fusion.h"
 #include "texture/texturing.h"
 
 using namespace parallax;
@@ -37,6 +47,16 @@ TEST(OptionChecks, EveryDefaultPasses) {
   EXPECT_NO_THROW(FeatureOptions().check());
   EXPECT_NO_THROW(PoissonOptions().check());
   EXPECT_NO_THROW(BundleOptions().check());
+  EXPECT_NO_THROW(MatchOptions().check());
+  EXPECT_NO_THROW(VerifyOptions().check());
+  EXPECT_NO_THROW(RetrievalOptions().check());
+  EXPECT_NO_THROW(CleanupOptions().check());
+  EXPECT_NO_THROW(FillOptions().check());
+  EXPECT_NO_THROW(ViewClusterOptions().check());
+  EXPECT_NO_THROW(ViewSelectionOptions().check());
+  EXPECT_NO_THROW(MapperOptions().check());
+  EXPECT_NO_THROW(StereoFusionOptions().check());
+  EXPECT_NO_THROW(SampleOptions().check());
 }
 
 // A direct caller of the algorithms gets the refusal the CLI would give, naming the parameter.
@@ -67,4 +87,22 @@ TEST(OptionChecks, DirectCallersAreRefusedWithTheParameterNamed) {
   PoissonOptions poisson;
   poisson.depth = 40;
   EXPECT_EQ(errorOf([&] { poisson.check(); }), "mesh.depth: must be between 1 and 16 (is 40)");
+}
+
+TEST(OptionChecks, SparseAndStereoOptionsAreRefusedWithTheParameterNamed) {
+  MatchOptions match;
+  match.ratio = 1.5;
+  EXPECT_EQ(errorOf([&] { match.check(); }), "match.ratio: must be between 1e-06 and 1 (is 1.5)");
+  MapperOptions mapper;
+  mapper.refine_distortion = "k3";
+  EXPECT_EQ(errorOf([&] { IncrementalMapper(MapperInput(), mapper); }), "sfm.refine_distortion 'k3': is none of auto, none, k1, k1k2");
+  ViewSelectionOptions views;
+  views.min_angle_deg = 20;  // above good_angle_deg
+  EXPECT_EQ(errorOf([&] { views.check(); }), "dense.min_angle_deg: must be between 0 and 10 (is 20)");
+  StereoFusionOptions stereo;
+  stereo.neighbourhood = 2;
+  EXPECT_EQ(errorOf([&] { stereo.check(); }), "stereo-rig.neighbourhood: must be odd (1, 3, 5, ...) (is 2)");
+  stereo = StereoFusionOptions();
+  stereo.disparity.max_disparity = 100;
+  EXPECT_EQ(errorOf([&] { stereo.check(); }), "stereo-rig.max_disparity: must be a positive multiple of 16 (is 100)");
 }

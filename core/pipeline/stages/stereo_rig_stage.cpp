@@ -159,7 +159,7 @@ class StereoRigStage : public Stage {
     if (!fs::is_directory(seq.right_dir)) throw Error(seq.right_dir.string(), "the right photos' folder has gone");
     const StereoRigParams p = bound().read(params);
     const StereoFusionOptions& o = p.fusion;
-    checkDisparityOptions(o.disparity);  // before any photo is read (fusion checks the rest itself)
+    o.check();  // before any photo is read
 
     if (!fs::exists(project.sparseDir() / "images.txt"))
       throw Error(project.sparseDir().string(), "no poses (import-stereo with --poses, or run sfm first)");
