@@ -1,6 +1,6 @@
 #pragma once
 // What an options struct's check() uses to refuse a value its algorithm cannot work with: an
-// Error naming the struct's field ("patch_match.window_radius") and the rule, with the value.
+// Error naming the parameter as the CLI does ("dense.window_radius") and the rule, with the value.
 // These are the algorithms' preconditions, wider than the stages' parameter ranges (which say what
 // is sensible to offer a user): a direct caller of runPatchMatch gets the same refusal as the CLI.
 #include <string>

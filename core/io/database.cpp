@@ -455,6 +455,16 @@ int Database::countRows(const std::string& table) const {
   return static_cast<int>(st.colInt(0));
 }
 
+namespace {
+// A database file and its journals, the file first.
+void removeDatabaseFiles(const std::filesystem::path& path) {
+  for (const char* suffix : {"", "-journal", "-wal", "-shm"}) {
+    std::error_code ec;
+    std::filesystem::remove(path.string() + suffix, ec);
+  }
+}
+}  // namespace
+
 void writeDatabaseAtomic(const std::filesystem::path& path, const std::function<void(Database&)>& fill) {
   const std::filesystem::path tmp = tempPathFor(path);
   try {
@@ -463,8 +473,7 @@ void writeDatabaseAtomic(const std::filesystem::path& path, const std::function<
     fill(db);
     db.commit();
   } catch (...) {
-    std::error_code ec;
-    for (const char* suffix : {"", "-wal", "-shm", "-journal"}) std::filesystem::remove(tmp.string() + suffix, ec);
+    removeDatabaseFiles(tmp);
     throw;
   }
   replaceDatabaseFile(tmp, path);
@@ -474,10 +483,7 @@ void replaceDatabaseFile(const std::filesystem::path& tmp, const std::filesystem
   // SQLite finds a journal by the database's name and plays a hot one back into whatever file bears
   // it: the old file's journals must not outlive it. The old file goes first, so that a crash before
   // the rename leaves no database (its stage runs again), never one whose journal was taken away.
-  for (const char* suffix : {"", "-journal", "-wal", "-shm"}) {
-    std::error_code ec;
-    std::filesystem::remove(path.string() + suffix, ec);
-  }
+  removeDatabaseFiles(path);
   commitAtomic(tmp, path);
 }
 

@@ -7,8 +7,8 @@
 //   const std::string key = reuseKey("patch_match", kDepthMapRevision, options.patch_match);
 //
 // The options must be aggregates (public fields, no constructors, no base classes) of numbers,
-// enums, flags, text, Eigen matrices, vectors of these and such aggregates, with at most 20 fields each; anything else does not
-// compile, so a field the key could not read is never silently left out.
+// enums, flags, text, Eigen matrices, vectors of these and such aggregates, with at most 20 fields
+// each; anything else does not compile, so a field the key could not read is never left out.
 #include <cstddef>
 #include <string>
 #include <string_view>
