@@ -483,6 +483,25 @@ void IncrementalMapper::globalAdjust(Reconstruction& rec, bool final_pass, std::
   filterPoints(rec, nullptr);
 }
 
+IncrementalMapper::Trial IncrementalMapper::trialAdjust(const Reconstruction& held, bool principal_point, bool second_radial_term) {
+  Trial t{held, 0.0};
+  BundleOptions bo;
+  bo.refine_focal = opt_.refine_focal;
+  distortionMode(t.model, &bo);
+  bo.refine_principal_point = principal_point;
+  if (second_radial_term) bo.refine_distortion = bo.refine_k2 = true;
+  bo.max_iterations = opt_.ba_max_iterations;
+  bo.function_tolerance = whole_model_tolerance_;
+  {
+    ScopedTiming st(timing_, principal_point ? "principal_point" : "second_radial_term");
+    bundleAdjust(t.model, bo);
+  }
+  filterPoints(t.model, nullptr);
+  t.error = t.model.meanReprojectionError();
+  t.enough_points = t.model.points.size() >= 0.95 * held.points.size();
+  return t;
+}
+
 void IncrementalMapper::finalAdjust(Reconstruction& rec) {
   const bool trial_follows = opt_.refine_principal_point && rec.numRegistered() >= 5;
   // With the principal point trial to follow, the pass with the centre held only has to bring the
@@ -494,30 +513,35 @@ void IncrementalMapper::finalAdjust(Reconstruction& rec) {
   globalAdjust(rec, true, trial_follows ? kNearOptimumTolerance : whole_model_tolerance_);
   if (!trial_follows) return;
   double before = rec.meanReprojectionError();
-  Reconstruction trial = rec;
-  BundleOptions bo;
-  bo.refine_focal = opt_.refine_focal;
-  distortionMode(trial, &bo);
-  bo.refine_principal_point = true;
-  bo.max_iterations = opt_.ba_max_iterations;
-  bo.function_tolerance = whole_model_tolerance_;
-  {
-    ScopedTiming st(timing_, "principal_point");
-    bundleAdjust(trial, bo);
-  }
-  filterPoints(trial, nullptr);
-  const double after = trial.meanReprojectionError();
-  const bool enough_points = trial.points.size() >= 0.95 * rec.points.size();
-  const auto trialWins = [&](double gain) { return enough_points && after < before * (1.0 - gain); };
+  Trial centre = trialAdjust(rec, true, false);
+  const auto wins = [&](const Trial& t, double gain) { return t.enough_points && t.error < before * (1.0 - gain); };
   // A held model closer to its optimum has a lower error: decide against that one unless the
   // trial wins by twice the margin.
-  if (!trialWins(2 * opt_.principal_point_min_gain)) {
+  if (!wins(centre, 2 * opt_.principal_point_min_gain)) {
     globalAdjust(rec, true);
     before = rec.meanReprojectionError();
   }
-  const bool keep = trialWins(opt_.principal_point_min_gain);
-  logInfo("principal point refinement: reprojection ", before, " -> ", after, " px, ", keep ? "kept" : "rejected (not significant)");
-  if (keep) rec = std::move(trial);
+  const double g = opt_.principal_point_min_gain;
+  bool keep = wins(centre, g);
+  // Where one radial term is refined (a moderate field of view, auto mode), the principal point
+  // also moves the distortion's centre: higher-order radial distortion left unmodelled, seen
+  // through features spread unevenly over the photos, is then absorbed by shifting the centre and
+  // tilting every camera by the same angle. The shift stands only if a second radial term, with
+  // the centre held, does not explain as much.
+  BundleOptions mode;
+  distortionMode(rec, &mode);
+  if (keep && opt_.refine_distortion == "auto" && mode.refine_distortion && !mode.refine_k2) {
+    Trial radial = trialAdjust(rec, false, true);
+    const bool centre_beats_radial = centre.error < radial.error * (1.0 - g);
+    logInfo("principal point refinement: a second radial term instead gives ", radial.error, " px",
+            centre_beats_radial ? "" : ": the centre stays, the second radial term is kept");
+    if (!centre_beats_radial) {
+      keep = false;
+      if (wins(radial, g)) rec = std::move(radial.model);
+    }
+  }
+  logInfo("principal point refinement: reprojection ", before, " -> ", centre.error, " px, ", keep ? "kept" : "rejected (not significant)");
+  if (keep) rec = std::move(centre.model);
 }
 
 std::vector<Reconstruction> IncrementalMapper::run(const Progress& progress) {

@@ -82,6 +82,13 @@ class IncrementalMapper {
   // tolerance: Ceres's function tolerance, whole_model_tolerance_ where not given.
   void globalAdjust(Reconstruction& rec, bool final_pass, std::optional<double> tolerance = std::nullopt);
   void finalAdjust(Reconstruction& rec);
+  // The held model adjusted once more with the principal point free, or a second radial term.
+  struct Trial {
+    Reconstruction model;
+    double error = 0;  // mean reprojection error, px
+    bool enough_points = false;  // kept at least 95 % of the held model's points
+  };
+  Trial trialAdjust(const Reconstruction& held, bool principal_point, bool second_radial_term);
   void distortionMode(const Reconstruction& rec, BundleOptions* bo) const;
   double pixelThresholdToNormalized(const Reconstruction& rec, int image_id, double px) const;
   Eigen::Vector2d normalized(const Reconstruction& rec, int image_id, int idx) const;

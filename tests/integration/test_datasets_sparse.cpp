@@ -211,12 +211,35 @@ TEST(DatasetSparse, StrechaHerzJesusP8) {
   checkStrecha(d, "herzjesus", 8);
 }
 
+// Issue 33: sceaux's lens (a moderate field of view, strong barrel distortion) left with one
+// radial term moved the principal point 121 px (4 % of the width) from K.txt's and turned every
+// camera by about 2.2 degrees against COLMAP's models; a second radial term explains more (measured
+// 0.350 px against 0.376 with the centre moved), so the centre stays where K.txt has it and the
+// cameras where a run with it fixed puts them (measured 0.039 deg mean, 0.11 max).
 TEST(DatasetSparse, SceauxCastle) {
   PARALLAX_REQUIRE_DATASET(d, "sceaux_castle");
-  const Result r = reconstruct(d, "sceaux");
-  EXPECT_EQ(r.summary["registered"].get<int>(), 11);
-  EXPECT_LE(r.summary["mean_reprojection_error_px"].get<double>(), 0.8);
-  EXPECT_GT(r.summary["points"].get<int>(), 3000);
+  TempDir dir("sceaux");
+  Project p = runAll(d, dir / "p");
+  const auto& s = p.stages.at("sfm").summary;
+  EXPECT_EQ(s["registered"].get<int>(), 11);
+  EXPECT_LE(s["mean_reprojection_error_px"].get<double>(), 0.8);
+  EXPECT_GT(s["points"].get<int>(), 3000);
+  const Reconstruction rec = readColmapText(dir / "p" / "sparse");
+  ASSERT_EQ(rec.cameras.size(), 1u);
+  const Camera& c = rec.cameras.begin()->second;
+  const double shift = std::hypot(c.cx() - 1416.0, c.cy() - 1064.0);  // K.txt: cx 1416, cy 1064
+  Project fixed = runAll(d, dir / "fixed", {{"sfm", {{"refine_principal_point", false}}}});
+  const Reconstruction held = readColmapText(dir / "fixed" / "sparse");
+  GroundTruth as_held;
+  for (const auto& [id, img] : held.images)
+    if (img.registered) as_held[img.name] = {img.R(), img.center()};
+  const PoseEvaluation ev = evaluatePoses(rec, as_held);
+  std::cout << "[ MEASURED ] sceaux: principal point " << shift << " px from K.txt's (" << 100 * shift / c.width
+            << " % of the width), focal " << c.focalX() << " px (K.txt 2906); against the run with it fixed: rotation mean "
+            << ev.rotation_mean_deg << " deg, max " << ev.rotation_max_deg << "\n";
+  EXPECT_LE(shift, 0.01 * c.width);
+  EXPECT_EQ(ev.registered, 11);
+  EXPECT_LE(ev.rotation_max_deg, 0.2);
 }
 
 TEST(DatasetSparse, BundlerKermit) {
