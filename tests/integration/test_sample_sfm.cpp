@@ -172,29 +172,35 @@ TEST_F(SampleSfm, ChangedParameterReRunsOnlyFromThatStage) {
 
 // Issue 33: narrow lenses without EXIF. A 16-view ring with a 10 and a 6 degree field of view (focal
 // length 5.7 and 9.5 image widths), the texture-poor scene on black: self-calibration cannot pin
-// the focal length down (a ring round one point), bundle adjustment finds it from the guess.
-// Measured: 16/16 both; 10 deg: 3,589 px for 3,658 (1.9 %), 0.12 deg; 6 deg: 5,895 px for 6,106
-// (3.5 %: along a ring this narrow the focal length trades against distance), 0.12 deg.
+// the focal length down (a ring round one point), so the focal-length search runs although every
+// photo registers. Without it, the 6 degree ring at 720 x 540 registered 16/16 at 0.24 px in a
+// wrong shape (focal 1.9 times the truth, cameras 105 degrees off; at 800 x 600: +9.6 %, 32 deg),
+// and at 640 x 480 missed the focal length by 3.5 %. Measured with it: 640: 10 deg -0.86 %, 0.080
+// deg; 6 deg -0.75 %, 0.057 deg; 720: 6 deg +1.2 %, 0.11 deg (600 to 960 px by the CLI: within 0.8 %).
 namespace {
-void narrowLensRing(double fov, double focal_tolerance) {
+void narrowLensRing(double fov, int width, int height) {
   TempDir dir("narrow");
   SampleOptions opt;
   opt.views = 16;
   opt.fov_deg = fov;
+  opt.width = width;
+  opt.height = height;
   opt.scene = SampleScene::SparseTexture;
   writeSyntheticSample(dir / "scene", opt, Progress());
   Project p = runAll(dir / "scene" / "images", dir / "p");
   const Reconstruction rec = readColmapText(dir / "p" / "sparse");
   const PoseEvaluation ev = evaluatePoses(rec, readGroundTruth(dir / "scene" / "gt", "colmap"));
   const double truth = sampleFocal(opt), found = rec.cameras.begin()->second.focalX();
-  std::cout << "[ MEASURED ] narrow lens " << fov << " deg: " << ev.registered << " / 16, focal " << found << " px for " << truth
-            << ", rotation " << ev.rotation_mean_deg << " deg, features a photo "
+  std::cout << "[ MEASURED ] narrow lens " << fov << " deg at " << width << " px: " << ev.registered << " / 16, focal " << found
+            << " px for " << truth << ", rotation " << ev.rotation_mean_deg << " deg, features a photo "
             << p.stages.at("features").summary["features_per_image"] << "\n";
+  EXPECT_TRUE(p.stages.at("sfm").summary["focal_search"]["searched"].get<bool>());
   EXPECT_GE(ev.registered, 15);
-  EXPECT_NEAR(found, truth, focal_tolerance * truth);
+  EXPECT_NEAR(found, truth, 0.02 * truth);
   EXPECT_LT(ev.rotation_mean_deg, 0.3);
 }
 }  // namespace
 
-TEST(SampleNarrowLens, TenDegreesOnBlack) { narrowLensRing(10.0, 0.03); }
-TEST(SampleNarrowLens, SixDegreesOnBlack) { narrowLensRing(6.0, 0.05); }
+TEST(SampleNarrowLens, TenDegreesOnBlack) { narrowLensRing(10.0, 640, 480); }
+TEST(SampleNarrowLens, SixDegreesOnBlack) { narrowLensRing(6.0, 640, 480); }
+TEST(SampleNarrowLens, SixDegreesOnBlackAtAnotherSize) { narrowLensRing(6.0, 720, 540); }

@@ -185,7 +185,8 @@ class SfmStage : public Stage {
     const bool global = p.mapper == MapperKind::Global;
     const auto runMapper = [global](IncrementalMapper& m, const Progress& pr) { return global ? m.runGlobal(pr) : m.run(pr); };
     FocalSearchReport focal_search;
-    std::vector<Reconstruction> models = searchFocalLengths(mapper.input(), mo, runMapper(mapper, progress.sub(0.0, 0.45)), runMapper,
+    std::vector<Reconstruction> models = searchFocalLengths(mapper.input(), mo, runMapper(mapper, progress.sub(0.0, 0.45)),
+                                                            mapper.selfCalibratedFocals(), runMapper,
                                                             progress.sub(0.45, 0.9), &focal_search);
     if (models.empty())
       throw Error(project.dir().string(), "no model could be built: the images share too few verified matches "
