@@ -566,59 +566,100 @@ std::vector<Reconstruction> IncrementalMapper::run(const Progress& progress) {
       initialized = initialize(rec, taken);
     }
     if (!initialized) break;
-    int last_global = rec.numRegistered();
-    std::set<int> failed;
-    NextBestView nbv(in_.graph);
-    for (;;) {
-      progress.report(static_cast<double>(taken.size() + rec.numRegistered()) / total,
-                      "registered " + std::to_string(rec.numRegistered()) + " images in model " + std::to_string(models.size() + 1));
-      // Next-best view: most features that see an existing 3D point.
-      std::vector<std::pair<int, int>> cand;
-      {
-        ScopedTiming st(timing_, "next_best_view");
-        cand = nbv.candidates(rec, [&](int id) { return taken.count(id) > 0 || failed.count(id) > 0; }, opt_.abs_pose_min_inliers);
-      }
-      if (cand.empty()) break;
-      bool registered = false;
-      for (const auto& [visible, id] : cand) {
-        progress.check();
-        if (!registerImage(rec, id)) {
-          failed.insert(id);
-          continue;
-        }
-        registered = true;
-        triangulateImage(rec, id);
-        // The local adjustment is left out where a global one follows at once: it would be undone.
-        const bool global = rec.numRegistered() >= last_global * opt_.global_ba_growth || rec.numRegistered() <= 4;
-        if (!global) localAdjust(rec, id);
-        if (global) {
-          globalAdjust(rec, false);
-          completeAndMerge(rec);
-          for (int rid : rec.registeredIds()) triangulateImage(rec, rid);
-          last_global = rec.numRegistered();
-        }
-        failed.clear();  // a grown model may now let earlier failures register
-        break;
-      }
-      if (!registered) break;
-    }
-    // Final refinement: tracks completed, then everything free, principal point if asked. (No
-    // global pass before completing the tracks: it changed nothing measurable.)
-    progress.check();
-    completeAndMerge(rec);
-    for (int rid : rec.registeredIds()) triangulateImage(rec, rid);
-    finalAdjust(rec);
+    growModel(rec, taken, progress, models.size() + 1, static_cast<int>(taken.size()));
+    finishModel(rec, progress);
     for (int id : rec.registeredIds()) taken.insert(id);
     logInfo("model ", models.size() + 1, ": ", rec.numRegistered(), " images, ", rec.points.size(), " points");
     if (rec.numRegistered() >= std::min(opt_.min_model_size, total)) models.push_back(std::move(rec));
     if (!opt_.multiple_models) break;
   }
-  std::stable_sort(models.begin(), models.end(), [](const Reconstruction& a, const Reconstruction& b) {
-    return a.numRegistered() > b.numRegistered();
-  });
+  const auto largestFirst = [&] {
+    std::stable_sort(models.begin(), models.end(), [](const Reconstruction& a, const Reconstruction& b) {
+      return a.numRegistered() > b.numRegistered();
+    });
+  };
+  largestFirst();
+  if (models.size() > 1) {
+    absorbOtherModels(models, progress);
+    largestFirst();
+  }
   logTiming();
   progress.report(1.0, "structure from motion done");
   return models;
+}
+
+void IncrementalMapper::growModel(Reconstruction& rec, const std::set<int>& excluded, const Progress& progress, size_t model_number,
+                                  int done_elsewhere) {
+  const int total = static_cast<int>(in_.images.size());
+  int last_global = rec.numRegistered();
+  std::set<int> failed;
+  NextBestView nbv(in_.graph);
+  for (;;) {
+    progress.report(static_cast<double>(std::min(total, done_elsewhere + rec.numRegistered())) / total,
+                    "registered " + std::to_string(rec.numRegistered()) + " images in model " + std::to_string(model_number));
+    // Next-best view: most features that see an existing 3D point.
+    std::vector<std::pair<int, int>> cand;
+    {
+      ScopedTiming st(timing_, "next_best_view");
+      cand = nbv.candidates(rec, [&](int id) { return excluded.count(id) > 0 || failed.count(id) > 0; }, opt_.abs_pose_min_inliers);
+    }
+    if (cand.empty()) return;
+    bool registered = false;
+    for (const auto& [visible, id] : cand) {
+      progress.check();
+      if (!registerImage(rec, id)) {
+        failed.insert(id);
+        continue;
+      }
+      registered = true;
+      triangulateImage(rec, id);
+      // The local adjustment is left out where a global one follows at once: it would be undone.
+      const bool global = rec.numRegistered() >= last_global * opt_.global_ba_growth || rec.numRegistered() <= 4;
+      if (!global) localAdjust(rec, id);
+      if (global) {
+        globalAdjust(rec, false);
+        completeAndMerge(rec);
+        for (int rid : rec.registeredIds()) triangulateImage(rec, rid);
+        last_global = rec.numRegistered();
+      }
+      failed.clear();  // a grown model may now let earlier failures register
+      break;
+    }
+    if (!registered) return;
+  }
+}
+
+void IncrementalMapper::finishModel(Reconstruction& rec, const Progress& progress) {
+  // Final refinement: tracks completed, then everything free, principal point if asked. (No
+  // global pass before completing the tracks: it changed nothing measurable.)
+  progress.check();
+  completeAndMerge(rec);
+  for (int rid : rec.registeredIds()) triangulateImage(rec, rid);
+  finalAdjust(rec);
+}
+
+void IncrementalMapper::absorbOtherModels(std::vector<Reconstruction>& models, const Progress& progress) {
+  // A photo taken by an earlier, smaller model was never tried against the later ones: where a
+  // ring's weak link split the photos, the largest model may still register them.
+  Reconstruction& main = models.front();
+  const int before = main.numRegistered();
+  growModel(main, {}, progress, 1, 0);
+  if (main.numRegistered() == before) return;
+  finishModel(main, progress);
+  logInfo("largest model: ", before, " -> ", main.numRegistered(), " images with the photos of the other models tried again");
+  // Models whose photos have all joined the largest one are gone; the others stay as they were.
+  const std::set<int> in_main = [&] {
+    const auto ids = main.registeredIds();
+    return std::set<int>(ids.begin(), ids.end());
+  }();
+  std::vector<Reconstruction> kept;
+  kept.push_back(std::move(main));
+  for (size_t k = 1; k < models.size(); ++k) {
+    bool all_in = true;
+    for (int id : models[k].registeredIds()) all_in = all_in && in_main.count(id);
+    if (!all_in) kept.push_back(std::move(models[k]));
+  }
+  models = std::move(kept);
 }
 
 }  // namespace parallax

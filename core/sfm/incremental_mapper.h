@@ -82,6 +82,13 @@ class IncrementalMapper {
   // tolerance: Ceres's function tolerance, whole_model_tolerance_ where not given.
   void globalAdjust(Reconstruction& rec, bool final_pass, std::optional<double> tolerance = std::nullopt);
   void finalAdjust(Reconstruction& rec);
+  // Registers photos that `excluded` does not name, the best next view first, until none will.
+  // done_elsewhere: photos in earlier models, for the progress.
+  void growModel(Reconstruction& rec, const std::set<int>& excluded, const Progress& progress, size_t model_number, int done_elsewhere);
+  void finishModel(Reconstruction& rec, const Progress& progress);
+  // The largest model (models[0]) tries the photos the others took; models all of whose photos
+  // joined it are dropped.
+  void absorbOtherModels(std::vector<Reconstruction>& models, const Progress& progress);
   // The held model adjusted once more with the principal point free, or a second radial term.
   struct Trial {
     Reconstruction model;

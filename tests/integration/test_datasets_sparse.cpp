@@ -102,21 +102,18 @@ TEST(DatasetSparse, MiddleburyTempleSparseRing) {
 }
 
 // Issue 33: the temple with its grey levels x 0.25 (rounded to 8 bits). Without a focal length the
-// first run breaks the ring into three models (7 photos in the largest; the photos as they are
-// register 16/16); the focal-length search then keeps a run of 13 (measured; every trial's
-// adjustment reached 1525 - 1565 px, so the breaks are the dark photos' matches, not the lens).
-// Told its lens, the dark temple registers whole: measured 0.227 deg against 0.179 for the bright
-// photos told the same.
+// ring breaks at its weak link (photos 3, 4 and 14 hang on the rest by a few dozen matches): three
+// models of 6, 7 and 3 photos. The largest then tries the photos the others took and registers all
+// 16 (before: 7 of 16, 13 after the focal-length search). Measured 0.244 deg, 0.29 % against 0.181
+// deg for the photos as they are; told its lens, the dark temple gives 0.227 deg.
 TEST(DatasetSparse, MiddleburyTempleDarkened) {
   PARALLAX_REQUIRE_DATASET(d, "middlebury_temple_sparse_ring");
   TempDir dir("temple_dark");
   spoilPhotos(d, dir / "photos", 0.25, 0.0);
-  Project guessed = runAll(dir / "photos", dir / "guessed");
-  const auto& search = guessed.stages.at("sfm").summary["focal_search"];
-  std::cout << "[ MEASURED ] dark temple's focal search: " << search.dump() << "\n";
-  EXPECT_TRUE(search["searched"].get<bool>());
-  EXPECT_GE(guessed.stages.at("sfm").summary["registered"].get<int>(), 13);
-  EXPECT_GT(guessed.stages.at("sfm").summary["registered"].get<int>(), search["trials"][0]["registered"].get<int>());
+  TempleRun guessed = reconstructTemple(dir / "photos", dir / "guessed", {}, "dark temple, focal length guessed");
+  EXPECT_EQ(guessed.project.stages.at("sfm").summary["models"].get<int>(), 1);
+  EXPECT_LE(guessed.ev.rotation_mean_deg, 0.3);
+  EXPECT_LE(guessed.ev.centre_rms_percent, 0.4);
   TempleRun told = reconstructTemple(dir / "photos", dir / "told", {{"import", {{"focal_px", 1520}}}}, "dark temple, focal length given");
   EXPECT_LE(told.ev.rotation_mean_deg, 0.3);
   EXPECT_LE(told.ev.centre_rms_percent, 0.35);
