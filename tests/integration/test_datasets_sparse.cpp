@@ -2,11 +2,13 @@
 #include <gtest/gtest.h>
 
 #include <iostream>
+#include <random>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "eval/pose_eval.h"
+#include "geometry/upright.h"
 #include "io/database.h"
 #include "io/known_cameras.h"
 #include "io/model_io.h"
@@ -85,6 +87,41 @@ TempleRun reconstructTemple(const fs::path& d, const fs::path& project_dir, cons
   report(tag, r.ev);
   EXPECT_EQ(r.ev.registered, 16) << tag;
   return r;
+}
+
+UprightEstimate uprightOf(const Reconstruction& rec, std::vector<Eigen::Vector3d>* points) {
+  std::vector<Eigen::Matrix3d> cams;
+  for (const auto& [id, img] : rec.images)
+    if (img.registered) cams.push_back(img.R());
+  for (const auto& [id, p] : rec.points) points->push_back(p.xyz);
+  return estimateUpright(cams, *points);
+}
+
+// The normal of the plane most points lie on (RANSAC, tolerance 1 % of the points' spread).
+Eigen::Vector3d dominantPlaneNormal(const std::vector<Eigen::Vector3d>& pts) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : pts) mean += p;
+  mean /= double(pts.size());
+  double spread = 0;
+  for (const auto& p : pts) spread += (p - mean).norm();
+  const double tol = 0.01 * spread / double(pts.size());
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<size_t> pick(0, pts.size() - 1);
+  Eigen::Vector3d best = Eigen::Vector3d::UnitZ();
+  size_t most = 0;
+  for (int t = 0; t < 2000; ++t) {
+    const Eigen::Vector3d &a = pts[pick(rng)], &b = pts[pick(rng)], &c = pts[pick(rng)];
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    if (n.norm() < 1e-12) continue;
+    size_t in = 0;
+    for (const auto& p : pts) in += std::abs(n.normalized().dot(p - a)) < tol;
+    if (in > most) most = in, best = n.normalized();
+  }
+  return best;
+}
+
+double degreesBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180 / M_PI;
 }
 }  // namespace
 
@@ -237,6 +274,12 @@ TEST(DatasetSparse, SceauxCastle) {
   EXPECT_LE(shift, 0.01 * c.width);
   EXPECT_EQ(ev.registered, 11);
   EXPECT_LE(ev.rotation_max_deg, 0.2);
+  // Issue 35: up. The castle's facade, the plane most points lie on, stands vertical: up lies in it.
+  std::vector<Eigen::Vector3d> points;
+  const UprightEstimate up = uprightOf(rec, &points);
+  const double facade = degreesBetween(up.up, dominantPlaneNormal(points));
+  std::cout << "[ MEASURED ] sceaux's up: " << up.method << ", " << facade << " deg from the facade's normal\n";
+  EXPECT_NEAR(facade, 90.0, 5.0);
 }
 
 TEST(DatasetSparse, BundlerKermit) {

@@ -8,6 +8,8 @@
 #include "base/error.h"
 #include "eval/pose_eval.h"
 #include "eval/synthetic_scene.h"
+#include "geometry/pose_estimation.h"
+#include "geometry/upright.h"
 #include "io/model_io.h"
 #include "support/test_support.h"
 
@@ -52,6 +54,39 @@ TEST_F(SampleSfm, AllViewsRegisteredWithTightErrors) {
   const std::string first = readTextFile(proj / "sparse" / "images.txt");
   pipeline.runStage(p, "sfm", {}, Progress(), /*force=*/true);
   EXPECT_EQ(readTextFile(proj / "sparse" / "images.txt"), first);
+}
+
+// Issue 35: which way is up, from the sample's own structure from motion with a random rotation
+// applied to its frame: the truth's up (+Z, the ground disc's normal) carried into the model's frame
+// by the similarity between its camera centres and the renderer's, against what the cameras' level
+// rows and the floor (the sparse points on the ground) say.
+TEST_F(SampleSfm, UpIsFoundFromTheCamerasAndTheFloor) {
+  const fs::path proj = dir_->path() / "upright";
+  runAll(dir_->path() / "scene" / "images", proj);
+  const Reconstruction rec = readColmapText(proj / "sparse");
+  const Reconstruction truth = readColmapText(dir_->path() / "scene" / "gt");
+  std::map<std::string, Eigen::Vector3d> true_centres;
+  for (const auto& [id, img] : truth.images) true_centres[img.name] = img.center();
+  std::vector<Eigen::Vector3d> src, dst;
+  for (const auto& [id, img] : rec.images)
+    if (img.registered) src.push_back(img.center()), dst.push_back(true_centres.at(img.name));
+  const Similarity sim = estimateSimilarity(src, dst);
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd(2.1, Eigen::Vector3d(0.3, -0.8, 0.5).normalized()).toRotationMatrix();
+  const Eigen::Vector3d true_up = turn * sim.R.transpose() * Eigen::Vector3d::UnitZ();
+  std::vector<Eigen::Matrix3d> cams;
+  for (const auto& [id, img] : rec.images)
+    if (img.registered) cams.push_back(img.R() * turn.transpose());
+  std::vector<Eigen::Vector3d> points;
+  for (const auto& [id, pt] : rec.points) points.push_back(turn * pt.xyz);
+  const UprightEstimate up = estimateUpright(cams, points);
+  const auto deg = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * 180 / M_PI; };
+  std::cout << "[ MEASURED ] sample's up: " << up.method << " " << deg(up.up, true_up) << " deg from the truth (cameras alone "
+            << deg(up.cameras_up, true_up) << " deg; floor " << up.floor_points << " of " << points.size() << " points)\n";
+  ASSERT_TRUE(up.found);
+  EXPECT_EQ(up.method, "floor");
+  EXPECT_LT(deg(up.up, true_up), 2.0);
+  EXPECT_LT(deg(up.cameras_up, true_up), 5.0);
+  EXPECT_LT(deg(up.rotation * true_up, Eigen::Vector3d::UnitZ()), 2.0);
 }
 
 // The global mapper (rotation averaging, positions from points, one adjustment) on the same photos:

@@ -388,6 +388,25 @@ TEST_F(SampleSurface, ExportsOpenInAssimpMeshLabAndBlender) {
   }
   EXPECT_EQ(reimportCounts(dir / "model.ply").vertices, model.vertices.size());
   EXPECT_EQ(reimportCounts(dir / "model.glb").embedded_textures, model.pages.size());
+  // Issue 35: upright. These cameras are the renderer's, whose frame has +Z up and the ground disc
+  // at z = 0: the export keeps +Z up within 2 degrees and puts the ground at height 0.
+  const nlohmann::json& o = r.summary["orientation"];
+  ASSERT_TRUE(fs::exists(dir / "orientation.json"));
+  EXPECT_EQ(o["method"].get<std::string>(), "floor");
+  Eigen::Matrix3d R;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) R(i, j) = o["rotation"][i][j].get<double>();
+  const Eigen::Vector3d origin(o["origin"][0].get<double>(), o["origin"][1].get<double>(), o["origin"][2].get<double>());
+  const double tilt = std::acos(std::clamp((R * Eigen::Vector3d::UnitZ()).z(), -1.0, 1.0)) * 180 / M_PI;
+  std::vector<float> heights;
+  for (const auto& v : readMeshPly(dir / "model.ply").vertices) heights.push_back(v.z());
+  std::sort(heights.begin(), heights.end());
+  const float low = heights[heights.size() / 100];
+  std::cout << "[ MEASURED ] export upright: +Z " << tilt << " deg from the truth's up; the lowest 1 % of the vertices at "
+            << low << ", a point of the true ground at " << (R * (Eigen::Vector3d(0.5, -0.7, 0) - origin)).z() << "\n";
+  EXPECT_LT(tilt, 2.0);
+  EXPECT_NEAR((R * (Eigen::Vector3d(0.5, -0.7, 0) - origin)).z(), 0.0, 0.01);
+  EXPECT_NEAR(low, 0.0, 0.02);
   EXPECT_GE(reimportCounts(dir / "model.obj").textured_materials, 1u);
 
   if (!haveClient("meshlabserver") || !haveClient("xvfb-run")) {

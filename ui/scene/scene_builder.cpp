@@ -19,6 +19,7 @@
 #include <vtkUnsignedCharArray.h>
 
 #include "base/error.h"
+#include "geometry/upright.h"
 #include "io/model_io.h"
 #include "io/ply_cloud.h"
 #include "project/project.h"
@@ -268,32 +269,18 @@ void SceneBuilder::show(const Reconstruction& rec, const std::vector<Eigen::Vect
   for (const auto& [id, img] : rec.images)
     if (img.registered) regs.push_back(&img);
   std::vector<double> nn;
-  Eigen::Vector3d up_sum = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Matrix3d> rotations;
   for (const Image* a : regs) {
     double best = 1e300;
     for (const Image* b : regs)
       if (a != b) best = std::min(best, (a->center() - b->center()).norm());
     if (best < 1e300) nn.push_back(best);
-    up_sum += -a->R().row(1).transpose();  // camera "up" is -y in the image convention
+    rotations.push_back(a->R());
   }
   scale_ = nn.empty() ? 0.1 * cloud_size : std::min(0.3 * median(nn), 0.15 * cloud_size);
-  if (up_sum.norm() > 1e-9) up_ = up_sum.normalized();
-  // Photos taken around a subject lie near a plane whose normal is "up"; this survives photos held
-  // upside down (the temple ring has some), which spoil the mean of the cameras' own up vectors.
-  if (regs.size() >= 3) {
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (const Image* img : regs) mean += img->center();
-    mean /= regs.size();
-    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    for (const Image* img : regs) cov += (img->center() - mean) * (img->center() - mean).transpose();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
-    const Eigen::Vector3d ev = es.eigenvalues();
-    if (ev(1) > 4 * ev(0)) {
-      Eigen::Vector3d n = es.eigenvectors().col(0);
-      if (n.dot(up_sum) < 0) n = -n;
-      up_ = n.normalized();
-    }
-  }
+  // Up as the export turns the model (geometry/upright.h): the photos' level rows, then the floor.
+  const UprightEstimate upright = estimateUpright(rotations, xyz);
+  if (upright.found) up_ = upright.up;
   if (!regs.empty()) {
     auto cpts = vtkSmartPointer<vtkPoints>::New();
     auto lines = vtkSmartPointer<vtkCellArray>::New();
