@@ -63,6 +63,7 @@ struct SpoiledRun {
   size_t points = 0;
   double fscore = 0;
   nlohmann::json pixels;
+  size_t resolved = 0;  // points whose colour, undone of the darkening, is at least 24 grey levels
 };
 SpoiledRun robovisionSpoiled(const fs::path& data, const fs::path& dir, double gain, double noise) {
   spoilPhotos(data / "images", dir / "images", gain, noise);
@@ -74,7 +75,9 @@ SpoiledRun robovisionSpoiled(const fs::path& data, const fs::path& dir, double g
   const CloudEvaluation ev = evaluateCloud(cloud, readCloudPly(data / "reference" / "reference.ply"), {0.001});
   std::cout << "[ MEASURED ] robovision_ring12 x " << gain << ", noise " << noise << ": " << cloud.size() << " points, F at 1 mm "
             << ev.scores[0].fscore << "; pixels " << r.summary["pixels"]["total"].dump() << "\n";
-  return {cloud.size(), ev.scores[0].fscore, r.summary["pixels"]};
+  size_t resolved = 0;
+  for (const auto& c : cloud.rgb) resolved += (c[0] + c[1] + c[2]) / 3.0 / gain >= 24.0;
+  return {cloud.size(), ev.scores[0].fscore, r.summary["pixels"], resolved};
 }
 }  // namespace
 
@@ -91,6 +94,13 @@ TEST(DatasetDense, RobovisionDarkAndNoisyPhotos) {
   EXPECT_GT(darker.points, 0.15 * normal.points);
   EXPECT_GT(darker.fscore, 0.6);
   EXPECT_GT(grainy.fscore, normal.fscore - 0.05);
+  // Where the darkened photos still resolve the surface (at least 24 original grey levels, 6 after
+  // x 0.25), they give as many points as the photos as they are: what is lost is the walnut's
+  // darker skin, whose texture the rounding to 8 bits took (measured: original grey 8-16: 0.47 of
+  // the points; 16-24: 0.79; 24 and above: 1.04).
+  std::cout << "[ MEASURED ] robovision_ring12 points on surfaces of 24 grey levels or more: " << normal.resolved << " as they are, "
+            << dark.resolved << " at x 0.25\n";
+  EXPECT_GE(dark.resolved, 0.95 * normal.resolved);
   // Where the points went, in the summary a user reads: per view, and more of the darker photos
   // too dark to match.
   ASSERT_EQ(darker.pixels["views"].size(), 12u);
