@@ -157,6 +157,7 @@ void addEvaluationCommands(CLI::App& app, Args& a, std::vector<Command>& cmds) {
   c_sample->add_option("--exposure", a.sample.exposure, "grey levels scaled by this (a darker photo)")->check(CLI::Range(0.05, 1.0));
   c_sample->add_option("--scene", a.sample_scene, "objects | sparse-texture (faint textures on black)")
       ->check(CLI::IsMember({"objects", "sparse-texture"}));
+  c_sample->add_flag("--clutter", a.sample.clutter, "also boxes and a ball beyond the camera ring (what a region of interest leaves out)");
   cmds.push_back({c_sample, [&]() -> int {
                     a.sample.scene = a.sample_scene == "sparse-texture" ? SampleScene::SparseTexture : SampleScene::Objects;
                     return cmdSample(a.sample_dir, a.sample);

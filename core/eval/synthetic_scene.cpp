@@ -149,6 +149,15 @@ Scene makeScene(unsigned seed) {
   return s;
 }
 
+// What stands around the objects on a cluttered desk: boxes and a ball beyond the camera ring,
+// seen behind the objects from the far side (textured like them, so they are matched too).
+void addClutter(Scene& s, double ring_scale) {
+  const double r = 4.0 * ring_scale;
+  s.boxes.push_back({{r, -0.6, -0.3}, {r + 0.8, 0.6, 1.4}, 1});
+  s.boxes.push_back({{-r - 1.0, 0.8, -0.3}, {-r, 2.0, 0.9}, 3});
+  s.spheres.push_back({{0.4, -r - 0.5, 0.6}, 0.6, 2});
+}
+
 Eigen::Vector3d shade(const Scene& s, const Eigen::Vector3d& o, const Eigen::Vector3d& d, SampleScene kind) {
   const bool sparse = kind == SampleScene::SparseTexture;
   const Hit h = s.intersect(o, d);
@@ -191,7 +200,9 @@ int writeSyntheticSample(const fs::path& dir, const SampleOptions& options, cons
   const fs::path img_dir = dir / "images", gt_dir = dir / "gt";
   ensureWritableDir(img_dir);
   ensureWritableDir(gt_dir);
-  const Scene scene = makeScene(opt.seed);
+  Scene scene = makeScene(opt.seed);
+  const size_t true_boxes = scene.boxes.size(), true_spheres = scene.spheres.size();
+  if (opt.clutter) addClutter(scene, sampleRingScale(opt));
   const Eigen::Vector3d target(0, 0.1, 0.3);
   struct View { Eigen::Matrix3d R; Eigen::Vector3d t, C; std::string name; };
   std::vector<View> views(opt.views);
@@ -273,8 +284,15 @@ int writeSyntheticSample(const fs::path& dir, const SampleOptions& options, cons
   j["exposure"] = opt.exposure;
   j["scene"] = opt.scene == SampleScene::SparseTexture ? "sparse-texture" : "objects";
   j["ground_disc_radius"] = scene.ground.r;
-  for (const auto& b : scene.boxes) j["boxes"].push_back({{"min", {b.lo.x(), b.lo.y(), b.lo.z()}}, {"max", {b.hi.x(), b.hi.y(), b.hi.z()}}});
-  for (const auto& s : scene.spheres) j["spheres"].push_back({{"centre", {s.c.x(), s.c.y(), s.c.z()}}, {"radius", s.r}});
+  // The objects, then (with clutter) what stands around them.
+  for (size_t k = 0; k < scene.boxes.size(); ++k) {
+    const auto& b = scene.boxes[k];
+    j[k < true_boxes ? "boxes" : "clutter_boxes"].push_back({{"min", {b.lo.x(), b.lo.y(), b.lo.z()}}, {"max", {b.hi.x(), b.hi.y(), b.hi.z()}}});
+  }
+  for (size_t k = 0; k < scene.spheres.size(); ++k) {
+    const auto& s = scene.spheres[k];
+    j[k < true_spheres ? "spheres" : "clutter_spheres"].push_back({{"centre", {s.c.x(), s.c.y(), s.c.z()}}, {"radius", s.r}});
+  }
   j["bounding_box"] = {{"min", {-2.6, -2.6, 0.0}}, {"max", {2.6, 2.6, 0.9}}};
   writeTextAtomic(gt_dir / "scene.json", j.dump(2));
   return opt.views;

@@ -30,6 +30,9 @@ struct SampleOptions {
   double fov_deg = 0;
   double exposure = 1.0;  // rendered grey levels scaled by this (0.05..1: a darker photo, 8 bits all the same)
   SampleScene scene = SampleScene::Objects;
+  // Clutter beyond the camera ring (boxes and a ball, listed apart in gt/scene.json): what a
+  // region of interest leaves out. sampleSurfaceDistance knows the objects only.
+  bool clutter = false;
   // Throws Error naming the field when a value is one the algorithm cannot work with.
   void check() const;
 };

@@ -114,6 +114,10 @@ FusedCloudOptions fusedCloudOptionsOf(const DenseOptions& options) {
   o.outlier_std = options.outlier_std;
   o.outlier_neighbours = options.outlier_neighbours;
   o.voxel_size = options.voxel_size;
+  if (options.roi != "off" && options.roi != "auto") {  // auto: the dense stage turns it into a file first
+    o.use_region = true;
+    o.region = OrientedBox::fromJson(readJsonFile(options.roi, "region of interest"), options.roi);
+  }
   return o;
 }
 

@@ -64,6 +64,10 @@ struct DenseOptions {
   double voxel_size = 0;    // 0: no voxel downsampling (scene units)
   PmvsOptions pmvs;         // method Pmvs (its min_views is fusion.min_views)
   int max_cluster_views = 0;  // method Pmvs: views per cluster (0: one cluster)
+  // The region of interest: "off", or a JSON file with a box (scene/oriented_box.h) the fused
+  // cloud is cropped to. "auto" is the dense stage's to resolve (it writes the box it estimates to
+  // dense/roi.json and passes that); here it crops nothing.
+  std::string roi = "off";
   DenseTaskRunner run_tasks;  // null: the depth maps (PMVS clusters) one after another, here
   // Throws Error naming the field when a value is one the methods cannot work with (the checks
   // of the nested options included).

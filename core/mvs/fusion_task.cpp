@@ -23,6 +23,15 @@ fs::path fusionRecord(const fs::path& workspace) { return workspace / ".tasks" /
 
 double filterAndWriteCloud(PointCloud& cloud, const FusedCloudOptions& options, const fs::path& workspace) {
   const Timer step;
+  if (options.use_region) {
+    std::vector<bool> keep(cloud.size());
+    for (size_t i = 0; i < cloud.size(); ++i) keep[i] = options.region.contains(cloud.xyz[i].cast<double>());
+    const size_t before = cloud.size();
+    cloud.filter(keep);
+    if (cloud.size() == 0)
+      throw Error(workspace.string(), "the region of interest holds none of the " + std::to_string(before) +
+                                          " fused points (a box set by hand in the wrong place? dense.roi off uses them all)");
+  }
   if (options.outlier_std > 0) removeStatisticalOutliers(cloud, options.outlier_neighbours, options.outlier_std);
   if (options.voxel_size > 0) voxelDownsample(cloud, options.voxel_size);
   const double seconds = step.seconds();

@@ -18,6 +18,7 @@
 #include "base/progress.h"
 #include "mvs/depth_map_tasks.h"
 #include "mvs/fusion.h"
+#include "scene/oriented_box.h"
 
 namespace parallax {
 
@@ -27,6 +28,8 @@ struct FusedCloudOptions {
   double outlier_std = 0;  // 0: no statistical outlier removal
   int outlier_neighbours = 8;
   double voxel_size = 0;   // 0: no voxel downsampling (scene units)
+  bool use_region = false;  // keep only the points inside `region` (the region of interest)
+  OrientedBox region;
   // Throws Error naming the field when a value is one the algorithm cannot work with.
   void check() const;
 };

@@ -20,6 +20,7 @@
 #include "io/ply_cloud.h"
 #include "mvs/dense_reconstructor.h"
 #include "mvs/patch_file.h"
+#include "scene/oriented_box.h"
 #include "pipeline/known_cameras_project.h"
 #include "support/test_support.h"
 
@@ -365,4 +366,97 @@ TEST_F(SampleDense, BadInputGetsClearMessages) {
     EXPECT_NE(out.find("patchmatch"), std::string::npos) << out;
     EXPECT_FALSE(fs::exists(proj / "dense" / "fused.ply"));
   }
+}
+
+// Issue 35: the sample with clutter beyond the camera ring (boxes and a ball), from its own SfM.
+// dense.roi auto keeps the objects: the box (in the truth's frame, through the similarity between
+// the camera centres) holds every true object and at most twice their bounding volume, and no
+// fused point lies on the clutter, which the run without a region does reconstruct.
+TEST(SampleDenseRegion, AutomaticRegionKeepsTheObjectsAndLeavesTheClutterOut) {
+  TempDir dir("roi");
+  SampleOptions opt;
+  opt.views = 12;
+  opt.clutter = true;
+  writeSyntheticSample(dir / "scene", opt, Progress());
+  Project p = runAll(dir / "scene" / "images", dir / "p", {{"dense", {{"max_image_size", 400}}}}, "balanced", "sfm");
+  Pipeline pipeline;
+  const auto whole = pipeline.runStage(p, "dense", {{"max_image_size", 400}}, Progress());
+  const PointCloud all = readCloudPly(p.denseDir() / "fused.ply");
+  const auto cropped = pipeline.runStage(p, "dense", {{"max_image_size", 400}, {"roi", "auto"}}, Progress());
+  const PointCloud kept = readCloudPly(p.denseDir() / "fused.ply");
+  ASSERT_TRUE(cropped.summary["roi"]["used"].get<bool>()) << cropped.summary["roi"].dump();
+  const OrientedBox box = OrientedBox::fromJson(readJsonFile(p.denseDir() / "roi.json", "roi"), "roi.json");
+
+  const Reconstruction ours = readColmapText(p.sparseDir()), truth = readColmapText(dir / "scene" / "gt");
+  std::map<std::string, Eigen::Vector3d> true_centres;
+  for (const auto& [id, img] : truth.images) true_centres[img.name] = img.center();
+  std::vector<Eigen::Vector3d> src, dst;
+  for (const auto& [id, img] : ours.images)
+    if (img.registered) src.push_back(img.center()), dst.push_back(true_centres.at(img.name));
+  const Similarity sim = estimateSimilarity(src, dst);
+  const auto toOurs = [&](const Eigen::Vector3d& t) { return Eigen::Vector3d(sim.R.transpose() * (t - sim.t) / sim.s); };
+  // The true objects (boxes, spheres) and the clutter, from the renderer's description.
+  const nlohmann::json scene = readJsonFile(dir / "scene" / "gt" / "scene.json", "scene");
+  std::vector<Eigen::Vector3d> object_corners, clutter_points;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
+  const auto corners = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b, std::vector<Eigen::Vector3d>* out) {
+    for (int k = 0; k < 8; ++k) out->push_back(Eigen::Vector3d(k & 1 ? b.x() : a.x(), k & 2 ? b.y() : a.y(), k & 4 ? b.z() : a.z()));
+  };
+  const auto vec = [](const nlohmann::json& j) { return Eigen::Vector3d(j[0].get<double>(), j[1].get<double>(), j[2].get<double>()); };
+  for (const auto& b : scene["boxes"]) corners(vec(b["min"]), vec(b["max"]), &object_corners);
+  for (const auto& s : scene["spheres"]) {
+    const Eigen::Vector3d c = vec(s["centre"]), r = Eigen::Vector3d::Constant(s["radius"].get<double>());
+    corners(c - r, c + r, &object_corners);
+  }
+  for (const auto& c : object_corners) lo = lo.cwiseMin(c), hi = hi.cwiseMax(c);
+  size_t corners_inside = 0;
+  for (const auto& c : object_corners) corners_inside += box.contains(toOurs(c));
+  const double true_volume = (hi - lo).prod(), box_volume = box.volume() * std::pow(sim.s, 3);
+  const auto onClutter = [&](const PointCloud& c) {
+    size_t n = 0;
+    for (const auto& x : c.xyz) {
+      const Eigen::Vector3d t = sim.apply(x.cast<double>());
+      bool near = false;
+      for (const auto& b : scene["clutter_boxes"]) {
+        const Eigen::Vector3d q = (vec(b["min"]) - t).cwiseMax(t - vec(b["max"])).cwiseMax(0.0);
+        near = near || q.norm() < 0.1;
+      }
+      for (const auto& s : scene["clutter_spheres"]) near = near || (t - vec(s["centre"])).norm() < s["radius"].get<double>() + 0.1;
+      n += near;
+    }
+    return n;
+  };
+  PointCloud sparse_clutter;
+  for (const auto& [id, pt] : ours.points) sparse_clutter.xyz.push_back(pt.xyz.cast<float>());
+  PointCloud sparse_clutter_in_box;
+  for (const auto& x : sparse_clutter.xyz)
+    if (box.contains(x.cast<double>())) sparse_clutter_in_box.xyz.push_back(x);
+  const size_t clutter_sparse = onClutter(sparse_clutter), clutter_sparse_in_box = onClutter(sparse_clutter_in_box);
+  const size_t clutter_all = onClutter(all), clutter_kept = onClutter(kept);
+  std::cout << "[ MEASURED ] sparse points on the clutter: " << clutter_sparse << ", inside the box " << clutter_sparse_in_box << "\n";
+  EXPECT_GT(clutter_sparse, 100u);
+  EXPECT_EQ(clutter_sparse_in_box, 0u);
+  std::cout << "[ MEASURED ] region of interest: " << corners_inside << " of " << object_corners.size() << " object corners inside, box "
+            << box_volume << " for the objects' " << true_volume << " (" << box_volume / true_volume << "x); points " << all.size()
+            << " -> " << kept.size() << ", on the clutter " << clutter_all << " -> " << clutter_kept << "\n";
+  EXPECT_GT(clutter_all, 100u);  // the clutter is seen and matched: there is something to leave out
+  EXPECT_EQ(clutter_kept, 0u);
+  EXPECT_EQ(corners_inside, object_corners.size());
+  EXPECT_LT(box_volume, 2.0 * true_volume);
+  EXPECT_GT(kept.size(), 0.3 * all.size());
+  EXPECT_FALSE(whole.summary["roi"]["used"].get<bool>());
+  // Boxes that cannot be: a file that is not there, a box of no size; named, and the cloud as it was.
+  const auto refused = [&](const std::string& roi) {
+    try {
+      pipeline.runStage(p, "dense", {{"max_image_size", 400}, {"roi", roi}}, Progress());
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  const fs::path flat = dir / "flat_box.json";
+  writeTextAtomic(flat, R"({"centre": [0, 0, 0], "size": [0, 1, 1]})");
+  EXPECT_NE(refused((dir / "no_such_box.json").string()).find("no_such_box.json"), std::string::npos);
+  EXPECT_NE(refused(flat.string()).find("positive"), std::string::npos) << refused(flat.string());
+  EXPECT_EQ(readCloudPly(p.denseDir() / "fused.ply").size(), kept.size());
 }

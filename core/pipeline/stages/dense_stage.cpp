@@ -8,6 +8,9 @@
 #include "mvs/dense_pmvs.h"
 #include "mvs/dense_reconstructor.h"
 #include "mvs/depth_map_tasks.h"
+#include "mvs/fusion_task.h"
+#include "mvs/region_of_interest.h"
+#include "base/atomic_file.h"
 #include "pipeline/executor.h"
 #include "pipeline/param_binding.h"
 #include "pipeline/stage.h"
@@ -84,6 +87,11 @@ const BoundSchema<DenseOptions>& bound() {
           "PMVS: split large photo sets into clusters of at most this many photos, densified one by one (0: no split)")
         .more().range(0, 1000).units("views");
     b.add(member(&O::patch_match, &PM::seed), "seed", "Random seed", "random seed (same seed, same cloud)").more().range(0, 1000000);
+    b.add(&O::roi, "roi", "Keep only the photographed object",
+          "auto: keep the dense points inside a box around what the cameras converge on, standing on its floor (written to "
+          "dense/roi.json); off: keep everything; or a JSON file with a box {\"centre\": [x, y, z], \"size\": [sx, sy, sz], "
+          "\"axes\": [[...], [...], [...]]}")
+        .more().addedLater();
     b.then([](O& o) {
       if (o.pmvs.window % 2 == 0) throw Error("dense.pmvs_window", "must be odd (3, 5, 7, 9 or 11)");
       if (o.max_cluster_views > 0 && o.max_cluster_views < o.fusion.min_views)
@@ -94,6 +102,40 @@ const BoundSchema<DenseOptions>& bound() {
     return b;
   }();
   return s;
+}
+
+// dense.roi as the options take it: "off", or a box file. "auto" estimates the box from the sparse
+// model and writes it to dense/roi.json (none where the cameras do not converge on an object);
+// `described` says what was used, for the summary and the log.
+std::string regionFile(const Project& project, const Reconstruction& sparse, const std::string& roi, nlohmann::json* described) {
+  const fs::path written = project.denseDir() / "roi.json";
+  if (roi == "off") {
+    fs::remove(written);
+    *described = {{"used", false}, {"why", "dense.roi is off"}};
+    return "off";
+  }
+  if (roi != "auto") {
+    if (!fs::exists(roi)) throw Error("dense.roi '" + roi + "'", "is neither auto, off nor a file that exists");
+    const OrientedBox box = OrientedBox::fromJson(readJsonFile(roi, "region of interest"), roi);
+    *described = {{"used", true}, {"why", "the box in " + roi}, {"box", box.toJson()}};
+    return fs::absolute(roi).string();
+  }
+  const RegionEstimate e = estimateRegionOfInterest(sparse);
+  if (!e.found) {
+    logInfo("dense: no region of interest: ", e.why, "; every point is kept");
+    fs::remove(written);
+    *described = {{"used", false}, {"why", e.why}};
+    return "off";
+  }
+  nlohmann::json box = e.box.toJson();
+  box["why"] = e.why;
+  box["sparse_points_inside"] = e.points_inside;
+  fs::create_directories(project.denseDir());
+  writeTextAtomic(written, box.dump(2) + "\n");
+  logInfo("dense: region of interest ", e.box.size.x(), " x ", e.box.size.y(), " x ", e.box.size.z(), " ", e.why, " (", e.points_inside, " of ",
+          sparse.points.size(), " sparse points inside; ", written.string(), ")");
+  *described = {{"used", true}, {"why", e.why}, {"box", e.box.toJson()}, {"file", written.string()}};
+  return written.string();
 }
 
 class DenseStage : public Stage {
@@ -127,8 +169,15 @@ class DenseStage : public Stage {
     }
   }
 
-  nlohmann::json run(Project& project, const nlohmann::json& params, const Progress& progress) const override {
-    DenseOptions o = bound().read(params);
+  nlohmann::json run(Project& project, const nlohmann::json& given, const Progress& progress) const override {
+    DenseOptions o = bound().read(given);
+    if (!std::filesystem::exists(project.sparseDir() / "images.txt"))
+      throw Error(project.sparseDir().string(), "no sparse model (run sfm first, or import known cameras)");
+    const Reconstruction sparse = readColmapText(project.sparseDir());
+    nlohmann::json region;
+    o.roi = regionFile(project, sparse, o.roi, &region);
+    nlohmann::json params = given;  // the tasks read the box from its file, wherever they run
+    params["roi"] = o.roi;
     // The depth maps (PMVS clusters) as tasks on the project's executor: this computer, or a
     // cluster's job arrays (the photometric phase, the geometric one queued to start when it is
     // done, and the fusion, a whole-node job queued behind that).
@@ -170,9 +219,6 @@ class DenseStage : public Stage {
       runTaskChain(project, chain, p);
       clearTasks(project, "dense");
     };
-    if (!std::filesystem::exists(project.sparseDir() / "images.txt"))
-      throw Error(project.sparseDir().string(), "no sparse model (run sfm first, or import known cameras)");
-    const Reconstruction sparse = readColmapText(project.sparseDir());
     const DenseReport r = reconstructDense(sparse, project.imageDir(), project.denseDir(), o, progress);
     if (o.method == DenseMethod::Pmvs)
       logInfo("dense: ", r.points, " PMVS patches from ", r.depth_maps, " views (", r.reused, " view clusters reused), peak memory ",
@@ -180,7 +226,9 @@ class DenseStage : public Stage {
     else
       logInfo("dense: ", r.points, " points from ", r.depth_maps, " depth maps (", r.reused, " reused), peak memory ",
               static_cast<int>(r.peak_memory_mb), " MB");
-    return r.toJson();
+    nlohmann::json summary = r.toJson();
+    summary["roi"] = region;
+    return summary;
   }
 
  private:
