@@ -90,7 +90,7 @@ TEST(ReuseKey, TextAndMatricesAreReadWhole) {
 TEST(ReuseKey, DenseOptionsAreReadFieldByField) {
   EXPECT_EQ(reuse_key_detail::fieldCount<PatchMatchOptions>(), 14u);
   EXPECT_EQ(reuse_key_detail::fieldCount<PmvsOptions>(), 14u);
-  EXPECT_EQ(reuse_key_detail::fieldCount<FusedCloudOptions>(), 4u);
+  EXPECT_EQ(reuse_key_detail::fieldCount<FusedCloudOptions>(), 6u);
   PatchMatchOptions pm;
   const std::string key = reuseKey("patch_match", 3, pm);
   pm.geometric_neighbours = 8;  // the last field
@@ -103,4 +103,11 @@ TEST(ReuseKey, DenseOptionsAreReadFieldByField) {
   const std::string fused_key = reuseKey("fused_cloud", 0, fused);
   fused.fusion.max_normal_deg = 20;
   EXPECT_NE(reuseKey("fused_cloud", 0, fused), fused_key);
+  // The region of interest's box is read whole: another box, another fused cloud.
+  FusedCloudOptions boxed;
+  boxed.use_region = true;
+  const std::string boxed_key = reuseKey("fused_cloud", 0, boxed);
+  EXPECT_NE(boxed_key, reuseKey("fused_cloud", 0, FusedCloudOptions()));
+  boxed.region.size.z() = 2.0;
+  EXPECT_NE(reuseKey("fused_cloud", 0, boxed), boxed_key);
 }
