@@ -27,7 +27,7 @@ endfunction()
 
 parallax_test(unit_tests
   unit/test_camera.cpp unit/test_geometry.cpp unit/test_bundle_adjustment.cpp unit/test_params.cpp
-  unit/tasks/test_reuse_key.cpp unit/mesh/test_holes.cpp unit/texture/test_texturing.cpp unit/executor/test_executor.cpp unit/test_option_checks.cpp unit/test_database.cpp unit/test_matching.cpp unit/test_project.cpp unit/test_model_io.cpp unit/test_features.cpp unit/test_pose_eval.cpp unit/test_image_metadata.cpp unit/test_image_codec.cpp unit/test_mvs.cpp unit/test_stereo.cpp unit/test_retrieval.cpp unit/test_motion_averaging.cpp unit/test_next_best_view.cpp unit/test_memory_tuning.cpp unit/geometry/test_upright.cpp)
+  unit/tasks/test_reuse_key.cpp unit/mesh/test_holes.cpp unit/texture/test_texturing.cpp unit/executor/test_executor.cpp unit/test_option_checks.cpp unit/test_database.cpp unit/test_matching.cpp unit/test_project.cpp unit/test_model_io.cpp unit/test_features.cpp unit/test_pose_eval.cpp unit/test_image_metadata.cpp unit/test_image_codec.cpp unit/test_mvs.cpp unit/test_stereo.cpp unit/test_retrieval.cpp unit/test_motion_averaging.cpp unit/test_next_best_view.cpp unit/test_memory_tuning.cpp unit/geometry/test_upright.cpp unit/mvs/test_view_mask.cpp)
 target_link_libraries(unit_tests PRIVATE PkgConfig::EXIV2)
 parallax_test(sample_sfm_test integration/test_sample_sfm.cpp)
 parallax_test(bad_input_test integration/test_bad_input.cpp)

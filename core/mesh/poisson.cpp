@@ -69,6 +69,24 @@ void ensureNormals(PointCloud& cloud, const std::vector<Eigen::Vector3d>& centre
   for (size_t i = 0; i < cloud.size(); ++i) cloud.normal[i] = normals[i].cast<float>();
 }
 
+namespace {
+
+// The median distance from a point to its nearest neighbour, over an even sample of the cloud.
+double typicalSpacing(const PointCloud& cloud, const PointIndex& index) {
+  const size_t step = std::max<size_t>(1, cloud.size() / 20000);
+  std::vector<float> d;
+  for (size_t i = 0; i < cloud.size(); i += step) {
+    uint32_t ids[2];
+    float d2[2];
+    if (index.knn(cloud.xyz[i], 2, ids, d2) == 2) d.push_back(std::sqrt(d2[1]));
+  }
+  if (d.empty()) return 0;
+  std::nth_element(d.begin(), d.begin() + long(d.size() / 2), d.end());
+  return d[d.size() / 2];
+}
+
+}  // namespace
+
 TriangleMesh poissonReconstruct(const PointCloud& cloud, const PoissonOptions& opt, const Progress& progress,
                                 PoissonReport& report) {
   opt.check();
@@ -137,7 +155,10 @@ TriangleMesh poissonReconstruct(const PointCloud& cloud, const PoissonOptions& o
   }
   if (opt.trim_distance > 0) {
     const PointIndex index(cloud.xyz);
-    const float limit = static_cast<float>(opt.trim_distance * report.cell_size);
+    report.point_spacing = typicalSpacing(cloud, index);
+    // Where the points lie farther apart than a cell (a large scene meshed finely, a small cloud),
+    // the surface between two of them is still seen: the trim counts in spacings there.
+    const float limit = static_cast<float>(opt.trim_distance * std::max(report.cell_size, report.point_spacing));
     for (size_t i = 0; i < m.vertices.size(); ++i) {
       if (i % 65536 == 0) progress.check();
       if (!drop_vertex[i] && index.nearestDistance(m.vertices[i]) > limit) drop_vertex[i] = true;

@@ -19,7 +19,9 @@ struct PoissonOptions {
   double scale = 1.1;            // box = cloud bounding cube times this
   bool linear_fit = false;       // place iso-vertices by linear interpolation (else as PoissonRecon does)
   double trim_density = 0.02;    // drop vertices whose density is under this quantile of all densities
-  double trim_distance = 2.0;    // drop faces farther than this many cells from every input point (0: off)
+  // Drop faces farther than this many cells (point spacings, where the points lie farther apart
+  // than a cell) from every input point (0: off).
+  double trim_distance = 2.0;
   int normal_neighbours = 24;    // for estimating normals when the cloud has none
   // The solver's threads (0: all cores). One by default: PoissonRecon's threads add their sums in
   // whatever order they finish, so two runs on the same cloud differ by a few faces, and a rerun
@@ -33,6 +35,7 @@ struct PoissonReport {
   bool normals_estimated = false;
   std::string normals_oriented_by;  // "cloud", "cameras" or "tangent-plane MST"
   double cell_size = 0;
+  double point_spacing = 0;  // the cloud's median nearest-neighbour distance (when trimming by distance)
   size_t raw_faces = 0, trimmed_faces = 0;
 };
 

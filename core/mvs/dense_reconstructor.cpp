@@ -18,6 +18,8 @@
 #include "mvs/dense_pmvs.h"
 #include "mvs/depth_map_tasks.h"
 #include "mvs/undistort.h"
+#include "mvs/view_mask.h"
+#include "io/image_codec.h"
 #include "tasks/reuse_key.h"
 #include "tasks/task_record.h"
 
@@ -54,6 +56,8 @@ namespace {
 constexpr int kDepthMapRevision = 3;
 // Bumped whenever undistortion changes what it writes (the luminance beside the photo, for one).
 constexpr int kUndistortRevision = 1;
+// Pixels beyond the box's silhouette still matched: its corners are rounded to whole pixels.
+constexpr int kSilhouetteMarginPx = 2;
 
 // What an undistorted photo and its luminance are made from.
 struct UndistortInputs {
@@ -64,13 +68,14 @@ struct UndistortInputs {
 };
 
 // What a view's photometric maps are made from: its photo, its sources' photos, its depth range,
-// its seeds and the PatchMatch options.
+// its seeds, the pixels it may match and the PatchMatch options.
 struct PhotometricInputs {
   PatchMatchOptions options;
   std::string photo;  // the undistorted photo's fingerprint
   double depth_min, depth_max;
   size_t seeds;
   std::vector<std::string> source_photos;
+  std::string mask;  // what the view's mask is made from (empty: every pixel)
 };
 
 // What a view's geometric maps are made from: its photometric maps and its sources'.
@@ -160,6 +165,7 @@ class DenseRun {
     progress_.report(0.05, "undistorted " + std::to_string(n_) + " images");
     loadWorkspace();
     chooseSources();
+    limitToRegion();
     writeStereoConfigs();
     return opt_.method == DenseMethod::Pmvs ? patchDenseCloud() : depthMapCloud();
   }
@@ -226,6 +232,38 @@ class DenseRun {
       if (problem_[i].empty() && sources_[i].empty()) problem_[i] = "none of its source views could be read";
   }
 
+  // The region of interest (dense.roi a box file): each view's depth range narrowed to the box's and
+  // its pixels to the box's silhouette (masks/NAME.png), so that no work goes to the room around
+  // the object; a view that does not see the box is left out.
+  void limitToRegion() {
+    mask_.assign(n_, std::string());
+    mask_fp_.assign(n_, std::string());
+    if (opt_.roi == "off" || opt_.roi == "auto") return;
+    const OrientedBox box = OrientedBox::fromJson(readJsonFile(opt_.roi, "region of interest"), opt_.roi);
+    const std::string box_key = box.toJson().dump();
+    int seeing = 0, usable = 0;
+    for (int i = 0; i < n_; ++i) {
+      if (!problem_[i].empty()) continue;
+      ++usable;
+      if (!clipDepthRangeToBox(views_[i], box, &plans_[i].depth_min, &plans_[i].depth_max)) {
+        problem_[i] = "it does not see the region of interest";
+        continue;
+      }
+      ++seeing;
+      const cv::Mat silhouette = boxSilhouette(views_[i], box, kSilhouetteMarginPx);
+      if (silhouette.empty()) continue;
+      const fs::path file = ws_.root / "masks" / (views_[i].name + ".png");
+      const fs::path tmp = file.parent_path() / ("." + file.filename().string() + ".tmp.png");
+      ensureWritableDir(file.parent_path());
+      writeImage(tmp, silhouette);
+      commitAtomic(tmp, file);
+      mask_[i] = fs::relative(file, ws_.root).generic_string();
+      mask_fp_[i] = box_key;
+    }
+    if (usable > 0 && seeing == 0)
+      throw Error(opt_.roi, "no photo sees this region of interest (a box set in the wrong place? dense.roi auto finds one)");
+  }
+
   // COLMAP's patch-match.cfg and fusion.cfg, so that its own tools read the workspace.
   void writeStereoConfigs() const {
     std::string pm_cfg, fusion_cfg;
@@ -276,8 +314,10 @@ class DenseRun {
   }
 
   nlohmann::json viewTask(int i, const std::string& fp, const std::vector<int>& srcs) const {
-    return nlohmann::json{{"view", i}, {"name", views_[i].name}, {"fp", fp}, {"depth_min", plans_[i].depth_min},
-                          {"depth_max", plans_[i].depth_max}, {"sources", srcs}};
+    nlohmann::json t{{"view", i}, {"name", views_[i].name}, {"fp", fp}, {"depth_min", plans_[i].depth_min},
+                     {"depth_max", plans_[i].depth_max}, {"sources", srcs}};
+    if (!mask_[i].empty()) t["mask"] = mask_[i];
+    return t;
   }
 
   // A view's photometric maps are valid for its photo, its sources' photos, its depth range, its
@@ -287,7 +327,7 @@ class DenseRun {
     for (int i = 0; i < n_; ++i) {
       const auto seeds = ctx_.seeds.find(views_[i].image_id);
       PhotometricInputs inputs{opt_.patch_match, image_fp_[i], plans_[i].depth_min, plans_[i].depth_max,
-                               seeds == ctx_.seeds.end() ? 0 : seeds->second.size(), {}};
+                               seeds == ctx_.seeds.end() ? 0 : seeds->second.size(), {}, mask_fp_[i]};
       for (int s : sources_[i]) inputs.source_photos.push_back(image_fp_[s]);
       fp[i] = reuseFingerprint("photometric", kDepthMapRevision, inputs);
     }
@@ -423,6 +463,8 @@ class DenseRun {
   DepthMapContext ctx_;
   std::vector<ViewPlan> plans_;
   std::vector<std::vector<int>> sources_;
+  std::vector<std::string> mask_;     // the view's mask in the workspace (empty: none)
+  std::vector<std::string> mask_fp_;  // what it is made from
   FusedCloudOptions fused_options_;
 };
 

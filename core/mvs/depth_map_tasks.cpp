@@ -46,8 +46,8 @@ fs::path verdictMaskPath(const fs::path& workspace, const std::string& view) {
 }
 
 nlohmann::json verdictsJson(const PixelVerdicts& v) {
-  return {{"pixels", v.pixels}, {"matched", v.matched}, {"flat", v.flat},         {"dark", v.dark},
-          {"noisy", v.noisy},   {"unmatched", v.unmatched}, {"border", v.border}};
+  return {{"pixels", v.pixels}, {"matched", v.matched},     {"flat", v.flat},     {"dark", v.dark},
+          {"noisy", v.noisy},   {"unmatched", v.unmatched}, {"border", v.border}, {"outside", v.outside}};
 }
 
 namespace {
@@ -67,7 +67,7 @@ void writeVerdicts(const fs::path& workspace, const std::string& view, const Pat
 }  // namespace
 
 nlohmann::json pixelVerdictReport(const fs::path& workspace, const std::vector<std::string>& views) {
-  static const char* kKinds[] = {"matched", "flat", "dark", "noisy", "unmatched"};
+  static const char* kKinds[] = {"matched", "flat", "dark", "noisy", "unmatched", "outside"};
   nlohmann::json out = {{"views", nlohmann::json::array()}};
   std::map<std::string, double> total;
   double total_pixels = 0;
@@ -134,6 +134,11 @@ void runDepthMapTask(const DepthMapContext& c, const nlohmann::json& plan, size_
   prob.ref_level = ref.level;
   prob.depth_min = t.at("depth_min").get<double>();
   prob.depth_max = t.at("depth_max").get<double>();
+  cv::Mat mask;
+  if (t.contains("mask")) {
+    mask = readImage(c.workspace / t.at("mask").get<std::string>(), ImageMode::Grey);
+    prob.mask = &mask;
+  }
   DepthMap depth;
   NormalMap normal;
   if (phase == "photometric") {

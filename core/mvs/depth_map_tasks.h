@@ -7,9 +7,11 @@
 // the same function computes the same maps.
 //
 // A phase's plan: {"phase": "photometric" | "geometric",
-//                  "views": [{"view": V, "name": N, "fp": F, "depth_min": a, "depth_max": b, "sources": [S...]}]}
-// where V and S index the views of the workspace's sparse model (denseViewsOf), and F is the
-// fingerprint recorded beside the maps (.tasks/N.phase) once they are in place.
+//                  "views": [{"view": V, "name": N, "fp": F, "depth_min": a, "depth_max": b, "sources": [S...],
+//                             "mask": M (optional)}]}
+// where V and S index the views of the workspace's sparse model (denseViewsOf), F is the
+// fingerprint recorded beside the maps (.tasks/N.phase) once they are in place, and M the
+// workspace-relative PNG of the pixels that may get a depth (mvs/view_mask.h).
 #include <filesystem>
 #include <map>
 #include <string>
@@ -42,7 +44,8 @@ std::filesystem::path depthMapPath(const std::filesystem::path& workspace, const
 std::filesystem::path normalMapPath(const std::filesystem::path& workspace, const std::string& view, const std::string& phase);
 std::filesystem::path depthTaskRecord(const std::filesystem::path& workspace, const std::string& view, const std::string& phase);
 // Why the view's pixels have a depth or none (the photometric phase's PixelVerdicts as JSON, and the
-// verdict of every pixel as an 8-bit PNG: 0 matched, 1 flat, 2 dark, 3 noisy, 4 unmatched, 5 border).
+// verdict of every pixel as an 8-bit PNG: 0 matched, 1 flat, 2 dark, 3 noisy, 4 unmatched, 5 border,
+// 6 outside the region or mask).
 std::filesystem::path verdictsPath(const std::filesystem::path& workspace, const std::string& view);
 std::filesystem::path verdictMaskPath(const std::filesystem::path& workspace, const std::string& view);
 nlohmann::json verdictsJson(const PixelVerdicts& v);

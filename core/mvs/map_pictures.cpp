@@ -73,18 +73,20 @@ cv::Mat normalPicture(const NormalMap& n, MapPictureStats* stats) {
   return out;
 }
 
-cv::Mat verdictPicture(const cv::Mat& verdicts, double shares[6]) {
-  static const cv::Vec3b kColours[6] = {{60, 180, 60}, {128, 128, 128}, {160, 60, 30}, {0, 140, 255}, {40, 40, 200}, {0, 0, 0}};
+cv::Mat verdictPicture(const cv::Mat& verdicts, double shares[kVerdictKinds]) {
+  static const cv::Vec3b kColours[kVerdictKinds] = {{60, 180, 60}, {128, 128, 128}, {160, 60, 30}, {0, 140, 255},
+                                                    {40, 40, 200},  {0, 0, 0},       {70, 30, 60}};
   cv::Mat out(verdicts.rows, verdicts.cols, CV_8UC3, cv::Scalar(0, 0, 0));
-  size_t counts[6] = {0, 0, 0, 0, 0, 0};
+  size_t counts[kVerdictKinds] = {};
   for (int y = 0; y < verdicts.rows; ++y)
     for (int x = 0; x < verdicts.cols; ++x) {
-      const int k = std::min<int>(verdicts.at<uint8_t>(y, x), 5);
+      int k = verdicts.at<uint8_t>(y, x);
+      if (k >= kVerdictKinds) k = 5;  // an unknown code reads as no information
       ++counts[k];
       out.at<cv::Vec3b>(y, x) = kColours[k];
     }
   const double n = std::max<double>(1.0, static_cast<double>(verdicts.total()));
-  for (int k = 0; k < 6; ++k) shares[k] = counts[k] / n;
+  for (int k = 0; k < kVerdictKinds; ++k) shares[k] = counts[k] / n;
   return out;
 }
 

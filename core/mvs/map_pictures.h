@@ -28,9 +28,10 @@ cv::Mat depthPicture(const DepthMap& depth, MapPictureStats* stats = nullptr);
 // x to red, y (image down) to green, towards the camera to blue, each mapped from [-1, 1].
 cv::Mat normalPicture(const NormalMap& normals, MapPictureStats* stats = nullptr);
 
-// The verdicts (PixelVerdicts' codes: 0 matched, 1 flat, 2 dark, 3 noisy, 4 unmatched, 5 border) in
-// colours: matched green, flat grey, too dark blue, too noisy orange, no match red, border black.
-// shares[k]: the share of pixels with code k.
-cv::Mat verdictPicture(const cv::Mat& verdicts, double shares[6]);
+// The verdicts (PixelVerdicts' codes: 0 matched, 1 flat, 2 dark, 3 noisy, 4 unmatched, 5 border,
+// 6 outside) in colours: matched green, flat grey, too dark blue, too noisy orange, no match red,
+// border black, outside the region or mask dark purple. shares[k]: the share of pixels with code k.
+constexpr int kVerdictKinds = 7;
+cv::Mat verdictPicture(const cv::Mat& verdicts, double shares[kVerdictKinds]);
 
 }  // namespace parallax

@@ -62,7 +62,7 @@ struct RefWindow {
   float mean = 0;             // weighted mean of the reference values
 };
 
-enum Verdict : uint8_t { kMatched = 0, kFlat, kDark, kNoisy, kUnmatched, kBorder };
+enum Verdict : uint8_t { kMatched = 0, kFlat, kDark, kNoisy, kUnmatched, kBorder, kOutside };
 
 // With pixel noise s in both photos, a window of texture variance v correlates at about
 // v / (v + s^2) with its true match, so a window whose whole variance is below s^2 / max_cost
@@ -115,6 +115,11 @@ class PatchMatchSolver {
     ref_pixels_ = p.ref_grey->ptr<float>(0);
     ref_stride_ = p.ref_grey->step1();
     min_var_ = minWindowVariance(p.ref_noise, o.max_cost);
+    if (p.mask) {
+      if (p.mask->cols != W_ || p.mask->rows != H_ || p.mask->type() != CV_8U || !p.mask->isContinuous())
+        throw Error("view " + ref.name, "its mask does not match the view's size");
+      mask_ = p.mask->ptr<uint8_t>(0);
+    }
   }
 
   // Why each pixel has a depth or none, once the unreliable ones have been emptied.
@@ -131,7 +136,7 @@ class PatchMatchSolver {
     PixelVerdicts& v = r->verdicts;
     v = PixelVerdicts();
     v.pixels = N;
-    size_t* counts[] = {&v.matched, &v.flat, &v.dark, &v.noisy, &v.unmatched, &v.border};
+    size_t* counts[] = {&v.matched, &v.flat, &v.dark, &v.noisy, &v.unmatched, &v.border, &v.outside};
     for (uint8_t k : verdict) ++*counts[k];
     r->verdict_mask = cv::Mat(H_, W_, CV_8U, verdict.data()).clone();
   }
@@ -231,9 +236,11 @@ class PatchMatchSolver {
     }
   }
 
+  bool masked(int x, int y) const { return mask_ && !mask_[static_cast<size_t>(y) * W_ + x]; }
+
   bool prepare(int x, int y, RefWindow* rw) const {
     const int R = o_.window_radius;
-    if (x < R || y < R || x >= W_ - R || y >= H_ - R) return false;
+    if (x < R || y < R || x >= W_ - R || y >= H_ - R || masked(x, y)) return false;
     const float* c = ref_pixels_ + static_cast<size_t>(y) * ref_stride_ + x;
     const float centre = *c;
     const float inv2sc = 1.0f / (2.0f * o_.sigma_color * o_.sigma_color);
@@ -264,6 +271,7 @@ class PatchMatchSolver {
 
   Verdict windowVerdict(int x, int y, bool has_depth, RefWindow* rw) const {
     const int R = o_.window_radius;
+    if (masked(x, y)) return kOutside;
     if (x < R || y < R || x >= W_ - R || y >= H_ - R) return kBorder;
     if (prepare(x, y, rw)) return has_depth ? kMatched : kUnmatched;
     if (rw->mean < kDarkLevels * p_.ref_level) return kDark;
@@ -414,6 +422,7 @@ class PatchMatchSolver {
   const float* ref_pixels_ = nullptr;
   size_t ref_stride_ = 0;
   float min_var_ = kMinWindowVariance;
+  const uint8_t* mask_ = nullptr;
   std::vector<Hypothesis> hyp_;
   std::vector<float> cost_;
 };
@@ -477,6 +486,12 @@ PatchMatchResult runPatchMatch(const PatchMatchProblem& problem, const PatchMatc
   for (size_t k = 0; k < problem.sources.size(); ++k)
     src_views.push_back(halfView(*problem.sources[k].view, src_half[k].cols, src_half[k].rows));
   PatchMatchProblem half = problem;
+  cv::Mat mask_half;  // a coarse pixel is looked at where any of its fine pixels is
+  if (problem.mask) {
+    cv::resize(*problem.mask, mask_half, ref_half.size(), 0, 0, cv::INTER_AREA);
+    mask_half = mask_half > 0;
+    half.mask = &mask_half;
+  }
   half.ref = &ref_view;
   half.ref_grey = &ref_half;
   half.ref_noise = 0.5f * problem.ref_noise;  // the mean of 2 x 2 pixels

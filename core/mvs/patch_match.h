@@ -66,6 +66,9 @@ struct PatchMatchProblem {
   const NormalMap* init_normal = nullptr;
   bool geometric = false;
   bool want_verdicts = false;  // fill PatchMatchResult::verdicts and verdict_mask (a pass over every pixel)
+  // CV_8U of the reference's size, or null: pixels at 0 get no depth and cost no work (outside the
+  // region of interest, or masked out in the photo; mvs/view_mask.h).
+  const cv::Mat* mask = nullptr;
 };
 
 // Why the pixels without a depth have none, so that a user who gets few points is told why.
@@ -77,6 +80,7 @@ struct PixelVerdicts {
   size_t noisy = 0;      // window with texture, but weaker than the photo's noise
   size_t unmatched = 0;  // textured, but no source agreed (occluded, outside the sources, or not photo-consistent)
   size_t border = 0;     // too near the photo's edge for a window
+  size_t outside = 0;    // outside the region of interest or the photo's mask (not looked at)
 };
 
 struct PatchMatchResult {
@@ -85,7 +89,7 @@ struct PatchMatchResult {
   std::vector<float> cost;
   PixelVerdicts verdicts;  // when asked for (PatchMatchProblem::want_verdicts)
   // Per pixel, when asked for: 0 matched, 1 flat, 2 dark,
-  // 3 noisy, 4 unmatched, 5 border.
+  // 3 noisy, 4 unmatched, 5 border, 6 outside.
   cv::Mat verdict_mask;
 };
 

@@ -18,6 +18,8 @@
 #include "geometry/pose_estimation.h"
 #include "io/model_io.h"
 #include "io/ply_cloud.h"
+#include "io/ply_mesh.h"
+#include "mesh/triangle_mesh.h"
 #include "mvs/dense_reconstructor.h"
 #include "mvs/patch_file.h"
 #include "scene/oriented_box.h"
@@ -445,6 +447,49 @@ TEST(SampleDenseRegion, AutomaticRegionKeepsTheObjectsAndLeavesTheClutterOut) {
   EXPECT_LT(box_volume, 2.0 * true_volume);
   EXPECT_GT(kept.size(), 0.3 * all.size());
   EXPECT_FALSE(whole.summary["roi"]["used"].get<bool>());
+  // The pixels outside the box's silhouette are not matched at all: less work, as much object.
+  const double outside = cropped.summary["pixels"]["total"]["outside"].get<double>();
+  std::cout << "[ MEASURED ] dense seconds without a region " << whole.summary["seconds"].dump() << ", with " << cropped.summary["seconds"].dump()
+            << "; pixels outside the region " << outside << " %\n";
+  EXPECT_GT(outside, 20.0);
+  EXPECT_EQ(whole.summary["pixels"]["total"]["outside"].get<double>(), 0.0);
+  // The mesh of the region's cloud: one piece (the objects standing on the ground inside the box),
+  // nothing of the clutter.
+  pipeline.runStage(p, "mesh", {}, Progress());
+  const TriangleMesh mesh = readMeshPly(p.meshDir() / "mesh.ply");
+  std::vector<int> component;
+  // Every piece is a true object: its vertices lie on the ground, a box's or a sphere's surface.
+  const auto nearTruth = [&](const Eigen::Vector3d& x) {
+    const Eigen::Vector3d t = sim.apply(x);
+    bool near = std::abs(t.z()) < 0.05;
+    for (const auto& b : scene["boxes"]) {
+      const Eigen::Vector3d lo = vec(b["min"]), hi = vec(b["max"]);
+      const Eigen::Vector3d out = (lo - t).cwiseMax(t - hi);  // > 0 outside along an axis
+      near = near || std::abs(out.maxCoeff()) < 0.05;
+    }
+    for (const auto& q : scene["spheres"]) near = near || std::abs((t - vec(q["centre"])).norm() - q["radius"].get<double>()) < 0.05;
+    return near;
+  };
+  std::vector<size_t> piece_faces(faceComponents(mesh, component), 0), piece_near(piece_faces.size(), 0);
+  for (size_t f = 0; f < mesh.faces.size(); ++f) {
+    ++piece_faces[component[f]];
+    piece_near[component[f]] += nearTruth(mesh.vertices[mesh.faces[f][0]].cast<double>());
+  }
+  size_t largest = 0, scraps = 0;
+  for (size_t c = 0; c < piece_faces.size(); ++c) {
+    largest = std::max(largest, piece_faces[c]);
+    const double on_truth = double(piece_near[c]) / piece_faces[c];
+    std::cout << "[ MEASURED ] mesh piece " << c << ": " << piece_faces[c] << " faces, " << 100 * on_truth << " % on a true surface\n";
+    scraps += on_truth < 0.9;
+  }
+  PointCloud mesh_vertices;
+  mesh_vertices.xyz = mesh.vertices;
+  const size_t mesh_on_clutter = onClutter(mesh_vertices);
+  std::cout << "[ MEASURED ] mesh of the region: " << mesh.faces.size() << " faces in " << piece_faces.size() << " pieces, the largest "
+            << largest << "; vertices on the clutter " << mesh_on_clutter << "\n";
+  EXPECT_EQ(scraps, 0u);
+  EXPECT_LE(piece_faces.size(), 4u);  // the ground with the boxes, and the spheres (their contact is hidden)
+  EXPECT_EQ(mesh_on_clutter, 0u);
   // Boxes that cannot be: a file that is not there, a box of no size; named, and the cloud as it was.
   const auto refused = [&](const std::string& roi) {
     try {

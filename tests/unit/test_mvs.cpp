@@ -395,7 +395,7 @@ std::vector<DenseView> planeViews() {
 
 // PatchMatch of view 0 against the others: the share of its pixels with a depth on the plane, and
 // the verdicts.
-PatchMatchResult planePatchMatch(double contrast, double gain, double noise, double* on_plane) {
+PatchMatchResult planePatchMatch(double contrast, double gain, double noise, double* on_plane, const cv::Mat* mask = nullptr) {
   const std::vector<DenseView> views = planeViews();
   std::vector<MatchingImage> images;
   for (size_t i = 0; i < views.size(); ++i) images.push_back(matchingImage(planePhoto(views[i], contrast, gain, noise, 7 + i), 0.7f, i == 0 ? 2 : 0));
@@ -408,6 +408,7 @@ PatchMatchResult planePatchMatch(double contrast, double gain, double noise, dou
   prob.depth_min = 1.5;
   prob.depth_max = 3.0;
   prob.want_verdicts = true;
+  prob.mask = mask;
   PatchMatchResult r = runPatchMatch(prob, PatchMatchOptions(), Progress());
   size_t good = 0;
   for (int y = 0; y < views[0].height; ++y)
@@ -421,6 +422,26 @@ PatchMatchResult planePatchMatch(double contrast, double gain, double noise, dou
 }
 
 }  // namespace
+
+// Pixels a mask leaves out get no depth and are said to be outside; the others match as before.
+TEST(PatchMatch, MaskedPixelsAreLeftOut) {
+  double whole = 0, half = 0;
+  const PatchMatchResult w = planePatchMatch(0.8, 1.0, 0.0, &whole);
+  cv::Mat mask(w.depth.height, w.depth.width, CV_8U, cv::Scalar(255));
+  mask(cv::Rect(w.depth.width / 2, 0, w.depth.width - w.depth.width / 2, w.depth.height)) = 0;
+  const PatchMatchResult h = planePatchMatch(0.8, 1.0, 0.0, &half, &mask);
+  size_t masked_with_depth = 0;
+  for (int y = 0; y < h.depth.height; ++y)
+    for (int x = w.depth.width / 2; x < h.depth.width; ++x) masked_with_depth += h.depth.at(x, y) > 0;
+  std::cout << "[ MEASURED ] plane on the plane: whole " << whole << ", left half kept " << half << "\n";
+  EXPECT_EQ(masked_with_depth, 0u);
+  EXPECT_EQ(h.verdicts.outside, static_cast<size_t>(cv::countNonZero(mask == 0)));
+  EXPECT_GT(half, 0.45 * whole);
+  EXPECT_EQ(w.verdicts.outside, 0u);
+  const cv::Mat wrong(10, 10, CV_8U, cv::Scalar(255));
+  double ignored = 0;
+  EXPECT_THROW(planePatchMatch(0.8, 1.0, 0.0, &ignored, &wrong), Error);
+}
 
 // A dark photo matches as its bright self: the matching image is the photo stretched to its own
 // range, whatever the exposure; one grey level of the photo is said in its units.
@@ -470,7 +491,7 @@ TEST(PatchMatch, DarkPhotosMatchAsBrightOnesAndEmptyPixelsSayWhy) {
   EXPECT_GT(bright, 0.8);
   EXPECT_GT(dark, 0.95 * bright);
   EXPECT_EQ(b.verdicts.pixels, b.verdicts.matched + b.verdicts.flat + b.verdicts.dark + b.verdicts.noisy + b.verdicts.unmatched +
-                                   b.verdicts.border);
+                                   b.verdicts.border + b.verdicts.outside);
   EXPECT_EQ(b.verdict_mask.rows, 150);
   EXPECT_EQ(static_cast<size_t>(cv::countNonZero(b.verdict_mask == 0)), b.verdicts.matched);
   // A faint texture under heavy grain: skipped as too noisy, not matched by chance.

@@ -170,7 +170,7 @@ bool ImageBrowser::showVerdicts(const ProjectImage& im, const std::filesystem::p
     caption_->setText(tr("%1: nothing to say yet (run the dense stage; PMVS and older projects make no such picture)").arg(name));
     return false;
   }
-  double shares[6];
+  double shares[kVerdictKinds];
   cv::Mat picture;
   try {
     picture = verdictPicture(readImage(file, ImageMode::Grey), shares);
@@ -182,8 +182,8 @@ bool ImageBrowser::showVerdicts(const ProjectImage& im, const std::filesystem::p
   view_->setPixmap(QPixmap::fromImage(toQImage(picture)).scaled(view_->size(), Qt::KeepAspectRatio, Qt::SmoothTransformation));
   const auto pct = [&](int k) { return QString::number(100 * shares[k], 'f', 0); };
   caption_->setText(tr("%1: matched %2 % (green); flat %3 % (grey), too dark %4 % (blue), too noisy %5 % (orange), "
-                       "no other photo agreed %6 % (red)")
-                        .arg(name, pct(0), pct(1), pct(2), pct(3), pct(4)));
+                       "no other photo agreed %6 % (red), outside the region or mask %7 % (purple)")
+                        .arg(name, pct(0), pct(1), pct(2), pct(3), pct(4), pct(6)));
   return true;
 }
 

@@ -128,7 +128,7 @@ class MeshStage : public Stage {
             {"holes", t.boundary_loops},
             {"watertight", t.watertight()},
             {"normals", pr.normals_oriented_by},
-            {"cell_size", pr.cell_size},
+            {"cell_size", pr.cell_size},     {"point_spacing", pr.point_spacing},
             {"trimmed_faces", pr.trimmed_faces},
             {"removed_small_components", cr.small_components},
             {"repaired", cr.degenerate_faces + cr.duplicate_faces + cr.non_manifold_edge_faces + cr.split_vertices}};

@@ -1,0 +1,68 @@
+#include "mvs/view_mask.h"
+
+#include <algorithm>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
+
+namespace parallax {
+
+namespace {
+
+std::vector<Eigen::Vector3d> boxCorners(const OrientedBox& box) {
+  std::vector<Eigen::Vector3d> corners;
+  for (int k = 0; k < 8; ++k) {
+    const Eigen::Vector3d q(k & 1 ? 0.5 : -0.5, k & 2 ? 0.5 : -0.5, k & 4 ? 0.5 : -0.5);
+    corners.push_back(box.centre + box.axes.transpose() * q.cwiseProduct(box.size));
+  }
+  return corners;
+}
+
+// Depth along the view's axis (linear in the point, so a box's extremes are at its corners).
+double depthOf(const DenseView& view, const Eigen::Vector3d& x) { return view.R.row(2).dot(x) + view.t.z(); }
+
+}  // namespace
+
+cv::Mat boxSilhouette(const DenseView& view, const OrientedBox& box, int margin_px) {
+  std::vector<cv::Point> hull_in;
+  for (const Eigen::Vector3d& c : boxCorners(box)) {
+    Eigen::Vector2d px;
+    double d;
+    // A corner behind the camera (or nearly) projects nowhere useful: the box may fill the view.
+    if (!view.project(c, &px, &d) || d <= 1e-6 * box.size.norm()) return cv::Mat();
+    const double limit = 1e6;  // keeps the integer pixels finite for corners near the image plane
+    hull_in.emplace_back(static_cast<int>(std::clamp(px.x(), -limit, limit)), static_cast<int>(std::clamp(px.y(), -limit, limit)));
+  }
+  std::vector<cv::Point> hull;
+  cv::convexHull(hull_in, hull);
+  cv::Mat mask(view.height, view.width, CV_8U, cv::Scalar(0));
+  cv::fillConvexPoly(mask, hull, cv::Scalar(255));
+  if (margin_px > 0)
+    cv::dilate(mask, mask, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * margin_px + 1, 2 * margin_px + 1)));
+  return mask;
+}
+
+bool clipDepthRangeToBox(const DenseView& view, const OrientedBox& box, double* depth_min, double* depth_max) {
+  double lo = 1e300, hi = -1e300;
+  for (const Eigen::Vector3d& c : boxCorners(box)) {
+    const double d = depthOf(view, c);
+    lo = std::min(lo, d);
+    hi = std::max(hi, d);
+  }
+  if (hi <= 0) return false;  // wholly behind the camera
+  const double pad = 0.02 * (hi - lo);
+  const double new_min = lo > 0 ? std::max(*depth_min, lo - pad) : *depth_min;
+  const double new_max = std::min(*depth_max, hi + pad);
+  if (!(new_max > new_min)) return false;
+  *depth_min = new_min;
+  *depth_max = new_max;
+  const cv::Mat silhouette = boxSilhouette(view, box, 0);
+  return silhouette.empty() || cv::countNonZero(silhouette) > 0;
+}
+
+double keptShare(const cv::Mat& mask) {
+  if (mask.empty()) return 1.0;
+  return static_cast<double>(cv::countNonZero(mask)) / std::max<size_t>(1, mask.total());
+}
+
+}  // namespace parallax

@@ -1,0 +1,23 @@
+#pragma once
+// Which pixels of a view may get a dense point: those whose ray can meet the region of interest
+// (the box's projection), narrowed by the photo's own mask where the user gave one. Pixels left
+// out are never matched, so the work goes to the object and not to the room around it.
+#include <opencv2/core.hpp>
+
+#include "mvs/dense_view.h"
+#include "scene/oriented_box.h"
+
+namespace parallax {
+
+// The box's silhouette in the view (CV_8U, 255 inside, grown by `margin_px`); an empty Mat where
+// the box reaches behind the camera (every pixel may see it).
+cv::Mat boxSilhouette(const DenseView& view, const OrientedBox& box, int margin_px);
+
+// Narrows [depth_min, depth_max] to the depths the box spans in the view (a little wider, for the
+// rounding of its corners). False when the box lies wholly outside the range or the photo.
+bool clipDepthRangeToBox(const DenseView& view, const OrientedBox& box, double* depth_min, double* depth_max);
+
+// The share of the view's pixels a mask keeps (1 for an empty mask).
+double keptShare(const cv::Mat& mask);
+
+}  // namespace parallax
