@@ -7,6 +7,7 @@
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "base/error.h"
 #include "base/option_check.h"
 
 namespace parallax {
@@ -90,10 +91,28 @@ void detect(const cv::Mat& work, const FeatureOptions& opt, double contrast, std
   }
 }
 
+// Drops the detections (at the detection scale) whose full-resolution pixel the mask leaves out.
+void dropMasked(const cv::Mat& mask, double scale, std::vector<cv::KeyPoint>* kps, cv::Mat* desc) {
+  std::vector<cv::KeyPoint> kept;
+  cv::Mat kept_desc;
+  for (size_t i = 0; i < kps->size(); ++i) {
+    const cv::Point2f& p = (*kps)[i].pt;
+    const int x = std::clamp(static_cast<int>(std::lround((p.x + 0.5) * scale - 0.5)), 0, mask.cols - 1);
+    const int y = std::clamp(static_cast<int>(std::lround((p.y + 0.5) * scale - 0.5)), 0, mask.rows - 1);
+    if (!mask.at<uint8_t>(y, x)) continue;
+    kept.push_back((*kps)[i]);
+    kept_desc.push_back(desc->row(static_cast<int>(i)));
+  }
+  kps->swap(kept);
+  *desc = kept_desc;
+}
+
 }  // namespace
 
-ImageFeatures extractFeatures(const cv::Mat& image, const FeatureOptions& opt) {
+ImageFeatures extractFeatures(const cv::Mat& image, const FeatureOptions& opt, const cv::Mat* mask) {
   opt.check();
+  if (mask && (mask->cols != image.cols || mask->rows != image.rows || mask->type() != CV_8U))
+    throw Error("features", "the mask is not the photo's size");
   cv::Mat grey;
   if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
   else if (image.channels() == 4) cv::cvtColor(image, grey, cv::COLOR_BGRA2GRAY);
@@ -117,6 +136,7 @@ ImageFeatures extractFeatures(const cv::Mat& image, const FeatureOptions& opt) {
     if (static_cast<int>(kps.size()) >= std::min(opt.max_features, 8000) / 16) break;
     detect(work, opt, t, &kps, &desc);
   }
+  if (mask) dropMasked(*mask, scale, &kps, &desc);
   // Keep the strongest responses when a detector returned more than asked for.
   if (static_cast<int>(kps.size()) > opt.max_features && opt.max_features > 0) {
     std::vector<int> order(kps.size());

@@ -34,7 +34,8 @@ struct ImageFeatures {
   cv::Mat descriptors;              // N x 128, CV_8U
 };
 
-// Extracts features from a BGR or grey image. Thread-safe (creates its own detector).
-ImageFeatures extractFeatures(const cv::Mat& image, const FeatureOptions& options);
+// Extracts features from a BGR or grey image. Thread-safe (creates its own detector). With a mask
+// (CV_8U, the image's size), only features where it is non-zero are kept.
+ImageFeatures extractFeatures(const cv::Mat& image, const FeatureOptions& options, const cv::Mat* mask = nullptr);
 
 }  // namespace parallax

@@ -14,7 +14,7 @@ fs::path findPhotoMask(const fs::path& dir, const std::string& image_name) {
   if (fs::exists(colmap_style)) return colmap_style;
   fs::path stem_style = dir / image_name;
   stem_style.replace_extension(".png");
-  if (fs::exists(stem_style) && stem_style != dir / image_name) return stem_style;
+  if (fs::exists(stem_style)) return stem_style;
   return {};
 }
 

@@ -20,6 +20,7 @@
 #include "mvs/undistort.h"
 #include "mvs/view_mask.h"
 #include "io/image_codec.h"
+#include "io/photo_masks.h"
 #include "tasks/reuse_key.h"
 #include "tasks/task_record.h"
 
@@ -165,7 +166,7 @@ class DenseRun {
     progress_.report(0.05, "undistorted " + std::to_string(n_) + " images");
     loadWorkspace();
     chooseSources();
-    limitToRegion();
+    limitViews();
     writeStereoConfigs();
     return opt_.method == DenseMethod::Pmvs ? patchDenseCloud() : depthMapCloud();
   }
@@ -232,36 +233,61 @@ class DenseRun {
       if (problem_[i].empty() && sources_[i].empty()) problem_[i] = "none of its source views could be read";
   }
 
-  // The region of interest (dense.roi a box file): each view's depth range narrowed to the box's and
-  // its pixels to the box's silhouette (masks/NAME.png), so that no work goes to the room around
-  // the object; a view that does not see the box is left out.
-  void limitToRegion() {
+  // Which pixels each view may match (masks/NAME.png): those inside the region of interest's
+  // silhouette (dense.roi a box file; the view's depth range is narrowed to the box's too) and white
+  // in the photo's own mask, so that no work goes to the room around the object. A view that does
+  // not see the box is left out.
+  void limitViews() {
     mask_.assign(n_, std::string());
     mask_fp_.assign(n_, std::string());
-    if (opt_.roi == "off" || opt_.roi == "auto") return;
-    const OrientedBox box = OrientedBox::fromJson(readJsonFile(opt_.roi, "region of interest"), opt_.roi);
-    const std::string box_key = box.toJson().dump();
+    fs::remove_all(ws_.root / "masks");  // an earlier run's; the texture reads what is there
+    const bool boxed = opt_.roi != "off" && opt_.roi != "auto";
+    if (!boxed && opt_.photo_masks.empty()) return;
+    const OrientedBox box = boxed ? OrientedBox::fromJson(readJsonFile(opt_.roi, "region of interest"), opt_.roi) : OrientedBox();
     int seeing = 0, usable = 0;
     for (int i = 0; i < n_; ++i) {
       if (!problem_[i].empty()) continue;
       ++usable;
-      if (!clipDepthRangeToBox(views_[i], box, &plans_[i].depth_min, &plans_[i].depth_max)) {
-        problem_[i] = "it does not see the region of interest";
-        continue;
+      cv::Mat mask;
+      std::string made_of;
+      if (boxed) {
+        if (!clipDepthRangeToBox(views_[i], box, &plans_[i].depth_min, &plans_[i].depth_max)) {
+          problem_[i] = "it does not see the region of interest";
+          continue;
+        }
+        mask = boxSilhouette(views_[i], box, kSilhouetteMarginPx);
+        made_of = box.toJson().dump();
       }
       ++seeing;
-      const cv::Mat silhouette = boxSilhouette(views_[i], box, kSilhouetteMarginPx);
-      if (silhouette.empty()) continue;
+      const auto user = opt_.photo_masks.find(views_[i].name);
+      const cv::Mat photo_mask = user == opt_.photo_masks.end() ? cv::Mat() : undistortedPhotoMask(views_[i], user->second);
+      if (!photo_mask.empty()) {
+        mask = mask.empty() ? photo_mask : (mask & photo_mask);
+        made_of += "|" + user->second + ":" + fileStamp(user->second);
+      }
+      if (mask.empty()) continue;
       const fs::path file = ws_.root / "masks" / (views_[i].name + ".png");
       const fs::path tmp = file.parent_path() / ("." + file.filename().string() + ".tmp.png");
       ensureWritableDir(file.parent_path());
-      writeImage(tmp, silhouette);
+      writeImage(tmp, mask);
       commitAtomic(tmp, file);
       mask_[i] = fs::relative(file, ws_.root).generic_string();
-      mask_fp_[i] = box_key;
+      mask_fp_[i] = made_of;
     }
-    if (usable > 0 && seeing == 0)
+    if (boxed && usable > 0 && seeing == 0)
       throw Error(opt_.roi, "no photo sees this region of interest (a box set in the wrong place? dense.roi auto finds one)");
+  }
+
+  // The user's mask of a view's photo at the dense resolution; none (named in the log) where it
+  // cannot be used.
+  cv::Mat undistortedPhotoMask(const DenseView& view, const std::string& file) const {
+    const Camera& src = sparse_.cameras.at(sparse_.images.at(view.image_id).camera_id);
+    try {
+      return undistortMask(src, ctx_.model.cameras.at(view.image_id), readPhotoMask(file, src.width, src.height));
+    } catch (const Error& e) {
+      logWarn("dense: mask not used for ", view.name, ": ", e.what());
+      return cv::Mat();
+    }
   }
 
   // COLMAP's patch-match.cfg and fusion.cfg, so that its own tools read the workspace.

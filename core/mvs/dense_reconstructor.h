@@ -14,6 +14,7 @@
 // a set of per-view tasks, then the fusion, one task.
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -68,6 +69,9 @@ struct DenseOptions {
   // cloud is cropped to. "auto" is the dense stage's to resolve (it writes the box it estimates to
   // dense/roi.json and passes that); here it crops nothing.
   std::string roi = "off";
+  // The user's masks (io/photo_masks.h): image name -> mask file. A view matches only where its
+  // mask, undistorted with its photo, is white (and inside the region's silhouette).
+  std::map<std::string, std::string> photo_masks;
   DenseTaskRunner run_tasks;  // null: the depth maps (PMVS clusters) one after another, here
   // Throws Error naming the field when a value is one the methods cannot work with (the checks
   // of the nested options included).

@@ -24,7 +24,33 @@ Camera pinholeFor(const Camera& c, int max_size) {
   p.params = {c.focalX() * sx, c.focalY() * sy, (c.cx() + 0.5) * sx - 0.5, (c.cy() + 0.5) * sy - 0.5};
   return p;
 }
+// Where each pixel of the undistorted image comes from in the photo.
+void undistortionMaps(const Camera& src, const Camera& dst, cv::Mat* mx, cv::Mat* my) {
+  mx->create(dst.height, dst.width, CV_32F);
+  my->create(dst.height, dst.width, CV_32F);
+  for (int y = 0; y < dst.height; ++y)
+    for (int x = 0; x < dst.width; ++x) {
+      const Eigen::Vector2d n((x - dst.cx()) / dst.focalX(), (y - dst.cy()) / dst.focalY());
+      const Eigen::Vector2d p = src.project(n);
+      mx->at<float>(y, x) = static_cast<float>(p.x());
+      my->at<float>(y, x) = static_cast<float>(p.y());
+    }
+}
+
 }  // namespace
+
+cv::Mat undistortMask(const Camera& src, const Camera& dst, const cv::Mat& mask) {
+  cv::Mat mx, my, out, kept = mask;
+  undistortionMaps(src, dst, &mx, &my);
+  // Downscaled, a pixel covers several of the photo's: it is kept only where all of them are.
+  const double s = static_cast<double>(dst.width) / src.width;
+  if (s < 1) {
+    const int r = static_cast<int>(std::ceil(0.5 / s));
+    cv::erode(mask, kept, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * r + 1, 2 * r + 1)));
+  }
+  cv::remap(kept, out, mx, my, cv::INTER_NEAREST, cv::BORDER_CONSTANT, cv::Scalar(0));
+  return out;
+}
 
 Reconstruction undistortedModel(const Reconstruction& rec, int max_size) {
   Reconstruction out;
@@ -51,14 +77,8 @@ void undistortImage(const Camera& src, const Camera& dst, const fs::path& in, co
   if (img.cols != src.width || img.rows != src.height)
     throw Error(in.string(), "is " + std::to_string(img.cols) + "x" + std::to_string(img.rows) + ", its camera expects " +
                                  std::to_string(src.width) + "x" + std::to_string(src.height));
-  cv::Mat mx(dst.height, dst.width, CV_32F), my(dst.height, dst.width, CV_32F);
-  for (int y = 0; y < dst.height; ++y)
-    for (int x = 0; x < dst.width; ++x) {
-      const Eigen::Vector2d n((x - dst.cx()) / dst.focalX(), (y - dst.cy()) / dst.focalY());
-      const Eigen::Vector2d p = src.project(n);
-      mx.at<float>(y, x) = static_cast<float>(p.x());
-      my.at<float>(y, x) = static_cast<float>(p.y());
-    }
+  cv::Mat mx, my;
+  undistortionMaps(src, dst, &mx, &my);
   cv::Mat luminance;
   img.convertTo(luminance, CV_32F);
   cv::cvtColor(luminance, luminance, cv::COLOR_BGR2GRAY);

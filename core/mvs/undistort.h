@@ -21,6 +21,10 @@ Reconstruction undistortedModel(const Reconstruction& rec, int max_image_size);
 void undistortImage(const Camera& src, const Camera& dst, const std::filesystem::path& in, const std::filesystem::path& out,
                     const std::filesystem::path& luminance_out);
 
+// A mask of the photo of camera `src` (CV_8U, its size) for camera `dst`, by nearest neighbour:
+// the undistorted photo's pixels keep the mask's value where they came from (0 outside the photo).
+cv::Mat undistortMask(const Camera& src, const Camera& dst, const cv::Mat& mask);
+
 // Where the dense workspace keeps a view's luminance for matching.
 std::filesystem::path luminancePath(const std::filesystem::path& workspace, const std::string& view);
 // The luminance written by undistortImage (CV_32F, grey levels); throws Error naming the file.

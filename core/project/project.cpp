@@ -44,6 +44,7 @@ nlohmann::json Project::toJson() const {
                       {"height", im.height}, {"focal_px", im.focal_px}, {"focal_source", im.focal_source},
                       {"camera", im.camera_model_name}};
     if (!im.problem.empty()) ji["problem"] = im.problem;
+    if (!im.mask.empty()) ji["mask"] = im.mask;
     j["images"].push_back(ji);
   }
   j["stages"] = nlohmann::json::object();
@@ -103,6 +104,7 @@ Project Project::open(const fs::path& dir) {
       im.focal_source = ji.value("focal_source", "");
       im.camera_model_name = ji.value("camera", "");
       im.problem = ji.value("problem", "");
+      im.mask = ji.value("mask", "");
       p.images.push_back(im);
     }
     const nlohmann::json no_stages = nlohmann::json::object();

@@ -21,6 +21,7 @@ struct ProjectImage {
   std::string focal_source;
   std::string camera_model_name;  // EXIF make + model
   std::string problem;    // why the image is unusable (empty when fine)
+  std::string mask;       // the user's mask of the photo (io/photo_masks.h), absolute; empty: none
   bool usable() const { return problem.empty(); }
 };
 

@@ -53,7 +53,9 @@ int packRects(std::vector<Rect>& rects, int side) {
 
 }  // namespace
 
-FacesSeen facesSeenBy(const TriangleMesh& m, const DenseView& view, double min_cos) {
+FacesSeen facesSeenBy(const TriangleMesh& m, const DenseView& view, double min_cos, const cv::Mat* mask) {
+  if (mask && (mask->cols != view.width || mask->rows != view.height || mask->type() != CV_8U))
+    throw Error("view " + view.name, "its mask is not the view's size");
   FacesSeen seen;
   const int F = static_cast<int>(m.faces.size());
   const FaceBuffer fb = rasterizeFaces(m, view);
@@ -77,6 +79,7 @@ FacesSeen facesSeenBy(const TriangleMesh& m, const DenseView& view, double min_c
     const int x = std::clamp(int(std::lround(pc.x())), 0, view.width - 1), y = std::clamp(int(std::lround(pc.y())), 0, view.height - 1);
     const size_t i = size_t(y) * view.width + x;
     if (fb.face[i] != f && !(fb.depth[i] >= zc * 0.99)) continue;
+    if (mask && !mask->at<uint8_t>(y, x)) continue;
     const double area = 0.5 * std::abs((p[1] - p[0]).x() * (p[2] - p[0]).y() - (p[1] - p[0]).y() * (p[2] - p[0]).x());
     seen.emplace_back(f, float(area));
   }

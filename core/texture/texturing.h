@@ -47,7 +47,8 @@ struct TextureInput {
 // edge-on: cosine at least min_cos) and each face's area in its pixels (resolution, distance and
 // viewing angle in one number). Needs the camera only, not the photo: a task of its own.
 using FacesSeen = std::vector<std::pair<int, float>>;
-FacesSeen facesSeenBy(const TriangleMesh& mesh, const DenseView& view, double min_cos);
+// With a mask (CV_8U, the view's size), a face whose centre falls where it is 0 is not seen.
+FacesSeen facesSeenBy(const TriangleMesh& mesh, const DenseView& view, double min_cos, const cv::Mat* mask = nullptr);
 
 // Everything but the pixels: a photo per face, the charts, their places on the pages, the colour
 // offsets along seams. Fills mesh.uvs, face_page, pages (names texture_0.png ...) and vertex colours;

@@ -196,15 +196,9 @@ TEST_F(SampleDense, FromOwnSparseModelAndReadByColmapFusion) {
   EXPECT_GT(cloud.size(), 30000u);
   // The SfM frame is not the true one: align it by the cameras before measuring.
   const Reconstruction ours = readColmapText(p.sparseDir()), truth = readColmapText(scene() / "gt");
-  std::vector<Eigen::Vector3d> src, dst;
-  for (const auto& [id, img] : ours.images)
-    for (const auto& [tid, timg] : truth.images)
-      if (img.registered && img.name == timg.name) {
-        src.push_back(img.center());
-        dst.push_back(timg.center());
-      }
-  ASSERT_EQ(src.size(), 12u);
-  const Similarity sim = estimateSimilarity(src, dst);
+  size_t matched = 0;
+  const Similarity sim = similarityToTruth(ours, truth, &matched);
+  ASSERT_EQ(matched, 12u);
   auto medianError = [&](const PointCloud& c) {
     std::vector<double> d(c.size());
     for (size_t i = 0; i < c.size(); ++i) d[i] = sampleSurfaceDistance(sim.apply(c.xyz[i].cast<double>()));
@@ -390,12 +384,7 @@ TEST(SampleDenseRegion, AutomaticRegionKeepsTheObjectsAndLeavesTheClutterOut) {
   const OrientedBox box = OrientedBox::fromJson(readJsonFile(p.denseDir() / "roi.json", "roi"), "roi.json");
 
   const Reconstruction ours = readColmapText(p.sparseDir()), truth = readColmapText(dir / "scene" / "gt");
-  std::map<std::string, Eigen::Vector3d> true_centres;
-  for (const auto& [id, img] : truth.images) true_centres[img.name] = img.center();
-  std::vector<Eigen::Vector3d> src, dst;
-  for (const auto& [id, img] : ours.images)
-    if (img.registered) src.push_back(img.center()), dst.push_back(true_centres.at(img.name));
-  const Similarity sim = estimateSimilarity(src, dst);
+  const Similarity sim = similarityToTruth(ours, truth);
   const auto toOurs = [&](const Eigen::Vector3d& t) { return Eigen::Vector3d(sim.R.transpose() * (t - sim.t) / sim.s); };
   // The true objects (boxes, spheres) and the clutter, from the renderer's description.
   const nlohmann::json scene = readJsonFile(dir / "scene" / "gt" / "scene.json", "scene");
@@ -504,4 +493,100 @@ TEST(SampleDenseRegion, AutomaticRegionKeepsTheObjectsAndLeavesTheClutterOut) {
   EXPECT_NE(refused((dir / "no_such_box.json").string()).find("no_such_box.json"), std::string::npos);
   EXPECT_NE(refused(flat.string()).find("positive"), std::string::npos) << refused(flat.string());
   EXPECT_EQ(readCloudPly(p.denseDir() / "fused.ply").size(), kept.size());
+}
+
+namespace {
+
+// Masks for the sample's photos that black out every ray meeting a sphere (from the true cameras),
+// named photo.png.png (COLMAP's way) for the even views and photo.png for the odd ones.
+void writeSphereMasks(const fs::path& scene, const Eigen::Vector3d& centre, double radius, const fs::path& out) {
+  fs::create_directories(out);
+  const Reconstruction truth = readColmapText(scene / "gt");
+  int k = 0;
+  for (const auto& [id, img] : truth.images) {
+    const Camera& cam = truth.cameras.at(img.camera_id);
+    cv::Mat mask(cam.height, cam.width, CV_8U, cv::Scalar(255));
+    const Eigen::Vector3d c = img.center();
+    const Eigen::Matrix3d Rt = img.R().transpose();
+    for (int y = 0; y < cam.height; ++y)
+      for (int x = 0; x < cam.width; ++x) {
+        const Eigen::Vector2d n = cam.unproject(Eigen::Vector2d(x, y));
+        const Eigen::Vector3d d = (Rt * Eigen::Vector3d(n.x(), n.y(), 1.0)).normalized();
+        const Eigen::Vector3d oc = c - centre;
+        const double b = oc.dot(d), disc = b * b - (oc.squaredNorm() - radius * radius);
+        if (disc >= 0 && -b + std::sqrt(disc) > 0) mask.at<uint8_t>(y, x) = 0;
+      }
+    const std::string name = k++ % 2 == 0 ? img.name + ".png" : fs::path(img.name).replace_extension(".png").string();
+    cv::imwrite((out / name).string(), mask);
+  }
+}
+
+}  // namespace
+
+// Issue 35: masks that cut one object (the small sphere) out of every photo: the dense cloud and
+// the mesh have nothing on it, while the other sphere, unmasked, is there as before. Masks that
+// cannot be used are named and their photos used whole.
+TEST(SampleMasks, AMaskedObjectIsLeftOut) {
+  TempDir dir("masks");
+  SampleOptions opt;
+  opt.views = 12;
+  writeSyntheticSample(dir / "scene", opt, Progress());
+  const nlohmann::json scene = readJsonFile(dir / "scene" / "gt" / "scene.json", "scene");
+  const auto vec = [](const nlohmann::json& j) { return Eigen::Vector3d(j[0].get<double>(), j[1].get<double>(), j[2].get<double>()); };
+  const Eigen::Vector3d masked_centre = vec(scene["spheres"][1]["centre"]), kept_centre = vec(scene["spheres"][0]["centre"]);
+  const double masked_r = scene["spheres"][1]["radius"].get<double>(), kept_r = scene["spheres"][0]["radius"].get<double>();
+  writeSphereMasks(dir / "scene", masked_centre, masked_r, dir / "masks");
+  Project p = runAll(dir / "scene" / "images", dir / "p", {{"import", {{"masks", (dir / "masks").string()}}}, {"dense", {{"max_image_size", 400}}}},
+                     "balanced", "mesh");
+  EXPECT_EQ(p.stage("import").summary["masks"]["found"].get<int>(), 12);
+  const Similarity sim = similarityToTruth(readColmapText(p.sparseDir()), readColmapText(dir / "scene" / "gt"));
+  // On a sphere's surface (within 0.02, about 13 times the sample's median dense error from its own
+  // SfM) and off the ground (where the sphere stands, the ground meets it).
+  const auto onSphere = [&](const std::vector<Eigen::Vector3f>& xyz, const Eigen::Vector3d& c, double r) {
+    size_t n = 0;
+    for (const auto& x : xyz) {
+      const Eigen::Vector3d t = sim.apply(x.cast<double>());
+      n += std::abs((t - c).norm() - r) < 0.02 && t.z() > 0.08;
+    }
+    return n;
+  };
+  const PointCloud cloud = readCloudPly(p.denseDir() / "fused.ply");
+  const TriangleMesh mesh = readMeshPly(p.meshDir() / "mesh.ply");
+  std::vector<Eigen::Vector3f> sparse;
+  for (const auto& [id, pt] : readColmapText(p.sparseDir()).points) sparse.push_back(pt.xyz.cast<float>());
+  const size_t sparse_masked = onSphere(sparse, masked_centre, masked_r), sparse_kept = onSphere(sparse, kept_centre, kept_r);
+  std::cout << "[ MEASURED ] sparse points on the masked sphere " << sparse_masked << ", on the other " << sparse_kept << "\n";
+  EXPECT_EQ(sparse_masked, 0u);  // its features were dropped
+  EXPECT_GT(sparse_kept, 50u);
+  const size_t cloud_masked = onSphere(cloud.xyz, masked_centre, masked_r), cloud_kept = onSphere(cloud.xyz, kept_centre, kept_r);
+  const size_t mesh_masked = onSphere(mesh.vertices, masked_centre, masked_r), mesh_kept = onSphere(mesh.vertices, kept_centre, kept_r);
+  std::cout << "[ MEASURED ] masked sphere: " << cloud_masked << " dense points, " << mesh_masked << " mesh vertices; the other sphere "
+            << cloud_kept << " and " << mesh_kept << "; " << p.stage("dense").summary["pixels"]["total"].dump() << "\n";
+  EXPECT_EQ(cloud_masked, 0u);
+  EXPECT_EQ(mesh_masked, 0u);
+  EXPECT_GT(cloud_kept, 1000u);
+  EXPECT_GT(mesh_kept, 1000u);
+  // A mask folder with a mask missing, one of the wrong size and one in shades of grey: named,
+  // the photos used whole (the grey one split at the middle).
+  const fs::path bad = dir / "bad_masks";
+  fs::copy(dir / "masks", bad);
+  fs::remove(bad / "view_000.png.png");
+  cv::imwrite((bad / "view_002.png.png").string(), cv::Mat(10, 10, CV_8U, cv::Scalar(255)));
+  cv::Mat grey(opt.height, opt.width, CV_8U, cv::Scalar(128));
+  cv::imwrite((bad / "view_004.png.png").string(), grey);
+  std::string out;
+  const fs::path other = dir / "other";
+  EXPECT_EQ(runCommand(cliPath() + " run --project " + other.string() + " --images " + (dir / "scene" / "images").string() +
+                           " --until import --import.masks " + bad.string(), &out), 0) << out;
+  EXPECT_NE(out.find("view_002.png.png"), std::string::npos) << out;
+  EXPECT_NE(out.find("the photo's size"), std::string::npos) << out;
+  EXPECT_NE(out.find("grey"), std::string::npos) << out;
+  EXPECT_NE(out.find("view_000.png"), std::string::npos) << out;
+  Project reopened = Project::open(other);
+  EXPECT_EQ(reopened.stage("import").summary["masks"]["found"].get<int>(), 10);
+  // A folder that is not there stops the import with its name, the project as it was.
+  EXPECT_EQ(runCommand(cliPath() + " run --project " + other.string() + " --until import --import.masks " + (dir / "nowhere").string(), &out), 1);
+  EXPECT_NE(out.find("nowhere"), std::string::npos) << out;
+  Project after = Project::open(other);
+  EXPECT_EQ(after.stage("import").summary["masks"]["found"].get<int>(), 10);
 }

@@ -65,12 +65,7 @@ TEST_F(SampleSfm, UpIsFoundFromTheCamerasAndTheFloor) {
   runAll(dir_->path() / "scene" / "images", proj);
   const Reconstruction rec = readColmapText(proj / "sparse");
   const Reconstruction truth = readColmapText(dir_->path() / "scene" / "gt");
-  std::map<std::string, Eigen::Vector3d> true_centres;
-  for (const auto& [id, img] : truth.images) true_centres[img.name] = img.center();
-  std::vector<Eigen::Vector3d> src, dst;
-  for (const auto& [id, img] : rec.images)
-    if (img.registered) src.push_back(img.center()), dst.push_back(true_centres.at(img.name));
-  const Similarity sim = estimateSimilarity(src, dst);
+  const Similarity sim = similarityToTruth(rec, truth);
   const Eigen::Matrix3d turn = Eigen::AngleAxisd(2.1, Eigen::Vector3d(0.3, -0.8, 0.5).normalized()).toRotationMatrix();
   const Eigen::Vector3d true_up = turn * sim.R.transpose() * Eigen::Vector3d::UnitZ();
   std::vector<Eigen::Matrix3d> cams;

@@ -23,6 +23,7 @@
 
 #include <algorithm>
 #include <array>
+#include <map>
 #include <cstdio>
 #include <cstdlib>
 #include <random>
@@ -55,6 +56,18 @@ TempDir::TempDir(const std::string& tag) {
 TempDir::~TempDir() {
   std::error_code ec;
   if (!std::getenv("PARALLAX_KEEP_TEST_DIRS")) fs::remove_all(path_, ec);
+}
+
+Similarity similarityToTruth(const Reconstruction& ours, const Reconstruction& truth, size_t* matched) {
+  std::map<std::string, Eigen::Vector3d> true_centres;
+  for (const auto& [id, img] : truth.images) true_centres[img.name] = img.center();
+  std::vector<Eigen::Vector3d> src, dst;
+  for (const auto& [id, img] : ours.images) {
+    const auto t = true_centres.find(img.name);
+    if (img.registered && t != true_centres.end()) src.push_back(img.center()), dst.push_back(t->second);
+  }
+  if (matched) *matched = src.size();
+  return estimateSimilarity(src, dst);
 }
 
 Project runAll(const fs::path& images_dir, const fs::path& project_dir, const nlohmann::json& overrides,

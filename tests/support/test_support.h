@@ -6,8 +6,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "geometry/pose_estimation.h"
 #include "mesh/triangle_mesh.h"
 #include "pipeline/pipeline.h"
+#include "scene/reconstruction.h"
 
 namespace parallax::test {
 
@@ -31,6 +33,10 @@ class TempDir {
  private:
   fs::path path_;
 };
+
+// The similarity that takes a model's frame to the truth's, from the registered cameras' centres
+// (matched by photo name); *matched gets how many took part.
+Similarity similarityToTruth(const Reconstruction& ours, const Reconstruction& truth, size_t* matched = nullptr);
 
 // Runs the stages up to last_stage (sparse by default) on images_dir into project_dir with the given
 // overrides ({"stage": {...}}).

@@ -176,6 +176,8 @@ class DenseStage : public Stage {
     const Reconstruction sparse = readColmapText(project.sparseDir());
     nlohmann::json region;
     o.roi = regionFile(project, sparse, o.roi, &region);
+    for (const ProjectImage& im : project.images)
+      if (!im.mask.empty()) o.photo_masks[im.name] = im.mask;
     nlohmann::json params = given;  // the tasks read the box from its file, wherever they run
     params["roi"] = o.roi;
     // The depth maps (PMVS clusters) as tasks on the project's executor: this computer, or a

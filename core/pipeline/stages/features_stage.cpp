@@ -12,6 +12,7 @@
 #include "io/database.h"
 #include "io/image_metadata.h"
 #include "io/photo_handoff.h"
+#include "io/photo_masks.h"
 #include "pipeline/param_binding.h"
 #include "pipeline/stage.h"
 #include "tasks/task_record.h"
@@ -55,6 +56,16 @@ class FeaturesStage : public Stage {
   bool writesDatabase() const override { return true; }
   const StageSchema& schema() const override { return bound().schema(); }
 
+  // The photo's mask, or none (named in the log) where it cannot be used.
+  static cv::Mat photoMask(const std::string& path, const cv::Mat& photo) {
+    try {
+      return readPhotoMask(path, photo.cols, photo.rows);
+    } catch (const Error& e) {
+      logWarn("features: mask not used: ", e.what());
+      return cv::Mat();
+    }
+  }
+
   // Task i: the features of its block of photos, into a database file of its own.
   void runTask(const Project& project, const TaskPlan& plan, size_t index, const Progress& progress) const override {
     const nlohmann::json& d = plan.data;
@@ -77,7 +88,8 @@ class FeaturesStage : public Stage {
           tdb.writeKeypointColours(id, {});
           continue;
         }
-        const ImageFeatures f = extractFeatures(img, opt);
+        const cv::Mat mask = images[k].size() > 3 ? photoMask(images[k].at(3).get<std::string>(), img) : cv::Mat();
+        const ImageFeatures f = extractFeatures(img, opt, mask.empty() ? nullptr : &mask);
         tdb.writeKeypoints(id, f.keypoints);
         tdb.writeDescriptors(id, f.descriptors);
         tdb.writeKeypointColours(id, keypointColours(img, f.keypoints));
@@ -97,7 +109,11 @@ class FeaturesStage : public Stage {
     // The plan names what the tasks read, so a task kept from an earlier run is reused only when
     // its photos and the import are still the same.
     plan.data = {{"params", params}, {"per_task", per}, {"import", project.stage("import").stamp}, {"images", nlohmann::json::array()}};
-    for (const auto* im : todo) plan.data["images"].push_back({im->name, im->image_id, fileStamp(project.imageDir() / im->name)});
+    for (const auto* im : todo) {
+      nlohmann::json row = {im->name, im->image_id, fileStamp(project.imageDir() / im->name)};
+      if (!im->mask.empty()) row.push_back(im->mask), row.push_back(fileStamp(im->mask));
+      plan.data["images"].push_back(row);
+    }
     const auto output = [&](size_t i) { return taskOutput(project, "features", i, ".db"); };
     runTasks(project, plan, [&](size_t i, const Progress& p) { runTask(project, plan, i, p); }, output, progress.sub(0, 0.95));
 

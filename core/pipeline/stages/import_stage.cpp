@@ -13,6 +13,7 @@
 #include "io/database.h"
 #include "io/image_metadata.h"
 #include "io/photo_handoff.h"
+#include "io/photo_masks.h"
 #include "pipeline/param_binding.h"
 #include "pipeline/stage.h"
 #include "tasks/task_record.h"
@@ -75,6 +76,7 @@ struct ImportParams {
   // of the photo's long side, or as the focal length that gives the same view on a 36 mm wide frame.
   double focal_px = 0;
   double focal_35mm = 0;
+  std::string masks;  // a folder of per-photo masks (io/photo_masks.h); empty: none
 };
 
 const BoundSchema<ImportParams>& bound() {
@@ -101,6 +103,10 @@ const BoundSchema<ImportParams>& bound() {
           "the same as a 35 mm equivalent focal length (50 for a normal lens, 200 for a telephoto): the lens that "
           "would see as much on a 36 mm wide frame. 0: not known")
         .more().range(0.0, 5000.0).units("mm").addedLater();
+    b.add(&P::masks, "masks", "Folder of photo masks",
+          "a folder with a black-and-white PNG per photo (photo.jpg.png or photo.png, the photo's size): white where the "
+          "photo shows what to reconstruct, black where it does not (a turntable, a hand, the background); empty: none")
+        .more().addedLater();
     b.then([](P& o) {
       if (o.focal_px > 0 && o.focal_35mm > 0)
         throw Error("import", "give the focal length of photos without EXIF once: focal_px or focal_35mm, not both");
@@ -137,6 +143,42 @@ std::map<std::string, std::vector<size_t>> groupIntoCameras(std::vector<ProjectI
   return groups;
 }
 
+// The user's masks (import.masks), one per photo where the folder has one; a mask that cannot be
+// used (unreadable, not the photo's size) is named and left out, its photo used whole, as is a photo
+// without one. Returns what was found, for the summary (null without a folder).
+nlohmann::json attachMasks(std::vector<ProjectImage>& images, const std::string& folder) {
+  if (folder.empty()) return nullptr;
+  const fs::path dir = fs::absolute(folder);
+  if (!fs::is_directory(dir)) throw Error(folder, "the folder of masks (import.masks) does not exist");
+  size_t found = 0;
+  nlohmann::json without = nlohmann::json::array(), refused = nlohmann::json::array();
+  for (ProjectImage& im : images) {
+    if (!im.usable()) continue;
+    const fs::path file = findPhotoMask(dir, im.name);
+    if (file.empty()) {
+      without.push_back(im.name);
+      continue;
+    }
+    try {
+      std::string warning;
+      readPhotoMask(file, im.width, im.height, &warning);
+      if (!warning.empty()) logWarn("import: mask ", warning);
+      im.mask = file.string();
+      ++found;
+    } catch (const Error& e) {
+      logWarn("import: mask not used, its photo is used whole: ", e.what());
+      refused.push_back(e.what());
+    }
+  }
+  if (found == 0)
+    throw Error(dir.string(), "holds no mask that fits a photo (each named like photo.jpg.png or photo.png, the photo's size)");
+  if (!without.empty())
+    logWarn("import: ", without.size(), " photo(s) have no mask in ", dir.string(), " and are used whole (the first: ",
+            without[0].get<std::string>(), ")");
+  logInfo("import: ", found, " photo mask(s) from ", dir.string());
+  return {{"folder", dir.string()}, {"found", found}, {"photos_without", without}, {"refused", refused}};
+}
+
 class ImportStage : public Stage {
  public:
   bool writesDatabase() const override { return true; }
@@ -150,6 +192,12 @@ class ImportStage : public Stage {
     for (const fs::path& f : listPhotos(project, params.value("camera_mode", std::string()), /*quiet=*/true)) {
       rows.push_back(f.lexically_relative(project.imageDir()).generic_string() + ":" + fileStamp(f));
     }
+    // The masks' folder listing, with sizes and times: a mask added or redrawn re-runs import.
+    const std::string masks = params.value("masks", std::string());
+    std::error_code ec;
+    if (!masks.empty() && fs::is_directory(masks, ec))
+      for (const auto& e : fs::directory_iterator(masks, ec))
+        if (e.is_regular_file(ec)) rows.push_back("mask:" + e.path().filename().string() + ":" + fileStamp(e.path()));
     std::sort(rows.begin(), rows.end());
     for (const auto& r : rows) listing += "|" + r;
     return hexHash(fnv1a(listing));
@@ -194,6 +242,7 @@ class ImportStage : public Stage {
     if (usable < 2)
       throw Error(dir.string(), "has " + std::to_string(usable) + " usable image(s); at least 2 are needed");
 
+    const nlohmann::json masks = attachMasks(images, options.masks);
     const std::string& camera_mode = options.camera_mode;
     const bool per_image = camera_mode == "per-image";
     const double factor = options.default_focal_factor;
@@ -253,6 +302,7 @@ class ImportStage : public Stage {
     project.images = images;
     nlohmann::json summary{{"images", images.size()}, {"usable", usable}, {"cameras", groups.size()},
                            {"cameras_without_focal", warned_focal}};
+    if (!masks.is_null()) summary["masks"] = masks;
     for (const auto& im : images)
       if (!im.usable()) summary["skipped"].push_back(im.problem);
     logInfo("import: ", usable, " of ", images.size(), " images usable, ", groups.size(), " camera(s)");

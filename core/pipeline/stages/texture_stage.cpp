@@ -214,7 +214,10 @@ class TextureStage : public Stage {
     std::vector<FacesSeen> seen;
     for (size_t v = first; v < last; ++v) {
       progress.check();
-      seen.push_back(facesSeenBy(mesh, views[v], min_cos));
+      // The dense stage's mask of the view (the photo's own, the region's silhouette), if it made one.
+      const std::filesystem::path mask_file = project.denseDir() / "masks" / (views[v].name + ".png");
+      const cv::Mat mask = std::filesystem::exists(mask_file) ? readImage(mask_file, ImageMode::Grey) : cv::Mat();
+      seen.push_back(facesSeenBy(mesh, views[v], min_cos, mask.empty() ? nullptr : &mask));
     }
     writeFileAtomic(taskOutput(project, kVisibilityPlan, index, ".bin"), [&](std::ostream& os) {
       for (const auto& s : seen) {
