@@ -4,7 +4,7 @@
 # OSMesa (see render_main.cpp); the GUI executable must not, because it renders through GLX.
 find_package(OSMesa QUIET)
 find_library(OSMESA_LIBRARY OSMesa REQUIRED)
-add_executable(parallax-cli cli/main.cpp cli/progress_printer.cpp cli/stage_flags.cpp cli/commands.cpp cli/render_command.cpp cli/surface_commands.cpp cli/check_command.cpp)
+add_executable(parallax-cli cli/main.cpp cli/progress_printer.cpp cli/stage_flags.cpp cli/commands.cpp cli/render_command.cpp cli/surface_commands.cpp cli/check_command.cpp cli/roi_command.cpp)
 target_compile_options(parallax-cli PRIVATE -Wall -Wextra -Wno-unused-parameter)
 target_link_libraries(parallax-cli PRIVATE parallax_core CLI11::CLI11)
 install(TARGETS parallax-cli RUNTIME DESTINATION bin)

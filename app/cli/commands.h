@@ -50,6 +50,16 @@ int cmdCheck(const Pipeline& pipeline, const std::string& dir);
 // Runs task `index` of the stage's current plan (what a cluster job runs); no project lock.
 int cmdTask(const Pipeline& pipeline, const std::string& dir, const std::string& stage, size_t index);
 int cmdSample(const std::string& dir, const SampleOptions& options);
+
+struct RoiRequest {
+  std::string project_dir;
+  bool show = false;
+  std::vector<double> set;       // centre x y z, size sx sy sz
+  std::vector<double> rotation;  // degrees about x, y, z (applied in that order)
+  std::string mode;              // "auto" or "off" (empty: --set or --show)
+};
+// Shows the project's region of interest, or sets it (a box, automatic, or none).
+int cmdRoi(const RoiRequest& request);
 int cmdRender(const std::string& source, const std::string& out, const std::string& view, int width, int height,
               double point_size, bool cameras, bool verbose = false, const std::string& mode = "auto", int turntable = 0);
 

@@ -29,6 +29,8 @@ struct Command {
 // Everything the command line can say, filled in by CLI11 as it parses.
 struct Args {
   bool version = false, verbose = false, quiet = false;
+  RoiRequest roi;
+  bool roi_auto = false, roi_off = false;
   int threads = 0;
   RunRequest req;
   std::map<std::string, StageFlags> flags;
@@ -188,6 +190,22 @@ void addModelCommands(CLI::App& app, Pipeline& pipeline, Args& a, std::vector<Co
                       return kUsage;
                     }
                     return cmdFillHole(pipeline, a.req, a.hole_ids, a.hole_undo);
+                  }});
+
+  auto* c_roi = app.add_subcommand("roi", "show or set the region of interest the dense stage keeps (a box in the model's frame)");
+  c_roi->add_option("project", a.roi.project_dir, "project folder")->required();
+  c_roi->add_flag("--show", a.roi.show, "print the box in use");
+  c_roi->add_option("--set", a.roi.set, "a box of your own: centre x y z and size sx sy sz (model units)")->expected(6);
+  c_roi->add_option("--rotation", a.roi.rotation, "the box turned by these angles about x, y and z (degrees)")->expected(3);
+  c_roi->add_flag("--auto", a.roi_auto, "estimate the box from where the cameras look (dense/roi.json)");
+  c_roi->add_flag("--off", a.roi_off, "keep every point");
+  cmds.push_back({c_roi, [&]() -> int {
+                    if (int(a.roi.show) + int(!a.roi.set.empty()) + int(a.roi_auto) + int(a.roi_off) != 1) {
+                      std::fprintf(stderr, "error: roi needs one of --show, --set cx cy cz sx sy sz, --auto, --off\n");
+                      return kUsage;
+                    }
+                    a.roi.mode = a.roi_auto ? "auto" : a.roi_off ? "off" : "";
+                    return cmdRoi(a.roi);
                   }});
 
   auto* c_check = app.add_subcommand("check", "verify a project (files, hashes, database) and say what a rerun would redo");

@@ -492,7 +492,33 @@ TEST(SampleDenseRegion, AutomaticRegionKeepsTheObjectsAndLeavesTheClutterOut) {
   writeTextAtomic(flat, R"({"centre": [0, 0, 0], "size": [0, 1, 1]})");
   EXPECT_NE(refused((dir / "no_such_box.json").string()).find("no_such_box.json"), std::string::npos);
   EXPECT_NE(refused(flat.string()).find("positive"), std::string::npos) << refused(flat.string());
+  const fs::path away = dir / "away_box.json";
+  OrientedBox far_box = box;
+  far_box.centre += 1000.0 * box.size.norm() * Eigen::Vector3d::UnitX();
+  writeTextAtomic(away, far_box.toJson().dump());
+  EXPECT_NE(refused(away.string()).find("no photo sees"), std::string::npos) << refused(away.string());
   EXPECT_EQ(readCloudPly(p.denseDir() / "fused.ply").size(), kept.size());
+  // A box set by hand from the command line (half the automatic one, upright in the model's
+  // frame): shown back, and the next dense run keeps only what lies in it.
+  std::string out;
+  const std::string set = " roi " + p.dir().string() + " --set " + std::to_string(box.centre.x()) + " " + std::to_string(box.centre.y()) +
+                          " " + std::to_string(box.centre.z()) + " " + std::to_string(0.5 * box.size.x()) + " " +
+                          std::to_string(0.5 * box.size.y()) + " " + std::to_string(0.5 * box.size.z());
+  ASSERT_EQ(runCommand(cliPath() + set, &out), 0) << out;
+  ASSERT_EQ(runCommand(cliPath() + " roi " + p.dir().string() + " --show", &out), 0) << out;
+  EXPECT_NE(out.find("set by hand"), std::string::npos) << out;
+  EXPECT_EQ(runCommand(cliPath() + " roi " + p.dir().string() + " --set 0 0 0 1 1 -1", &out), 1);
+  EXPECT_NE(out.find("positive"), std::string::npos) << out;
+  ASSERT_EQ(runCommand(cliPath() + " dense " + p.dir().string() + " --dense.max_image_size 400", &out), 0) << out;
+  const OrientedBox hand = OrientedBox::fromJson(readJsonFile(p.dir() / "roi.json", "roi"), "roi.json");
+  const PointCloud in_hand_box = readCloudPly(p.denseDir() / "fused.ply");
+  size_t outside_hand_box = 0;
+  for (const auto& x : in_hand_box.xyz) outside_hand_box += !hand.contains(x.cast<double>());
+  std::cout << "[ MEASURED ] box set by hand: " << in_hand_box.size() << " points (automatic box " << kept.size() << "), "
+            << outside_hand_box << " outside it\n";
+  EXPECT_EQ(outside_hand_box, 0u);
+  EXPECT_LT(in_hand_box.size(), kept.size());
+  EXPECT_GT(in_hand_box.size(), 1000u);
 }
 
 namespace {
