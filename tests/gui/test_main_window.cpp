@@ -39,6 +39,7 @@
 #include "widgets/main_window.h"
 #include "widgets/parameter_panel.h"
 #include "widgets/project_tree.h"
+#include "widgets/region_panel.h"
 #include "widgets/viewport.h"
 
 using namespace parallax;
@@ -102,7 +103,7 @@ class GuiTest : public QObject {
     static const QStringList needs_project = {"holeRepairByClickWithUndoRedoAndReopen", "exportFromGuiOpensInMeshLabAndBlender",
                                               "offscreenRenderMatchesViewportForDenseCloudAndTexturedModel",
                                               "cancelLeavesProjectUnchanged", "parameterPanelWritesProjectAndCliSeesIt",
-                                              "executorSettingsAreSavedInTheProject"};
+                                              "executorSettingsAreSavedInTheProject", "regionFromItsFieldsCropsTheCloud"};
     if (needs_project.contains(QTest::currentTestFunction()) && !fs::exists(project_ / "mesh" / "mesh.ply"))
       QSKIP("needs the project newProjectFlowRunsToSparseModel makes: run it first (gui_test newProjectFlowRunsToSparseModel "
             "<this function>) or the whole gui_test");
@@ -734,6 +735,72 @@ class GuiTest : public QObject {
     const PixelStats st = stats(shot, kBackground);
     std::cout << "[ MEASURED ] stereo rig cloud (6 KITTI frames): coverage " << st.coverage << "\n";
     QVERIFY2(st.coverage > 0.03, qPrintable(QString("coverage %1").arg(st.coverage)));
+  }
+
+  // Issue 35: a box typed into the Region panel's fields (around the middle of the dense cloud,
+  // half its extent), run: the cloud shrinks to it, the box drawn; undo brings back every point
+  // kept and no box, redo the box; the box survives reopening the project.
+  void regionFromItsFieldsCropsTheCloud() {
+    const PointCloud all = readCloudPly(project_ / "dense" / "fused.ply");
+    Eigen::Vector3f lo = all.xyz[0], hi = all.xyz[0];
+    for (const auto& x : all.xyz) lo = lo.cwiseMin(x), hi = hi.cwiseMax(x);
+    const Eigen::Vector3f centre = 0.5f * (lo + hi), size = 0.5f * (hi - lo);
+    {
+      MainWindow w;
+      w.resize(1400, 900);
+      w.show();
+      QVERIFY(QTest::qWaitForWindowExposed(&w));
+      QVERIFY(w.openProject(QString::fromStdString(project_.string())));
+      ui::RegionPanel* panel = w.regionPanel();
+      QCOMPARE(panel->modeBox()->currentData().toString(), QString("off"));
+      QVERIFY(!w.viewport()->scene().regionActor());
+      panel->modeBox()->setCurrentIndex(panel->modeBox()->findData("box"));
+      QMetaObject::invokeMethod(panel->modeBox(), "activated", Q_ARG(int, panel->modeBox()->currentIndex()));
+      QVERIFY(panel->applyButton()->isEnabled());
+      for (int k = 0; k < 3; ++k) {
+        panel->centre(k)->setValue(centre[k]);
+        panel->size(k)->setValue(size[k]);
+      }
+      QTest::mouseClick(panel->applyButton(), Qt::LeftButton);
+      QVERIFY(w.viewport()->scene().regionActor());
+      QVERIFY(fs::exists(project_ / "roi.json"));
+      QSignalSpy spy(&w, &MainWindow::runFinished);
+      w.runStages({"dense"});
+      QVERIFY(spy.wait(300000));
+      QVERIFY2(spy.takeFirst().at(0).toBool(), qPrintable(w.lastMessage()));
+      const PointCloud kept = readCloudPly(project_ / "dense" / "fused.ply");
+      const OrientedBox box = OrientedBox::fromJson(readJsonFile(project_ / "roi.json", "roi"), "roi.json");
+      size_t outside = 0;
+      for (const auto& x : kept.xyz) outside += !box.contains(x.cast<double>());
+      w.tree()->setCurrentItem(w.tree()->item("dense"));
+      w.viewport()->setView("iso");
+      panel->parentWidget()->raise();  // its dock, tabbed with the holes'
+      QTest::qWait(200);
+      saveShot(w.grab().toImage(), "region_box.png");
+      std::cout << "[ MEASURED ] region typed into the fields: " << all.size() << " -> " << kept.size() << " points, " << outside
+                << " outside the box\n";
+      QCOMPARE(outside, size_t(0));
+      QVERIFY(kept.size() < 0.8 * all.size() && kept.size() > 1000);
+      // Undo: every point kept again (the stage's setting), no box drawn; redo: the box again.
+      w.undo();
+      QCOMPARE(Project::open(project_).stages.at("dense").params.value("roi", std::string()), std::string("off"));
+      QVERIFY(!w.viewport()->scene().regionActor());
+      QCOMPARE(panel->modeBox()->currentData().toString(), QString("off"));
+      w.redo();
+      QVERIFY(w.viewport()->scene().regionActor());
+    }
+    // Reopened: the box set by hand, in the fields as it was typed.
+    MainWindow again;
+    again.show();
+    QVERIFY(again.openProject(QString::fromStdString(project_.string())));
+    QCOMPARE(again.regionPanel()->modeBox()->currentData().toString(), QString("box"));
+    for (int k = 0; k < 3; ++k) QVERIFY(std::abs(again.regionPanel()->centre(k)->value() - centre[k]) < 1e-3);
+    QVERIFY(again.viewport()->scene().regionActor());
+    again.regionPanel()->parentWidget()->raise();
+    saveShot(again.regionPanel()->grab().toImage(), "region_panel.png");
+    // A box of no size cannot be typed: the fields stop at a small positive size.
+    again.regionPanel()->size(0)->setValue(0.0);
+    QVERIFY(again.regionPanel()->size(0)->value() > 0);
   }
 
   void cleanupTestCase() { dir_.reset(); }

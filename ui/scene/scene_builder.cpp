@@ -228,6 +228,8 @@ void SceneBuilder::colourPoints() {
     std::array<uint8_t, 3> c = p.color;
     if (by_normal)
       for (int k = 0; k < 3; ++k) c[k] = static_cast<uint8_t>(std::clamp(127.5f * (normals_[i][k] + 1.0f), 0.0f, 255.0f));
+    if (region_ && !region_->contains(p.xyz))  // what the region leaves out, dimmed
+      for (auto& v : c) v = static_cast<uint8_t>(v / 4);
     colors->SetTypedTuple(i++, c.data());
   }
   colors->Modified();
@@ -350,6 +352,38 @@ void SceneBuilder::highlightRim(const std::vector<Eigen::Vector3f>& rim) {
   highlight_->GetProperty()->SetLineWidth(6.0f);
   highlight_->GetProperty()->SetLighting(false);
   renderer_->AddActor(highlight_);
+}
+
+void SceneBuilder::showRegion(const OrientedBox* box) {
+  if (region_actor_) renderer_->RemoveActor(region_actor_);
+  region_actor_ = nullptr;
+  region_ = box ? std::optional<OrientedBox>(*box) : std::nullopt;
+  colourPoints();
+  if (!box) return;
+  auto pts = vtkSmartPointer<vtkPoints>::New();
+  for (int k = 0; k < 8; ++k) {
+    const Eigen::Vector3d q(k & 1 ? 0.5 : -0.5, k & 2 ? 0.5 : -0.5, k & 4 ? 0.5 : -0.5);
+    const Eigen::Vector3d c = box->centre + box->axes.transpose() * q.cwiseProduct(box->size);
+    pts->InsertNextPoint(c.x(), c.y(), c.z());
+  }
+  auto lines = vtkSmartPointer<vtkCellArray>::New();
+  for (int a = 0; a < 8; ++a)
+    for (int bit = 1; bit < 8; bit <<= 1)
+      if (!(a & bit)) {  // the edge from corner a along one axis
+        const vtkIdType edge[2] = {a, a | bit};
+        lines->InsertNextCell(2, edge);
+      }
+  auto poly = vtkSmartPointer<vtkPolyData>::New();
+  poly->SetPoints(pts);
+  poly->SetLines(lines);
+  auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+  mapper->SetInputData(poly);
+  region_actor_ = vtkSmartPointer<vtkActor>::New();
+  region_actor_->SetMapper(mapper);
+  region_actor_->GetProperty()->SetColor(0.3, 0.8, 1.0);
+  region_actor_->GetProperty()->SetLineWidth(2.0f);
+  region_actor_->GetProperty()->SetLighting(false);
+  renderer_->AddActor(region_actor_);
 }
 
 void SceneBuilder::lookAt(const Eigen::Vector3d& centre, const Eigen::Vector3d& direction, double radius) {

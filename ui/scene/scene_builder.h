@@ -3,12 +3,14 @@
 // GUI viewport and the offscreen renderer (`parallax-cli render`) draw exactly the same scene.
 #include <array>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include <vtkActor.h>
 #include <vtkSmartPointer.h>
 
 #include "scene/mesh_actor.h"
+#include "scene/oriented_box.h"
 #include "scene/reconstruction.h"
 
 class vtkRenderer;
@@ -68,6 +70,9 @@ class SceneBuilder {
   int imageIdOfCameraCell(long cell) const;
   // One hole's rim drawn thick and bright over everything else (empty: none).
   void highlightRim(const std::vector<Eigen::Vector3f>& rim);
+  // The region of interest drawn as a box's edges, the points outside it dimmed (null: none).
+  void showRegion(const OrientedBox* box);
+  vtkActor* regionActor() const { return region_actor_; }
   // Looks at a point along a direction (a hole's normal) from far enough to see `radius` around it.
   void lookAt(const Eigen::Vector3d& centre, const Eigen::Vector3d& direction, double radius);
   // Screen pixel (origin bottom left, as VTK's display coordinates) of a world point; false when
@@ -79,7 +84,8 @@ class SceneBuilder {
   SceneStyle style_;
   vtkSmartPointer<vtkActor> points_, cameras_;
   std::vector<vtkSmartPointer<vtkActor>> mesh_actors_;
-  vtkSmartPointer<vtkActor> highlight_;
+  vtkSmartPointer<vtkActor> highlight_, region_actor_;
+  std::optional<OrientedBox> region_;
   vtkSmartPointer<vtkActor> cloud_lod_, mesh_lod_, sparse_;  // the stand-ins while interacting (null: not needed)
   bool interacting_ = false;
   void applyInteracting();

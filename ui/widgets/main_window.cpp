@@ -41,6 +41,8 @@
 #include "widgets/new_project_dialog.h"
 #include "widgets/parameter_panel.h"
 #include "widgets/project_tree.h"
+#include "widgets/region_command.h"
+#include "widgets/region_panel.h"
 #include "widgets/stage_runner.h"
 #include "widgets/viewport.h"
 
@@ -99,6 +101,10 @@ void MainWindow::createDocks() {
   });
   QDockWidget* holesDock = addDock(this, tr("Holes"), "holesDock", Qt::RightDockWidgetArea,
                                    [&](QWidget* dock) { return holes_panel_ = new HolesPanel(dock); });
+  QDockWidget* regionDock = addDock(this, tr("Region"), "regionDock", Qt::RightDockWidgetArea,
+                                    [&](QWidget* dock) { return region_panel_ = new RegionPanel(dock); });
+  tabifyDockWidget(holesDock, regionDock);
+  holesDock->raise();
   QDockWidget* logDock = addDock(this, tr("Log"), "logDock", Qt::BottomDockWidgetArea, [&](QWidget* dock) {
     log_ = new QPlainTextEdit(dock);
     log_->setReadOnly(true);
@@ -210,6 +216,7 @@ void MainWindow::connectPanels() {
   connect(holes_panel_, &HolesPanel::holeHovered, viewport_, &Viewport::highlightHole);
   connect(holes_panel_, &HolesPanel::holeSelected, viewport_, &Viewport::flyToHole);
   connect(holes_panel_, &HolesPanel::fillRequested, this, &MainWindow::fillHoles);
+  connect(region_panel_, &RegionPanel::regionRequested, this, &MainWindow::setRegion);
   connect(viewport_, &Viewport::holeClicked, this, [this](int id) {
     holes_panel_->selectHole(id);
     appendLog(tr("hole %1 selected").arg(id));
@@ -499,6 +506,7 @@ void MainWindow::refresh() {
   // re-decodes thumbnails when the photos changed.
   browser_->setProject(project_.get());
   showSparse();
+  showRegion();
 }
 
 void MainWindow::showItem(const QString& key) {
@@ -609,6 +617,7 @@ QStringList MainWindow::openCommand(const QString& program) const {
 
 void MainWindow::setBusyUi(bool busy) {
   holes_panel_->setBusy(busy);
+  region_panel_->setBusy(busy);
   undo_act_->setEnabled(!busy && undo_->canUndo());
   redo_act_->setEnabled(!busy && undo_->canRedo());
 }
@@ -618,6 +627,69 @@ void MainWindow::fillHoles(const QList<int>& ids) {
   std::vector<int> v(ids.begin(), ids.end());
   const auto dir = project_->dir();
   guarded([&] { undo_->push(new FillHolesCommand(dir, v, [this] { runStages({"holes"}); })); });
+}
+
+RegionState MainWindow::currentRegion() const {
+  RegionState s;
+  const auto it = project_->stages.find("dense");
+  if (it != project_->stages.end()) s.roi = it->second.params.value("roi", std::string("off"));
+  const std::filesystem::path hand = project_->dir() / "roi.json";
+  if (s.roi == hand.string() && std::filesystem::exists(hand)) s.box = readTextFile(hand);
+  return s;
+}
+
+void MainWindow::setRegion(const QString& mode, const OrientedBox& box) {
+  if (!project_ || busy()) return;
+  RegionState after;
+  if (mode == "box") {
+    after.roi = (project_->dir() / "roi.json").string();
+    after.box = box.toJson().dump(2) + "\n";
+  } else {
+    after.roi = mode.toStdString();
+  }
+  const RegionState before = currentRegion();
+  if (after == before) return;
+  guarded([&] { undo_->push(new SetRegionCommand(before, after, [this](const RegionState& s) { applyRegion(s); })); });
+}
+
+void MainWindow::applyRegion(const RegionState& state) {
+  if (!project_) return;
+  if (!state.box.empty()) {
+    OrientedBox::fromJson(nlohmann::json::parse(state.box), "the region's box");  // no size, no rotation: refused unwritten
+    writeTextAtomic(project_->dir() / "roi.json", state.box);
+  }
+  project_->stage("dense").params["roi"] = state.roi;
+  project_->save();
+  tree_->refresh(project_.get());
+  params_->showStage(project_.get(), params_->stage().empty() ? "features" : params_->stage());
+  showRegion();
+  status_->setText(state.roi == "off" ? tr("Every dense point is kept; run to make the cloud again")
+                                      : tr("The dense stage keeps the region; run to make the cloud again"));
+}
+
+// The region in the panel and the 3D view: the box set by hand, or the automatic one once the
+// dense stage has estimated it.
+void MainWindow::showRegion() {
+  if (!project_) {
+    region_panel_->showRegion("off", std::nullopt);
+    viewport_->showRegion(nullptr);
+    return;
+  }
+  const RegionState s = currentRegion();
+  std::optional<OrientedBox> box;
+  QString mode = QString::fromStdString(s.roi);
+  try {
+    if (s.roi != "off" && s.roi != "auto") {
+      mode = "box";
+      box = OrientedBox::fromJson(readJsonFile(s.roi, "region of interest"), s.roi);
+    } else if (s.roi == "auto" && std::filesystem::exists(project_->denseDir() / "roi.json")) {
+      box = OrientedBox::fromJson(readJsonFile(project_->denseDir() / "roi.json", "region of interest"), "dense/roi.json");
+    }
+  } catch (const std::exception& e) {
+    appendLog(QString::fromStdString(e.what()));
+  }
+  region_panel_->showRegion(mode, box);
+  viewport_->showRegion(box ? &*box : nullptr);
 }
 
 void MainWindow::undo() {

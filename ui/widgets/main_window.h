@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "pipeline/pipeline.h"
+#include "scene/oriented_box.h"
 #include "widgets/run_estimate.h"
 
 class QLabel;
@@ -28,6 +29,8 @@ class Viewport;
 class ImageBrowser;
 class StageRunner;
 class HolesPanel;
+class RegionPanel;
+struct RegionState;
 
 class MainWindow : public QMainWindow {
   Q_OBJECT
@@ -56,6 +59,9 @@ class MainWindow : public QMainWindow {
   void showImagesTab();
   void show3DTab();
   HolesPanel* holesPanel() const { return holes_panel_; }
+  RegionPanel* regionPanel() const { return region_panel_; }
+  // Sets the region of interest (mode off | auto | box) as an undoable edit of the project.
+  void setRegion(const QString& mode, const OrientedBox& box);
   QUndoStack* undoStack() const { return undo_; }
   // Manual hole repair: records the fills as one undoable edit and reruns the holes stage.
   void fillHoles(const QList<int>& ids);
@@ -90,6 +96,9 @@ class MainWindow : public QMainWindow {
   void refresh();
   void showSparse() { showItem(shown_item_); }
   void rebuildUndoStack();
+  RegionState currentRegion() const;
+  void applyRegion(const RegionState& state);
+  void showRegion();
   void guarded(const std::function<void()>& edit);
   void setBusyUi(bool busy);
   void explainUnregistered();
@@ -120,6 +129,7 @@ class MainWindow : public QMainWindow {
   std::string shown_model_;  // what the viewport shows: item and the files' fingerprints
   QString shown_item_;       // the tree item whose content the viewport shows ("": the most finished)
   HolesPanel* holes_panel_;
+  RegionPanel* region_panel_;
   QUndoStack* undo_;
   QAction* undo_act_ = nullptr;
   QAction* redo_act_ = nullptr;

@@ -87,6 +87,11 @@ void Viewport::highlightHole(int id) {
   render();
 }
 
+void Viewport::showRegion(const OrientedBox* box) {
+  scene_->showRegion(box);
+  render();
+}
+
 void Viewport::flyToHole(int id) {
   const HoleInfo* h = holes_.find(id);
   if (!h) return;

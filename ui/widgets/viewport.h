@@ -35,6 +35,8 @@ class Viewport : public QWidget {
   // The holes a click can pick, and the one drawn highlighted.
   void setHoles(const HoleList& holes);
   void highlightHole(int id);  // -1: none
+  // The region of interest drawn as a box, what lies outside it dimmed (null: none).
+  void showRegion(const OrientedBox* box);
   void flyToHole(int id);
   // The open hole whose rim passes within `pixels` of a point of this widget, -1 when none.
   int holeAt(const QPoint& pos, double pixels = 12) const;
