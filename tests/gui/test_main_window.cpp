@@ -103,7 +103,7 @@ class GuiTest : public QObject {
     static const QStringList needs_project = {"holeRepairByClickWithUndoRedoAndReopen", "exportFromGuiOpensInMeshLabAndBlender",
                                               "offscreenRenderMatchesViewportForDenseCloudAndTexturedModel",
                                               "cancelLeavesProjectUnchanged", "parameterPanelWritesProjectAndCliSeesIt",
-                                              "executorSettingsAreSavedInTheProject", "regionFromItsFieldsCropsTheCloud"};
+                                              "executorSettingsAreSavedInTheProject"};
     if (needs_project.contains(QTest::currentTestFunction()) && !fs::exists(project_ / "mesh" / "mesh.ply"))
       QSKIP("needs the project newProjectFlowRunsToSparseModel makes: run it first (gui_test newProjectFlowRunsToSparseModel "
             "<this function>) or the whole gui_test");
@@ -737,20 +737,29 @@ class GuiTest : public QObject {
     QVERIFY2(st.coverage > 0.03, qPrintable(QString("coverage %1").arg(st.coverage)));
   }
 
-  // Issue 35: a box typed into the Region panel's fields (around the middle of the dense cloud,
-  // half its extent), run: the cloud shrinks to it, the box drawn; undo brings back every point
-  // kept and no box, redo the box; the box survives reopening the project.
+  // Issue 35: a box typed into the Region panel's fields (around the sparse cloud's middle 80 %,
+  // along each axis), run: the cloud lies in it, the box drawn; undo brings back every point kept
+  // and no box, redo the box; the box survives reopening the project. A project of its own: the
+  // tests before change the shared one's features.
   void regionFromItsFieldsCropsTheCloud() {
-    const PointCloud all = readCloudPly(project_ / "dense" / "fused.ply");
-    Eigen::Vector3f lo = all.xyz[0], hi = all.xyz[0];
-    for (const auto& x : all.xyz) lo = lo.cwiseMin(x), hi = hi.cwiseMax(x);
-    const Eigen::Vector3f centre = 0.5f * (lo + hi), size = 0.5f * (hi - lo);
+    const fs::path project = dir_->path() / "region";
+    runAll(images_, project, {}, "fast", "sfm");
+    std::vector<double> xyz[3];
+    for (const auto& [id, pt] : readColmapText(project / "sparse").points)
+      for (int k = 0; k < 3; ++k) xyz[k].push_back(pt.xyz[k]);
+    Eigen::Vector3d centre, size;
+    for (int k = 0; k < 3; ++k) {
+      std::sort(xyz[k].begin(), xyz[k].end());
+      const double lo = xyz[k][xyz[k].size() / 10], hi = xyz[k][xyz[k].size() * 9 / 10];
+      centre[k] = 0.5 * (lo + hi);
+      size[k] = hi - lo;
+    }
     {
       MainWindow w;
       w.resize(1400, 900);
       w.show();
       QVERIFY(QTest::qWaitForWindowExposed(&w));
-      QVERIFY(w.openProject(QString::fromStdString(project_.string())));
+      QVERIFY(w.openProject(QString::fromStdString(project.string())));
       ui::RegionPanel* panel = w.regionPanel();
       QCOMPARE(panel->modeBox()->currentData().toString(), QString("off"));
       QVERIFY(!w.viewport()->scene().regionActor());
@@ -763,27 +772,29 @@ class GuiTest : public QObject {
       }
       QTest::mouseClick(panel->applyButton(), Qt::LeftButton);
       QVERIFY(w.viewport()->scene().regionActor());
-      QVERIFY(fs::exists(project_ / "roi.json"));
+      QVERIFY(fs::exists(project / "roi.json"));
       QSignalSpy spy(&w, &MainWindow::runFinished);
       w.runStages({"dense"});
       QVERIFY(spy.wait(300000));
       QVERIFY2(spy.takeFirst().at(0).toBool(), qPrintable(w.lastMessage()));
-      const PointCloud kept = readCloudPly(project_ / "dense" / "fused.ply");
-      const OrientedBox box = OrientedBox::fromJson(readJsonFile(project_ / "roi.json", "roi"), "roi.json");
+      const PointCloud kept = readCloudPly(project / "dense" / "fused.ply");
+      const OrientedBox box = OrientedBox::fromJson(readJsonFile(project / "roi.json", "roi"), "roi.json");
       size_t outside = 0;
       for (const auto& x : kept.xyz) outside += !box.contains(x.cast<double>());
+      const double pixels_outside = Project::open(project).stages.at("dense").summary["pixels"]["total"]["outside"].get<double>();
       w.tree()->setCurrentItem(w.tree()->item("dense"));
       w.viewport()->setView("iso");
       panel->parentWidget()->raise();  // its dock, tabbed with the holes'
       QTest::qWait(200);
       saveShot(w.grab().toImage(), "region_box.png");
-      std::cout << "[ MEASURED ] region typed into the fields: " << all.size() << " -> " << kept.size() << " points, " << outside
-                << " outside the box\n";
+      std::cout << "[ MEASURED ] region typed into the fields: " << kept.size() << " points, " << outside << " outside the box; "
+                << pixels_outside << " % of the pixels outside it\n";
       QCOMPARE(outside, size_t(0));
-      QVERIFY(kept.size() < 0.8 * all.size() && kept.size() > 1000);
+      QVERIFY(kept.size() > 1000);
+      QVERIFY(pixels_outside > 20);
       // Undo: every point kept again (the stage's setting), no box drawn; redo: the box again.
       w.undo();
-      QCOMPARE(Project::open(project_).stages.at("dense").params.value("roi", std::string()), std::string("off"));
+      QCOMPARE(Project::open(project).stages.at("dense").params.value("roi", std::string()), std::string("off"));
       QVERIFY(!w.viewport()->scene().regionActor());
       QCOMPARE(panel->modeBox()->currentData().toString(), QString("off"));
       w.redo();
@@ -792,7 +803,7 @@ class GuiTest : public QObject {
     // Reopened: the box set by hand, in the fields as it was typed.
     MainWindow again;
     again.show();
-    QVERIFY(again.openProject(QString::fromStdString(project_.string())));
+    QVERIFY(again.openProject(QString::fromStdString(project.string())));
     QCOMPARE(again.regionPanel()->modeBox()->currentData().toString(), QString("box"));
     for (int k = 0; k < 3; ++k) QVERIFY(std::abs(again.regionPanel()->centre(k)->value() - centre[k]) < 1e-3);
     QVERIFY(again.viewport()->scene().regionActor());

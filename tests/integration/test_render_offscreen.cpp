@@ -28,6 +28,20 @@ Shares measure(const cv::Mat& img) {
   s.frustum = static_cast<double>(yellow) / img.total();
   return s;
 }
+// The share of the pixels within `band` pixels of the picture's edge that show something: a model
+// framed whole leaves that band empty (but for a stray point or two).
+double edgeShare(const cv::Mat& img, int band) {
+  const cv::Vec3b bg(33, 28, 26);
+  long n = 0, shown = 0;
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x) {
+      if (x >= band && y >= band && x < img.cols - band && y < img.rows - band) continue;
+      const cv::Vec3b c = img.at<cv::Vec3b>(y, x);
+      ++n;
+      shown += std::abs(c[0] - bg[0]) + std::abs(c[1] - bg[1]) + std::abs(c[2] - bg[2]) >= 24;
+    }
+  return static_cast<double>(shown) / std::max(1L, n);
+}
 }  // namespace
 
 TEST(RenderOffscreen, TempleSparseModelWithoutDisplay) {
@@ -43,8 +57,12 @@ TEST(RenderOffscreen, TempleSparseModelWithoutDisplay) {
     ASSERT_EQ(img.cols, 800);
     ASSERT_EQ(img.rows, 600);
     const Shares s = measure(img);
-    std::cout << "[ MEASURED ] view " << view << ": " << 100 * s.covered << " % covered, " << 100 * s.frustum << " % frustum\n";
+    const double edge = edgeShare(img, 6);
+    std::cout << "[ MEASURED ] view " << view << ": " << 100 * s.covered << " % covered, " << 100 * s.frustum << " % frustum, "
+              << 100 * edge << " % of the edge band\n";
     EXPECT_GT(s.covered, 0.01) << view;
+    // Framed whole: the model (and in the iso view the cameras) inside the picture.
+    if (view != "camera:0") EXPECT_LT(edge, 0.002) << view;
     if (view == "iso") EXPECT_GT(s.frustum, 0.0005) << "camera frustums not visible";
   }
   // A .ply renders too; bad sources fail with a message naming them.

@@ -1,6 +1,7 @@
 #include "scene/scene_builder.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <functional>
@@ -176,6 +177,9 @@ void SceneBuilder::frame(const std::vector<Eigen::Vector3d>& points) {
   std::nth_element(d.begin(), d.begin() + d.size() * 9 / 10, d.end());
   // Stray far points (sky, background) should not shrink the object to a speck.
   radius_ = std::max(1e-9, std::min(d[d.size() * 9 / 10], 2.0 * size));
+  frame_points_.clear();
+  const size_t step = std::max<size_t>(1, points.size() / 20000);
+  for (size_t i = 0; i < points.size(); i += step) frame_points_.push_back(points[i]);
 }
 
 void SceneBuilder::showMesh(const DisplayMesh& mesh, const std::string& mode) {
@@ -418,17 +422,49 @@ bool SceneBuilder::worldToDisplay(const Eigen::Vector3d& p, Eigen::Vector2d& out
 }
 
 void SceneBuilder::fitView() {
-  // Frame the bulk of the cloud (not stray points, not the cameras far around it).
+  // The model whole (all but the farthest hundredth of its points, strays): each point needs the
+  // eye at least so far back that it falls inside the frame. Not the cameras: around a small
+  // object they would shrink it to a speck.
   vtkCamera* cam = renderer_->GetActiveCamera();
-  double fp[3], pos[3];
+  double fp[3], pos[3], vup[3];
   cam->GetFocalPoint(fp);
   cam->GetPosition(pos);
+  cam->GetViewUp(vup);
   Eigen::Vector3d dir(pos[0] - fp[0], pos[1] - fp[1], pos[2] - fp[2]);
   if (dir.norm() < 1e-12) dir = Eigen::Vector3d(0, 0, 1);
-  const double half = 0.5 * cam->GetViewAngle() * M_PI / 180.0;
-  const double dist = 1.15 * radius_ / std::sin(half);
-  const Eigen::Vector3d eye = centre_ + dist * dir.normalized();
-  cam->SetFocalPoint(centre_.data());
+  dir.normalize();
+  Eigen::Vector3d up(vup[0], vup[1], vup[2]);
+  up = (up - up.dot(dir) * dir);
+  up = up.norm() < 1e-9 ? dir.unitOrthogonal() : up.normalized();
+  const Eigen::Vector3d right = up.cross(dir);
+  const double tan_v = std::tan(0.5 * cam->GetViewAngle() * M_PI / 180.0);
+  const double aspect = renderer_->GetTiledAspectRatio() > 0 ? renderer_->GetTiledAspectRatio() : 4.0 / 3.0;
+  const double tan_h = tan_v * aspect;
+  // Centred on the middle of the model's extent across the view (its 1st to 99th percentiles).
+  std::vector<double> rs, us;
+  for (const auto& p : frame_points_) rs.push_back((p - centre_).dot(right)), us.push_back((p - centre_).dot(up));
+  Eigen::Vector3d centre = centre_;
+  if (!rs.empty()) {
+    const auto mid = [](std::vector<double> v) {
+      std::sort(v.begin(), v.end());
+      return 0.5 * (v[v.size() / 100] + v[v.size() - 1 - v.size() / 100]);
+    };
+    centre += mid(rs) * right + mid(us) * up;
+  }
+  const auto needed = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector3d q = p - centre;
+    return std::max(std::abs(q.dot(right)) / tan_h, std::abs(q.dot(up)) / tan_v) + q.dot(dir);
+  };
+  std::vector<double> back;
+  for (const auto& p : frame_points_) back.push_back(needed(p));
+  double dist = 1.15 * radius_ / std::sin(std::atan(tan_v));  // no points: the old sphere
+  if (!back.empty()) {
+    std::nth_element(back.begin(), back.begin() + back.size() * 99 / 100, back.end());
+    dist = back[back.size() * 99 / 100];
+  }
+  dist = std::max(1.12 * dist, 1e-6);  // a margin around it
+  const Eigen::Vector3d eye = centre + dist * dir;
+  cam->SetFocalPoint(centre.data());
   cam->SetPosition(eye.data());
   renderer_->ResetCameraClippingRange();
 }

@@ -50,6 +50,8 @@ class SceneBuilder {
   // Views: "front", "iso", "top", or "camera:N" (the N-th registered image, from its own pose).
   // Throws Error for an unknown view name.
   void setView(const std::string& view);
+  // Moves the eye along its line of sight until the model (all but its farthest hundredth of
+  // points) fits the frame, centred on it.
   void fitView();
   vtkActor* pointsActor() const { return points_; }
   size_t shownPoints() const { return rec_.points.size(); }
@@ -92,6 +94,7 @@ class SceneBuilder {
   void removeMeshActors();
   void frame(const std::vector<Eigen::Vector3d>& points);  // sets centre_ and radius_
   Reconstruction rec_;
+  std::vector<Eigen::Vector3d> frame_points_;  // a sample of what frame() saw, for fitView
   std::vector<Eigen::Vector3f> normals_;
   void colourPoints();
   std::vector<int> cell_to_image_;

@@ -339,7 +339,7 @@ void MainWindow::buildToolbar() {
   bar->addSeparator();
   for (const char* v : {"front", "iso", "top"})
     bar->addAction(tr(v), this, [this, v] { viewport_->setView(v); });
-  bar->addAction(tr("Fit"), this, [this] { viewport_->scene().fitView(); viewport_->setView("iso"); });
+  bar->addAction(tr("Fit"), this, [this] { viewport_->setView("iso"); });
   bar->addWidget(new QLabel(tr("  Point size "), bar));
   point_size_ = new QDoubleSpinBox(bar);
   point_size_->setRange(1, 20);
