@@ -9,15 +9,6 @@ namespace parallax {
 
 namespace {
 
-std::vector<Eigen::Vector3d> boxCorners(const OrientedBox& box) {
-  std::vector<Eigen::Vector3d> corners;
-  for (int k = 0; k < 8; ++k) {
-    const Eigen::Vector3d q(k & 1 ? 0.5 : -0.5, k & 2 ? 0.5 : -0.5, k & 4 ? 0.5 : -0.5);
-    corners.push_back(box.centre + box.axes.transpose() * q.cwiseProduct(box.size));
-  }
-  return corners;
-}
-
 // Depth along the view's axis (linear in the point, so a box's extremes are at its corners).
 double depthOf(const DenseView& view, const Eigen::Vector3d& x) { return view.R.row(2).dot(x) + view.t.z(); }
 
@@ -25,7 +16,7 @@ double depthOf(const DenseView& view, const Eigen::Vector3d& x) { return view.R.
 
 cv::Mat boxSilhouette(const DenseView& view, const OrientedBox& box, int margin_px) {
   std::vector<cv::Point> hull_in;
-  for (const Eigen::Vector3d& c : boxCorners(box)) {
+  for (const Eigen::Vector3d& c : box.corners()) {
     Eigen::Vector2d px;
     double d;
     // A corner behind the camera (or nearly) projects nowhere useful: the box may fill the view.
@@ -44,7 +35,7 @@ cv::Mat boxSilhouette(const DenseView& view, const OrientedBox& box, int margin_
 
 bool clipDepthRangeToBox(const DenseView& view, const OrientedBox& box, double* depth_min, double* depth_max) {
   double lo = 1e300, hi = -1e300;
-  for (const Eigen::Vector3d& c : boxCorners(box)) {
+  for (const Eigen::Vector3d& c : box.corners()) {
     const double d = depthOf(view, c);
     lo = std::min(lo, d);
     hi = std::max(hi, d);

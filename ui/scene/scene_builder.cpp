@@ -31,6 +31,21 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// Lines in one colour, not lit (frustums, the region's box).
+vtkSmartPointer<vtkActor> unlitLines(vtkPoints* points, vtkCellArray* lines, const std::array<double, 3>& colour, double width) {
+  auto poly = vtkSmartPointer<vtkPolyData>::New();
+  poly->SetPoints(points);
+  poly->SetLines(lines);
+  auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+  mapper->SetInputData(poly);
+  auto actor = vtkSmartPointer<vtkActor>::New();
+  actor->SetMapper(mapper);
+  actor->GetProperty()->SetColor(colour[0], colour[1], colour[2]);
+  actor->GetProperty()->SetLineWidth(static_cast<float>(width));
+  actor->GetProperty()->SetLighting(false);
+  return actor;
+}
+
 // A point cloud as a model without cameras; above max_points every k-th point is kept, so the
 // view stays fluid (the file itself is untouched).
 Reconstruction cloudAsModel(const PointCloud& cloud, size_t max_points, Reconstruction rec = {},
@@ -312,16 +327,7 @@ void SceneBuilder::show(const Reconstruction& rec, const std::vector<Eigen::Vect
         cell_to_image_.push_back(img->image_id);
       }
     }
-    auto cpoly = vtkSmartPointer<vtkPolyData>::New();
-    cpoly->SetPoints(cpts);
-    cpoly->SetLines(lines);
-    auto cmapper = vtkSmartPointer<vtkPolyDataMapper>::New();
-    cmapper->SetInputData(cpoly);
-    cameras_ = vtkSmartPointer<vtkActor>::New();
-    cameras_->SetMapper(cmapper);
-    cameras_->GetProperty()->SetColor(style_.camera_color.data());
-    cameras_->GetProperty()->SetLineWidth(1.5);
-    cameras_->GetProperty()->SetLighting(false);
+    cameras_ = unlitLines(cpts, lines, style_.camera_color, 1.5);
     cameras_->SetVisibility(style_.show_cameras);
     renderer_->AddActor(cameras_);
   }
@@ -365,11 +371,7 @@ void SceneBuilder::showRegion(const OrientedBox* box) {
   colourPoints();
   if (!box) return;
   auto pts = vtkSmartPointer<vtkPoints>::New();
-  for (int k = 0; k < 8; ++k) {
-    const Eigen::Vector3d q(k & 1 ? 0.5 : -0.5, k & 2 ? 0.5 : -0.5, k & 4 ? 0.5 : -0.5);
-    const Eigen::Vector3d c = box->centre + box->axes.transpose() * q.cwiseProduct(box->size);
-    pts->InsertNextPoint(c.x(), c.y(), c.z());
-  }
+  for (const Eigen::Vector3d& c : box->corners()) pts->InsertNextPoint(c.x(), c.y(), c.z());
   auto lines = vtkSmartPointer<vtkCellArray>::New();
   for (int a = 0; a < 8; ++a)
     for (int bit = 1; bit < 8; bit <<= 1)
@@ -377,16 +379,7 @@ void SceneBuilder::showRegion(const OrientedBox* box) {
         const vtkIdType edge[2] = {a, a | bit};
         lines->InsertNextCell(2, edge);
       }
-  auto poly = vtkSmartPointer<vtkPolyData>::New();
-  poly->SetPoints(pts);
-  poly->SetLines(lines);
-  auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
-  mapper->SetInputData(poly);
-  region_actor_ = vtkSmartPointer<vtkActor>::New();
-  region_actor_->SetMapper(mapper);
-  region_actor_->GetProperty()->SetColor(0.3, 0.8, 1.0);
-  region_actor_->GetProperty()->SetLineWidth(2.0f);
-  region_actor_->GetProperty()->SetLighting(false);
+  region_actor_ = unlitLines(pts, lines, {0.3, 0.8, 1.0}, 2.0);
   renderer_->AddActor(region_actor_);
 }
 
