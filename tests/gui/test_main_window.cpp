@@ -25,6 +25,7 @@
 
 #include "base/atomic_file.h"
 #include "eval/synthetic_scene.h"
+#include "io/image_codec.h"
 #include "io/model_io.h"
 #include "support/test_support.h"
 #include "io/ply_cloud.h"
@@ -754,12 +755,37 @@ class GuiTest : public QObject {
       centre[k] = 0.5 * (lo + hi);
       size[k] = hi - lo;
     }
+    // One photo with a mask that leaves its left half out (as import.masks records it).
+    int masked_id = -1;
+    {
+      Project p = Project::open(project);
+      ProjectImage& im = p.images.front();
+      cv::Mat mask(im.height, im.width, CV_8U, cv::Scalar(255));
+      mask(cv::Rect(0, 0, im.width / 2, im.height)) = 0;
+      im.mask = (dir_->path() / "left_half_mask.png").string();
+      writeImage(im.mask, mask);
+      masked_id = im.image_id;
+      p.save();
+    }
     {
       MainWindow w;
       w.resize(1400, 900);
       w.show();
       QVERIFY(QTest::qWaitForWindowExposed(&w));
       QVERIFY(w.openProject(QString::fromStdString(project.string())));
+      // The image browser shows the mask: what it leaves out darkened, said in the caption.
+      w.showImagesTab();
+      w.images()->showImage(masked_id);
+      QTest::qWait(50);
+      QVERIFY2(std::abs(w.images()->maskedShare() - 0.5) < 0.01 && w.images()->caption().contains("mask"), qPrintable(w.images()->caption()));
+      const QImage shown = w.images()->currentPicture();
+      const PixelStats left = stats(shown.copy(0, 0, shown.width() / 2, shown.height()), QColor(0, 0, 0));
+      const PixelStats right = stats(shown.copy(shown.width() / 2, 0, shown.width() / 2, shown.height()), QColor(0, 0, 0));
+      std::cout << "[ MEASURED ] masked photo in the browser: left (masked) mean " << left.r + left.g + left.b << ", right "
+                << right.r + right.g + right.b << "\n";
+      QVERIFY(left.r + left.g + left.b < 0.6 * (right.r + right.g + right.b));
+      saveShot(w.grab().toImage(), "image_browser_mask.png");
+      w.show3DTab();
       ui::RegionPanel* panel = w.regionPanel();
       QCOMPARE(panel->modeBox()->currentData().toString(), QString("off"));
       QVERIFY(!w.viewport()->scene().regionActor());

@@ -14,6 +14,7 @@
 #include "io/database.h"
 #include "io/image_codec.h"
 #include "io/image_metadata.h"
+#include "io/photo_masks.h"
 #include "mvs/map_pictures.h"
 
 namespace parallax::ui {
@@ -108,6 +109,26 @@ void ImageBrowser::setProject(const Project* project) {
 }
 
 QString ImageBrowser::caption() const { return caption_->text(); }
+
+// The photo's mask (import.masks), where it has one: what it leaves out drawn darkened.
+void ImageBrowser::drawMask(QPainter& painter, const ProjectImage& image, QSize size) {
+  masked_share_ = 0;
+  if (image.mask.empty()) return;
+  cv::Mat mask;
+  try {
+    mask = readPhotoMask(image.mask, size.width(), size.height());
+  } catch (const std::exception& e) {
+    caption_->setText(QString::fromStdString(e.what()));
+    return;
+  }
+  QImage shade(mask.cols, mask.rows, QImage::Format_ARGB32);
+  for (int y = 0; y < mask.rows; ++y) {
+    auto* row = reinterpret_cast<QRgb*>(shade.scanLine(y));
+    for (int x = 0; x < mask.cols; ++x) row[x] = mask.at<uint8_t>(y, x) ? qRgba(0, 0, 0, 0) : qRgba(30, 10, 40, 190);
+  }
+  painter.drawImage(0, 0, shade);
+  masked_share_ = 1.0 - static_cast<double>(cv::countNonZero(mask)) / std::max<size_t>(1, mask.total());
+}
 
 void ImageBrowser::setMapMode(const QString& mode) {
   map_mode_ = mode;
@@ -258,7 +279,10 @@ void ImageBrowser::showImage(int image_id, int other) {
     p.setPen(QPen(QColor(80, 255, 80), pen));
     for (const auto& k : ka) p.drawEllipse(QPointF(k.x, k.y), std::max(2.0, 2.0 * k.scale), std::max(2.0, 2.0 * k.scale));
     keypoints_shown_ = static_cast<int>(ka.size());
-    caption_->setText(tr("%1: %2 keypoints").arg(QString::fromStdString(a->name)).arg(ka.size()));
+    drawMask(p, *a, ia.size());
+    caption_->setText(masked_share_ > 0 ? tr("%1: %2 keypoints; its mask leaves %3 % out (darkened)")
+                                              .arg(QString::fromStdString(a->name)).arg(ka.size()).arg(100 * masked_share_, 0, 'f', 0)
+                                        : tr("%1: %2 keypoints").arg(QString::fromStdString(a->name)).arg(ka.size()));
   } else {
     p.setPen(QPen(QColor(255, 210, 60), pen));
     for (const auto& m : inliers) {

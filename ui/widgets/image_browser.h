@@ -14,6 +14,7 @@
 
 class QListWidget;
 class QLabel;
+class QPainter;
 class QComboBox;
 
 namespace parallax::ui {
@@ -33,6 +34,7 @@ class ImageBrowser : public QWidget {
   void setMapMode(const QString& mode);
   QString mapMode() const { return map_mode_; }
   double mapCoverage() const { return map_coverage_; }  // share of the shown map's pixels with an estimate
+  double maskedShare() const { return masked_share_; }  // share of the shown photo its mask leaves out
   QString caption() const;
 
  private:
@@ -44,7 +46,8 @@ class ImageBrowser : public QWidget {
   QComboBox* partner_;
   QComboBox* show_;
   QString map_mode_ = "photo";
-  double map_coverage_ = 0;
+  double map_coverage_ = 0, masked_share_ = 0;
+  void drawMask(QPainter& painter, const ProjectImage& image, QSize size);
   bool showMap(const ProjectImage& image);
   bool showVerdicts(const ProjectImage& image, const std::filesystem::path& file);
   QLabel* view_;
