@@ -1,11 +1,14 @@
 #include "mvs/dense_pmvs.h"
 
+#include <algorithm>
+#include <cmath>
 #include <map>
 
 #include "base/atomic_file.h"
 #include "base/error.h"
 #include "base/hash.h"
 #include "base/log.h"
+#include "io/image_codec.h"
 #include "mvs/patch_file.h"
 #include "mvs/matching_image.h"
 #include "mvs/patch_match.h"
@@ -107,6 +110,36 @@ std::vector<std::vector<int>> pointViews(const DepthMapContext& c) {
     point_views.push_back(std::move(pv));
   }
   return point_views;
+}
+
+// Drops the patches whose centre a mask of one of the views that should see them (masks/NAME.png: the
+// photo's own, the region's silhouette) leaves out: PMVS grows patches wherever photos agree, the
+// masks say which of them to keep (one view's say is enough: near an object's outline a patch may
+// fall just inside one photo's mask and well outside another's). Returns how many went.
+size_t dropMaskedPatches(std::vector<Patch>& patches, const std::vector<DenseView>& views, const fs::path& workspace) {
+  std::map<int, cv::Mat> masks;
+  for (size_t v = 0; v < views.size(); ++v) {
+    const fs::path file = workspace / "masks" / (views[v].name + ".png");
+    if (fs::exists(file)) masks[static_cast<int>(v)] = readImage(file, ImageMode::Grey);
+  }
+  if (masks.empty()) return 0;
+  const size_t before = patches.size();
+  patches.erase(std::remove_if(patches.begin(), patches.end(),
+                               [&](const Patch& p) {
+                                 for (int v : p.visible) {
+                                   const auto m = masks.find(v);
+                                   if (m == masks.end()) continue;
+                                   Eigen::Vector2d px;
+                                   double depth;
+                                   if (!views[v].project(p.centre, &px, &depth)) continue;
+                                   const int x = static_cast<int>(std::lround(px.x())), y = static_cast<int>(std::lround(px.y()));
+                                   if (x >= 0 && y >= 0 && x < m->second.cols && y < m->second.rows && !m->second.at<uint8_t>(y, x))
+                                     return true;
+                                 }
+                                 return false;
+                               }),
+                patches.end());
+  return before - patches.size();
 }
 
 }  // namespace
@@ -272,6 +305,8 @@ PointCloud patchDense(const PatchDenseInput& in, const PmvsOptions& o, int max_c
   }
   for (const auto& s : sets) report->patches_before_merge += s.size();
   std::vector<Patch> patches = sets.size() == 1 ? std::move(sets.front()) : mergePatchSets(sets, views, o.cell_size);
+  if (const size_t masked = dropMaskedPatches(patches, views, ctx.workspace))
+    logInfo("dense: ", masked, " PMVS patches dropped where their photo's mask or the region leaves them out");
   writePatchFile(ctx.workspace / "patches.patch", patches);
   std::vector<char> used(n, 0);
   for (const Patch& p : patches)
