@@ -8,12 +8,12 @@
 #include "base/error.h"
 #include "base/hash.h"
 #include "base/log.h"
-#include "io/image_codec.h"
 #include "mvs/patch_file.h"
 #include "mvs/matching_image.h"
 #include "mvs/patch_match.h"
 #include "mvs/undistort.h"
 #include "mvs/view_clusters.h"
+#include "mvs/view_mask.h"
 #include "tasks/reuse_key.h"
 #include "tasks/task_record.h"
 
@@ -119,8 +119,8 @@ std::vector<std::vector<int>> pointViews(const DepthMapContext& c) {
 size_t dropMaskedPatches(std::vector<Patch>& patches, const std::vector<DenseView>& views, const fs::path& workspace) {
   std::map<int, cv::Mat> masks;
   for (size_t v = 0; v < views.size(); ++v) {
-    const fs::path file = workspace / "masks" / (views[v].name + ".png");
-    if (fs::exists(file)) masks[static_cast<int>(v)] = readImage(file, ImageMode::Grey);
+    cv::Mat mask = readViewMask(workspace, views[v].name);
+    if (!mask.empty()) masks[static_cast<int>(v)] = std::move(mask);
   }
   if (masks.empty()) return 0;
   const size_t before = patches.size();

@@ -240,7 +240,7 @@ class DenseRun {
   void limitViews() {
     mask_.assign(n_, std::string());
     mask_fp_.assign(n_, std::string());
-    fs::remove_all(ws_.root / "masks");  // an earlier run's; the texture reads what is there
+    fs::remove_all(viewMaskDir(ws_.root));  // an earlier run's; the texture reads what is there
     const bool boxed = opt_.roi != "off" && opt_.roi != "auto";
     if (!boxed && opt_.photo_masks.empty()) return;
     const OrientedBox box = boxed ? OrientedBox::fromJson(readJsonFile(opt_.roi, "region of interest"), opt_.roi) : OrientedBox();
@@ -266,7 +266,7 @@ class DenseRun {
         made_of += "|" + user->second + ":" + fileStamp(user->second);
       }
       if (mask.empty()) continue;
-      const fs::path file = ws_.root / "masks" / (views_[i].name + ".png");
+      const fs::path file = viewMaskPath(ws_.root, views_[i].name);
       const fs::path tmp = file.parent_path() / ("." + file.filename().string() + ".tmp.png");
       ensureWritableDir(file.parent_path());
       writeImage(tmp, mask);

@@ -5,6 +5,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "io/image_codec.h"
+
 namespace parallax {
 
 namespace {
@@ -51,9 +53,15 @@ bool clipDepthRangeToBox(const DenseView& view, const OrientedBox& box, double* 
   return silhouette.empty() || cv::countNonZero(silhouette) > 0;
 }
 
-double keptShare(const cv::Mat& mask) {
-  if (mask.empty()) return 1.0;
-  return static_cast<double>(cv::countNonZero(mask)) / std::max<size_t>(1, mask.total());
+std::filesystem::path viewMaskDir(const std::filesystem::path& workspace) { return workspace / "masks"; }
+
+std::filesystem::path viewMaskPath(const std::filesystem::path& workspace, const std::string& view) {
+  return viewMaskDir(workspace) / (view + ".png");
+}
+
+cv::Mat readViewMask(const std::filesystem::path& workspace, const std::string& view) {
+  const std::filesystem::path file = viewMaskPath(workspace, view);
+  return std::filesystem::exists(file) ? readImage(file, ImageMode::Grey) : cv::Mat();
 }
 
 }  // namespace parallax

@@ -2,6 +2,9 @@
 // Which pixels of a view may get a dense point: those whose ray can meet the region of interest
 // (the box's projection), narrowed by the photo's own mask where the user gave one. Pixels left
 // out are never matched, so the work goes to the object and not to the room around it.
+#include <filesystem>
+#include <string>
+
 #include <opencv2/core.hpp>
 
 #include "mvs/dense_view.h"
@@ -17,7 +20,10 @@ cv::Mat boxSilhouette(const DenseView& view, const OrientedBox& box, int margin_
 // rounding of its corners). False when the box lies wholly outside the range or the photo.
 bool clipDepthRangeToBox(const DenseView& view, const OrientedBox& box, double* depth_min, double* depth_max);
 
-// The share of the view's pixels a mask keeps (1 for an empty mask).
-double keptShare(const cv::Mat& mask);
+// Where the dense workspace keeps a view's mask (the pixels it may match: the region's silhouette
+// and the photo's own mask, 255 = keep), and the mask itself; an empty Mat when the view has none.
+std::filesystem::path viewMaskDir(const std::filesystem::path& workspace);
+std::filesystem::path viewMaskPath(const std::filesystem::path& workspace, const std::string& view);
+cv::Mat readViewMask(const std::filesystem::path& workspace, const std::string& view);
 
 }  // namespace parallax

@@ -12,6 +12,7 @@
 #include "io/image_codec.h"
 #include "io/model_io.h"
 #include "io/ply_mesh.h"
+#include "mvs/view_mask.h"
 #include "pipeline/executor.h"
 #include "pipeline/param_binding.h"
 #include "pipeline/stage.h"
@@ -215,8 +216,7 @@ class TextureStage : public Stage {
     for (size_t v = first; v < last; ++v) {
       progress.check();
       // The dense stage's mask of the view (the photo's own, the region's silhouette), if it made one.
-      const std::filesystem::path mask_file = project.denseDir() / "masks" / (views[v].name + ".png");
-      const cv::Mat mask = std::filesystem::exists(mask_file) ? readImage(mask_file, ImageMode::Grey) : cv::Mat();
+      const cv::Mat mask = readViewMask(project.denseDir(), views[v].name);
       seen.push_back(facesSeenBy(mesh, views[v], min_cos, mask.empty() ? nullptr : &mask));
     }
     writeFileAtomic(taskOutput(project, kVisibilityPlan, index, ".bin"), [&](std::ostream& os) {

@@ -28,7 +28,7 @@ TEST(ViewMask, TheSilhouetteIsTheBoxsProjection) {
   EXPECT_EQ(m.at<uint8_t>(49, 99 + 10), 255);  // inside the near face's 11 px half width
   EXPECT_EQ(m.at<uint8_t>(49, 99 + 13), 0);
   EXPECT_EQ(m.at<uint8_t>(5, 5), 0);
-  const double share = keptShare(m);
+  const double share = static_cast<double>(cv::countNonZero(m)) / m.total();
   EXPECT_GT(share, 22.0 * 22.0 / 20000 * 0.8);
   EXPECT_LT(share, 24.0 * 24.0 / 20000 * 1.2);
   // Grown by a margin.
