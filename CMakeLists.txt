@@ -50,7 +50,7 @@ pkg_check_modules(EXIV2 REQUIRED IMPORTED_TARGET exiv2)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 # VTK for the viewport and offscreen rendering; found here so vtk_module_autoinit is visible everywhere.
 find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel RenderingCore RenderingOpenGL2 IOImage
-  InteractionStyle OPTIONAL_COMPONENTS GUISupportQt)
+  InteractionStyle InteractionWidgets OPTIONAL_COMPONENTS GUISupportQt)
 if(PARALLAX_BUILD_GUI)
   find_package(Qt5 COMPONENTS Widgets Concurrent Test)
 endif()

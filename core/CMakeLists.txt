@@ -11,7 +11,7 @@ set(PARALLAX_LAYERS
   camera=base
   project=base
   tasks=base
-  scene=camera
+  scene=camera,geometry
   mesh=base,geometry,scene
   io=base,camera,mesh,scene
   features=io

@@ -59,8 +59,9 @@ void render(const RenderArgs& args) {
   if (mode != "points" && mode != "auto" && !mesh.present())
     throw Error(source, "has no mesh to draw " + mode + " (run mesh first, or use --mode points)");
   Reconstruction rec;
+  std::optional<Eigen::Vector3d> up;
   try {
-    rec = loadSceneSource(source);
+    rec = loadSceneSource(source, nullptr, &up);
   } catch (const Error&) {
     if (!mesh.present()) throw;  // a mesh file alone is fine
   }
@@ -74,6 +75,7 @@ void render(const RenderArgs& args) {
   req.style.point_size = args.point_size;
   req.style.show_cameras = args.cameras;
   req.turntable = turntable;
+  req.up = up;
   OsMesaContext gl;
   // VTK reports "GLEW could not be initialized" on OSMesa and then renders fine (see NOTES.md);
   // keep VTK's own log quiet unless asked for (-v).

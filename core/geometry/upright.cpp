@@ -1,8 +1,11 @@
 #include "geometry/upright.h"
 
+#include "geometry/point_index.h"
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <random>
 
 namespace parallax {
@@ -10,9 +13,10 @@ namespace parallax {
 namespace {
 
 constexpr size_t kMaxFloorPoints = 20000;   // the plane search samples at most this many
-constexpr int kFloorTrials = 600;
+constexpr int kFloorTrials = 1500;
+constexpr size_t kSampleNeighbours = 24;   // a trial's second and third points among the first's nearest
 constexpr double kFloorMaxTiltDeg = 25.0;  // a floor's normal within this of the cameras' up
-constexpr double kFloorMinShare = 0.05;    // of the points on the plane
+constexpr double kFloorMinShare = 0.03;    // of the points on the plane
 constexpr double kBelowFloorShare = 0.05;  // at most this share of the points below it
 
 double angleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
@@ -96,6 +100,39 @@ Plane refine(const std::vector<Eigen::Vector3d>& pts, const Plane& p, double tol
   return r;
 }
 
+// A trial plane through a point and two of its near neighbours: a floor seen in a corner of the
+// photos holds a few percent of the points, which three points drawn from all of them would
+// almost never hit together.
+class PlaneSampler {
+ public:
+  PlaneSampler(const std::vector<Eigen::Vector3d>& pts, unsigned seed) : rng_(seed), pick_(0, pts.size() - 1), pts_(pts) {
+    for (const auto& p : pts) as_float_.push_back(p.cast<float>());
+    index_ = std::make_unique<PointIndex>(as_float_);
+  }
+  bool draw(Eigen::Vector3d* n, Eigen::Vector3d* a) {
+    uint32_t idx[kSampleNeighbours];
+    float d2[kSampleNeighbours];
+    const size_t first = pick_(rng_);
+    const size_t k = index_->knn(as_float_[first], kSampleNeighbours, idx, d2);
+    if (k < 3) return false;
+    std::uniform_int_distribution<size_t> near(1, k - 1);
+    const size_t i = near(rng_), j = near(rng_);
+    if (i == j) return false;
+    *a = pts_[first];
+    *n = (pts_[idx[i]] - *a).cross(pts_[idx[j]] - *a);
+    if (n->norm() < 1e-12) return false;
+    n->normalize();
+    return true;
+  }
+
+ private:
+  std::mt19937 rng_;
+  std::uniform_int_distribution<size_t> pick_;
+  const std::vector<Eigen::Vector3d>& pts_;
+  std::vector<Eigen::Vector3f> as_float_;
+  std::unique_ptr<PointIndex> index_;
+};
+
 // The largest plane near `up` that nearly every point lies above; inliers 0 where there is none.
 Plane findFloor(const std::vector<Eigen::Vector3d>& all, const Eigen::Vector3d& up, unsigned seed, double* tol_out) {
   std::vector<Eigen::Vector3d> pts;
@@ -108,14 +145,11 @@ Plane findFloor(const std::vector<Eigen::Vector3d>& all, const Eigen::Vector3d& 
   const double tol = 0.01 * spreadOf(pts, &centre);
   *tol_out = tol;
   if (tol <= 0) return best;
-  std::mt19937 rng(seed);
-  std::uniform_int_distribution<size_t> pick(0, pts.size() - 1);
+  PlaneSampler sampler(pts, seed);
   const double cos_tilt = std::cos(kFloorMaxTiltDeg * M_PI / 180.0);
   for (int t = 0; t < kFloorTrials; ++t) {
-    const Eigen::Vector3d &a = pts[pick(rng)], &b = pts[pick(rng)], &c = pts[pick(rng)];
-    Eigen::Vector3d n = (b - a).cross(c - a);
-    if (n.norm() < 1e-12) continue;
-    n.normalize();
+    Eigen::Vector3d n, a;
+    if (!sampler.draw(&n, &a)) continue;
     if (n.dot(up) < 0) n = -n;
     if (n.dot(up) < cos_tilt) continue;
     Plane p{n, n.dot(a), 0};

@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "geometry/upright.h"
+#include "scene/model_upright.h"
 
 namespace parallax {
 
@@ -39,10 +39,9 @@ Eigen::Vector3d convergence(const std::vector<Eigen::Vector3d>& centres, const s
 
 RegionEstimate estimateRegionOfInterest(const Reconstruction& rec) {
   RegionEstimate r;
-  std::vector<Eigen::Matrix3d> rotations;
   std::vector<Eigen::Vector3d> centres, dirs, points;
   for (const auto& [id, img] : rec.images)
-    if (img.registered) rotations.push_back(img.R()), centres.push_back(img.center()), dirs.push_back(img.R().row(2).transpose());
+    if (img.registered) centres.push_back(img.center()), dirs.push_back(img.R().row(2).transpose());
   for (const auto& [id, p] : rec.points) points.push_back(p.xyz);
   if (centres.size() < 3 || points.size() < 20) {
     r.why = "too few cameras or points to tell what was photographed";
@@ -57,7 +56,7 @@ RegionEstimate estimateRegionOfInterest(const Reconstruction& rec) {
   std::vector<double> cam_dist;
   for (const auto& c : centres) cam_dist.push_back((c - r.focus).norm());
   const double reach = kReachOfCameraDistance * percentile(cam_dist, 0.5);
-  const UprightEstimate up = estimateUpright(rotations, points);
+  const UprightEstimate up = uprightOfModel(rec);
   // The points near the focus, in the upright frame; with a floor, only what stands on it.
   const double lift = 0.02 * reach;
   std::vector<double> xs, ys, zs;

@@ -42,6 +42,7 @@
 #include "widgets/project_tree.h"
 #include "widgets/region_panel.h"
 #include "widgets/viewport.h"
+#include "widgets/box_handles.h"
 
 using namespace parallax;
 using namespace parallax::test;
@@ -838,6 +839,69 @@ class GuiTest : public QObject {
     // A box of no size cannot be typed: the fields stop at a small positive size.
     again.regionPanel()->size(0)->setValue(0.0);
     QVERIFY(again.regionPanel()->size(0)->value() > 0);
+  }
+
+  // A mouse drag on the box's handle in the 3D view moves that side of the box; undo puts it back.
+  void regionDraggedByItsHandle() {
+    const fs::path project = dir_->path() / "region_drag";
+    runAll(images_, project, {}, "fast", "sfm");
+    MainWindow w;
+    w.resize(1400, 900);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QVERIFY(w.openProject(QString::fromStdString(project.string())));
+    w.show3DTab();
+    ui::RegionPanel* panel = w.regionPanel();
+    QVERIFY(!panel->dragButton()->isEnabled());  // no box yet: nothing to drag
+    OrientedBox start;  // around the sparse cloud's middle half
+    {
+      std::vector<double> xyz[3];
+      for (const auto& [id, pt] : readColmapText(project / "sparse").points)
+        for (int k = 0; k < 3; ++k) xyz[k].push_back(pt.xyz[k]);
+      for (int k = 0; k < 3; ++k) {
+        std::sort(xyz[k].begin(), xyz[k].end());
+        start.centre[k] = xyz[k][xyz[k].size() / 2];
+        start.size[k] = xyz[k][xyz[k].size() * 3 / 4] - xyz[k][xyz[k].size() / 4];
+      }
+    }
+    w.setRegion("box", start);
+    QVERIFY(panel->dragButton()->isEnabled());
+    panel->dragButton()->setChecked(true);
+    QVERIFY(w.viewport()->boxHandles());
+    w.viewport()->setView("iso");
+    QTest::qWait(100);
+    // Press on the +x side's handle and drag along the box's x axis as the screen shows it.
+    const ui::BoxHandles* handles = w.viewport()->handles();
+    const Eigen::Vector3d from = handles->faceHandle(0, +1);
+    QPoint a, b;
+    QVERIFY(w.viewport()->widgetPointOf(from, a));
+    QVERIFY(w.viewport()->widgetPointOf(from + 0.5 * start.size.x() * start.axes.row(0).transpose(), b));
+    QWidget* gl = w.viewport()->vtkWidget();
+    const auto send = [gl](QEvent::Type type, const QPoint& at, Qt::MouseButtons held) {
+      QMouseEvent ev(type, at, gl->mapToGlobal(at), Qt::LeftButton, held, Qt::NoModifier);
+      QApplication::sendEvent(gl, &ev);
+    };
+    send(QEvent::MouseButtonPress, a, Qt::LeftButton);
+    for (int k = 1; k <= 10; ++k) send(QEvent::MouseMove, a + (b - a) * k / 10, Qt::LeftButton);
+    send(QEvent::MouseButtonRelease, b, Qt::NoButton);
+    QTest::qWait(50);
+    QVERIFY(fs::exists(project / "roi.json"));
+    const OrientedBox dragged = OrientedBox::fromJson(readJsonFile(project / "roi.json", "roi"), "roi.json");
+    std::cout << "[ MEASURED ] box dragged by its +x handle (" << (b - a).manhattanLength() << " px): size "
+              << dragged.size.transpose() << ", centre " << dragged.centre.transpose() << " (was " << start.size.transpose() << ", "
+              << start.centre.transpose() << ")\n";
+    // The +x side moved out (VTK moves it by the mouse's motion along the side's normal, so less than
+    // the screen shows where the axis points away) and only that side: the centre went half as far.
+    const double grown = dragged.size.x() - start.size.x(), moved = (dragged.centre - start.centre).dot(start.axes.row(0));
+    QVERIFY2(grown > 0.1 * start.size.x(), "the drag did not move the box's side");
+    QVERIFY(std::abs(moved - 0.5 * grown) < 0.05 * grown);
+    for (int k = 1; k < 3; ++k) QVERIFY(std::abs(dragged.size[k] - start.size[k]) < 1e-3 * start.size[k]);
+    QVERIFY(std::abs(panel->size(0)->value() - dragged.size.x()) < 1e-3);  // the fields follow
+    saveShot(w.grab().toImage(), "region_handles.png");
+    w.undo();
+    const OrientedBox back = OrientedBox::fromJson(readJsonFile(project / "roi.json", "roi"), "roi.json");
+    QVERIFY((back.size - start.size).norm() < 1e-6 && (back.centre - start.centre).norm() < 1e-6);
+    QVERIFY(std::abs(w.viewport()->handles()->box().size.x() - start.size.x()) < 1e-3 * start.size.x());
   }
 
   void cleanupTestCase() { dir_.reset(); }

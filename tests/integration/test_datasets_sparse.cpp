@@ -1,6 +1,7 @@
 // Sparse reconstruction on the real data sets, against their ground truth (issue 2's acceptance).
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <iostream>
 #include <random>
 
@@ -8,11 +9,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "eval/pose_eval.h"
-#include "geometry/upright.h"
 #include "io/database.h"
 #include "io/known_cameras.h"
 #include "io/model_io.h"
 #include "pipeline/known_cameras_project.h"
+#include "scene/model_upright.h"
 #include "support/test_support.h"
 
 using namespace parallax;
@@ -90,11 +91,35 @@ TempleRun reconstructTemple(const fs::path& d, const fs::path& project_dir, cons
 }
 
 UprightEstimate uprightOf(const Reconstruction& rec, std::vector<Eigen::Vector3d>* points) {
-  std::vector<Eigen::Matrix3d> cams;
-  for (const auto& [id, img] : rec.images)
-    if (img.registered) cams.push_back(img.R());
   for (const auto& [id, p] : rec.points) points->push_back(p.xyz);
-  return estimateUpright(cams, *points);
+  return uprightOfModel(rec);
+}
+
+// The points a photo sees inside a pixel rectangle [x0, x1) x [y0, y1).
+std::vector<Eigen::Vector3d> pointsSeenIn(const Reconstruction& rec, const std::string& photo, double x0, double y0, double x1,
+                                          double y1) {
+  std::vector<Eigen::Vector3d> out;
+  for (const auto& [id, img] : rec.images) {
+    if (img.name != photo) continue;
+    for (size_t k = 0; k < img.points2d.size(); ++k) {
+      const Eigen::Vector2d& x = img.points2d[k];
+      if (img.point3d_ids[k] >= 0 && x.x() >= x0 && x.x() < x1 && x.y() >= y0 && x.y() < y1)
+        out.push_back(rec.points.at(img.point3d_ids[k]).xyz);
+    }
+  }
+  return out;
+}
+
+// The least-squares plane's normal; *flatness: its smallest spread over the middle one (0 = flat).
+Eigen::Vector3d planeNormal(const std::vector<Eigen::Vector3d>& pts, double* flatness) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : pts) mean += p;
+  mean /= double(pts.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : pts) cov += (p - mean) * (p - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  *flatness = std::sqrt(eig.eigenvalues()(0) / std::max(1e-300, eig.eigenvalues()(1)));
+  return eig.eigenvectors().col(0);
 }
 
 // The normal of the plane most points lie on (RANSAC, tolerance 1 % of the points' spread).
@@ -288,6 +313,21 @@ TEST(DatasetSparse, BundlerKermit) {
   EXPECT_EQ(r.summary["registered"].get<int>(), 11);
   EXPECT_LE(r.summary["mean_reprojection_error_px"].get<double>(), 0.8);
   EXPECT_GT(r.summary["points"].get<int>(), 500);
+  // Issue 35: up. The toy sits on a chair whose seat tilts; the level truth is the carpet, which
+  // kermit007.jpg shows right of the chair (x >= 570, y >= 220: picked by eye in the photo).
+  const std::vector<Eigen::Vector3d> carpet = pointsSeenIn(r.rec, "kermit007.jpg", 570, 220, 1e9, 1e9);
+  ASSERT_GE(carpet.size(), 30u) << "too few points on the carpet to tell its plane";
+  double flatness = 1;
+  const Eigen::Vector3d floor = planeNormal(carpet, &flatness);
+  const UprightEstimate up = uprightOfModel(r.rec);
+  const double tilt = std::min(degreesBetween(up.up, floor), degreesBetween(up.up, -floor));
+  std::cout << "[ MEASURED ] kermit's up: " << up.method << " (" << up.floor_points << " points), " << tilt
+            << " deg from the carpet's normal (" << carpet.size() << " points, flatness " << flatness
+            << "); the cameras alone " << std::min(degreesBetween(up.cameras_up, floor), degreesBetween(up.cameras_up, -floor))
+            << " deg\n";
+  EXPECT_LT(flatness, 0.1) << "the labelled carpet points are not a plane";
+  EXPECT_EQ(up.method, "floor");
+  EXPECT_LE(tilt, 5.0);
 }
 
 TEST(DatasetSparse, DisconnectedPhotoSetsGiveSeparateModels) {

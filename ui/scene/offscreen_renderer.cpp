@@ -34,7 +34,7 @@ std::vector<std::filesystem::path> renderToPng(const Reconstruction& rec, const 
   window->AddRenderer(renderer);
   SceneBuilder scene(renderer);
   scene.setStyle(req.style);
-  scene.show(rec);
+  scene.show(rec, {}, req.up);
   if (req.mesh) scene.showMesh(*req.mesh, req.mode);
   scene.setView(req.view);
   ensureWritableDir(out_png.parent_path().empty() ? std::filesystem::path(".") : out_png.parent_path());

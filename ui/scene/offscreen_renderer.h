@@ -18,6 +18,7 @@ struct RenderRequest {
   std::string mode = "auto";         // points | shaded | textured | wireframe | holes | auto
   const DisplayMesh* mesh = nullptr;  // shown unless mode is points
   int turntable = 0;                  // > 0: this many frames, turning once around the scene's up axis
+  std::optional<Eigen::Vector3d> up;  // the model's up where known (loadSceneSource), else estimated
 };
 
 // Makes a GL context of the given size current and returns true; supplied by the executable.

@@ -20,7 +20,7 @@
 #include <vtkUnsignedCharArray.h>
 
 #include "base/error.h"
-#include "geometry/upright.h"
+#include "scene/model_upright.h"
 #include "io/model_io.h"
 #include "io/ply_cloud.h"
 #include "project/project.h"
@@ -109,8 +109,14 @@ double median(std::vector<double> v) {
 
 }  // namespace
 
-Reconstruction loadSceneSource(const fs::path& path, std::vector<Eigen::Vector3f>* normals) {
+Reconstruction loadSceneSource(const fs::path& path, std::vector<Eigen::Vector3f>* normals, std::optional<Eigen::Vector3d>* up) {
   if (normals) normals->clear();
+  if (up) up->reset();
+  const auto sparse_up = [up](const Reconstruction& sparse) {
+    if (!up) return;
+    const UprightEstimate e = uprightOfModel(sparse);
+    if (e.found) *up = e.up;
+  };
   if (fs::is_regular_file(path)) {
     std::string ext = path.extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
@@ -123,10 +129,16 @@ Reconstruction loadSceneSource(const fs::path& path, std::vector<Eigen::Vector3f
     if (!fs::exists(sparse / "images.txt")) throw Error(path.string(), "project has no sparse model yet (run it first)");
     // The densest cloud the project has, with the cameras of the sparse model.
     const fs::path fused = project.denseDir() / "fused.ply";
-    if (fs::exists(fused)) return cloudAsModel(readCloudPly(fused), kMaxShownPoints, readColmapText(sparse), normals);
-    return readColmapText(sparse);
+    Reconstruction rec = readColmapText(sparse);
+    sparse_up(rec);
+    if (fs::exists(fused)) return cloudAsModel(readCloudPly(fused), kMaxShownPoints, std::move(rec), normals);
+    return rec;
   }
-  if (fs::exists(path / "images.txt")) return readColmapText(path);
+  if (fs::exists(path / "images.txt")) {
+    Reconstruction rec = readColmapText(path);
+    sparse_up(rec);
+    return rec;
+  }
   throw Error(path.string(), "no project, COLMAP text model or .ply here");
 }
 
@@ -254,7 +266,7 @@ void SceneBuilder::colourPoints() {
   colors->Modified();
 }
 
-void SceneBuilder::show(const Reconstruction& rec, const std::vector<Eigen::Vector3f>& normals) {
+void SceneBuilder::show(const Reconstruction& rec, const std::vector<Eigen::Vector3f>& normals, const std::optional<Eigen::Vector3d>& up) {
   clear();
   rec_ = rec;
   normals_ = normals;
@@ -290,18 +302,20 @@ void SceneBuilder::show(const Reconstruction& rec, const std::vector<Eigen::Vect
   for (const auto& [id, img] : rec.images)
     if (img.registered) regs.push_back(&img);
   std::vector<double> nn;
-  std::vector<Eigen::Matrix3d> rotations;
   for (const Image* a : regs) {
     double best = 1e300;
     for (const Image* b : regs)
       if (a != b) best = std::min(best, (a->center() - b->center()).norm());
     if (best < 1e300) nn.push_back(best);
-    rotations.push_back(a->R());
   }
   scale_ = nn.empty() ? 0.1 * cloud_size : std::min(0.3 * median(nn), 0.15 * cloud_size);
-  // Up as the export turns the model (geometry/upright.h): the photos' level rows, then the floor.
-  const UprightEstimate upright = estimateUpright(rotations, xyz);
-  if (upright.found) up_ = upright.up;
+  // Up as the export turns the model (scene/model_upright.h): the photos' level rows, then the floor.
+  if (up) {
+    up_ = *up;
+  } else {
+    const UprightEstimate upright = uprightOfModel(rec);
+    if (upright.found) up_ = upright.up;
+  }
   if (!regs.empty()) {
     auto cpts = vtkSmartPointer<vtkPoints>::New();
     auto lines = vtkSmartPointer<vtkCellArray>::New();

@@ -31,7 +31,10 @@ struct SceneStyle {
 // Loads a sparse model from a project folder (its sparse/), a COLMAP text model folder, or a .ply
 // point cloud (x y z [red green blue]). Throws Error naming the path. `normals` (when given) gets the
 // normals of the points shown, in the model's point order, when the cloud has them (else empty).
-Reconstruction loadSceneSource(const std::filesystem::path& path, std::vector<Eigen::Vector3f>* normals = nullptr);
+// `up` (when given) gets the sparse model's up (scene/model_upright.h) where there is one: a dense
+// cloud replaces the sparse points, and with them the floor the estimate may need.
+Reconstruction loadSceneSource(const std::filesystem::path& path, std::vector<Eigen::Vector3f>* normals = nullptr,
+                               std::optional<Eigen::Vector3d>* up = nullptr);
 
 class SceneBuilder {
  public:
@@ -39,8 +42,9 @@ class SceneBuilder {
   void setStyle(const SceneStyle& style);
   const SceneStyle& style() const { return style_; }
   // Replaces what is shown with this model; normals (one per point, in the model's point order)
-  // allow colouring by normal.
-  void show(const Reconstruction& rec, const std::vector<Eigen::Vector3f>& normals = {});
+  // allow colouring by normal. `up`: the model's up where known (else estimated from rec).
+  void show(const Reconstruction& rec, const std::vector<Eigen::Vector3f>& normals = {},
+            const std::optional<Eigen::Vector3d>& up = std::nullopt);
   void clear();
   // Adds a mesh to what show() put up: mode "shaded", "textured", "wireframe" or "holes" (shaded
   // with the rims of its holes in red) hides the points; "points" shows the points and no mesh.

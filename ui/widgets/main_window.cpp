@@ -217,6 +217,11 @@ void MainWindow::connectPanels() {
   connect(holes_panel_, &HolesPanel::holeSelected, viewport_, &Viewport::flyToHole);
   connect(holes_panel_, &HolesPanel::fillRequested, this, &MainWindow::fillHoles);
   connect(region_panel_, &RegionPanel::regionRequested, this, &MainWindow::setRegion);
+  connect(region_panel_, &RegionPanel::handlesToggled, viewport_, &Viewport::setBoxHandles);
+  connect(viewport_, &Viewport::regionDragged, this, [this](const OrientedBox& box) {
+    if (busy()) showRegion();  // the project stays as it is while a stage runs: the box goes back
+    else setRegion("box", box);
+  });
   connect(viewport_, &Viewport::holeClicked, this, [this](int id) {
     holes_panel_->selectHole(id);
     appendLog(tr("hole %1 selected").arg(id));
@@ -559,10 +564,11 @@ void MainWindow::showItem(const QString& key) {
   if (shown == shown_model_) return;
   try {
     std::vector<Eigen::Vector3f> normals;
-    const Reconstruction rec = dense ? loadSceneSource(project_->dir(), &normals) : readColmapText(project_->sparseDir());
+    std::optional<Eigen::Vector3d> up;
+    const Reconstruction rec = loadSceneSource(dense ? project_->dir() : project_->sparseDir(), &normals, &up);
     std::shared_ptr<DisplayMesh> mesh;
     if (!mesh_file.empty() && fs::exists(mesh_file)) mesh = std::make_shared<DisplayMesh>(loadDisplayMesh(mesh_file));
-    viewport_->showModel(rec, mesh, mesh ? mode : "points", normals);
+    viewport_->showModel(rec, mesh, mesh ? mode : "points", normals, up);
     if (dense) viewport_->setSparseOverlay(readColmapText(project_->sparseDir()));
     viewport_->setHoles(holes);
     const int i = mode_box_->findData(mesh ? mode : "points");

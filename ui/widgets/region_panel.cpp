@@ -58,6 +58,12 @@ RegionPanel::RegionPanel(QWidget* parent) : QWidget(parent) {
   buttons->addWidget(apply_);
   buttons->addWidget(reset_);
   layout->addLayout(buttons);
+  drag_ = new QPushButton(tr("Drag the box in the 3D view"), this);
+  drag_->setCheckable(true);
+  drag_->setToolTip(tr("Shows handles on the box: drag a side's handle to move that side, the middle one (with the middle "
+                       "mouse button) to move the box, a side itself to turn it. Each drag is a change you can undo. "
+                       "Turn it off to turn the view by clicking on the model again"));
+  layout->addWidget(drag_);
   summary_ = new QLabel(this);
   summary_->setWordWrap(true);
   layout->addWidget(summary_);
@@ -69,6 +75,7 @@ RegionPanel::RegionPanel(QWidget* parent) : QWidget(parent) {
   });
   connect(apply_, &QPushButton::clicked, this, [this] { emit regionRequested("box", fieldsBox()); });
   connect(reset_, &QPushButton::clicked, this, [this] { emit regionRequested("auto", shown_); });
+  connect(drag_, &QPushButton::toggled, this, &RegionPanel::handlesToggled);
   showRegion("off", std::nullopt);
 }
 
@@ -87,6 +94,8 @@ OrientedBox RegionPanel::fieldsBox() const {
 void RegionPanel::showRegion(const QString& mode, const std::optional<OrientedBox>& box) {
   mode_->setCurrentIndex(std::max(0, mode_->findData(mode)));
   shown_ = box ? *box : OrientedBox();
+  has_box_ = box.has_value();
+  if (!has_box_ && drag_->isChecked()) drag_->setChecked(false);
   for (int k = 0; k < 3; ++k) {
     centre_[k]->setValue(shown_.centre(k));
     size_[k]->setValue(shown_.size(k));
@@ -115,6 +124,7 @@ void RegionPanel::updateEnabled() {
   turn_->setEnabled(box && !busy_);
   apply_->setEnabled(box && !busy_);
   reset_->setEnabled(!busy_);
+  drag_->setEnabled(has_box_ && !busy_);
 }
 
 }  // namespace parallax::ui

@@ -29,11 +29,13 @@ class RegionPanel : public QWidget {
   QDoubleSpinBox* turn() const { return turn_; }
   QPushButton* applyButton() const { return apply_; }
   QPushButton* resetButton() const { return reset_; }
+  QPushButton* dragButton() const { return drag_; }
   // The box the fields describe (the shown box's axes turned by the turn field).
   OrientedBox fieldsBox() const;
 
  signals:
   void regionRequested(QString mode, parallax::OrientedBox box);  // mode: off | auto | box
+  void handlesToggled(bool on);  // the box's handles in the 3D view
 
  private:
   void updateEnabled();
@@ -41,10 +43,11 @@ class RegionPanel : public QWidget {
   QDoubleSpinBox* centre_[3];
   QDoubleSpinBox* size_[3];
   QDoubleSpinBox* turn_;
-  QPushButton *apply_, *reset_;
+  QPushButton *apply_, *reset_, *drag_;
   QLabel* summary_;
   OrientedBox shown_;  // the box the fields started from
   bool busy_ = false;
+  bool has_box_ = false;
 };
 
 }  // namespace parallax::ui

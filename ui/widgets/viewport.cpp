@@ -16,6 +16,7 @@
 #include <vtkSmartPointer.h>
 
 #include "base/atomic_file.h"
+#include "widgets/box_handles.h"
 
 namespace parallax::ui {
 
@@ -31,6 +32,8 @@ Viewport::Viewport(QWidget* parent) : QWidget(parent) {
   scene_ = std::make_unique<SceneBuilder>(renderer_);
   layout->addWidget(widget_);
   widget_->installEventFilter(this);
+  if (widget_->interactor())
+    handles_ = std::make_unique<BoxHandles>(widget_->interactor(), renderer_, [this](const OrientedBox& b) { emit regionDragged(b); });
   setMinimumSize(320, 240);
   // Turning a big scene draws its subsample; releasing the mouse draws it whole again.
   if (vtkInteractorObserver* style = widget_->interactor() ? widget_->interactor()->GetInteractorStyle() : nullptr) {
@@ -57,8 +60,8 @@ void Viewport::render() {
 }
 
 void Viewport::showModel(const Reconstruction& rec, std::shared_ptr<const DisplayMesh> mesh, const QString& mode,
-                         const std::vector<Eigen::Vector3f>& normals) {
-  scene_->show(rec, normals);
+                         const std::vector<Eigen::Vector3f>& normals, const std::optional<Eigen::Vector3d>& up) {
+  scene_->show(rec, normals, up);
   mesh_ = std::move(mesh);
   mode_ = mode;
   if (mesh_ && mesh_->present() && mode_ != "points") {
@@ -89,8 +92,21 @@ void Viewport::highlightHole(int id) {
 
 void Viewport::showRegion(const OrientedBox* box) {
   scene_->showRegion(box);
+  has_region_ = box != nullptr;
+  if (handles_) {
+    if (box) handles_->place(*box);
+    else handles_->setOn(false);
+  }
   render();
 }
+
+void Viewport::setBoxHandles(bool on) {
+  if (!handles_) return;
+  handles_->setOn(on && has_region_);
+  render();
+}
+
+bool Viewport::boxHandles() const { return handles_ && handles_->on(); }
 
 void Viewport::flyToHole(int id) {
   const HoleInfo* h = holes_.find(id);

@@ -16,6 +16,8 @@ class vtkGenericOpenGLRenderWindow;
 
 namespace parallax::ui {
 
+class BoxHandles;
+
 class Viewport : public QWidget {
   Q_OBJECT
  public:
@@ -24,7 +26,7 @@ class Viewport : public QWidget {
   // The model, and the mesh over it when given, drawn in a mode of SceneBuilder::showMesh ("auto":
   // textured when it has a texture, else shaded).
   void showModel(const Reconstruction& rec, std::shared_ptr<const DisplayMesh> mesh = nullptr, const QString& mode = "auto",
-                 const std::vector<Eigen::Vector3f>& normals = {});
+                 const std::vector<Eigen::Vector3f>& normals = {}, const std::optional<Eigen::Vector3d>& up = std::nullopt);
   void setColourByNormal(bool on);
   void setSparseOverlay(const Reconstruction& sparse);
   void setSparseShown(bool on);
@@ -37,6 +39,10 @@ class Viewport : public QWidget {
   void highlightHole(int id);  // -1: none
   // The region of interest drawn as a box, what lies outside it dimmed (null: none).
   void showRegion(const OrientedBox* box);
+  // Handles on the region's box (widgets/box_handles.h); each drag's end emits regionDragged.
+  void setBoxHandles(bool on);
+  bool boxHandles() const;
+  const BoxHandles* handles() const { return handles_.get(); }
   void flyToHole(int id);
   // The open hole whose rim passes within `pixels` of a point of this widget, -1 when none.
   int holeAt(const QPoint& pos, double pixels = 12) const;
@@ -59,6 +65,7 @@ class Viewport : public QWidget {
  signals:
   void cameraClicked(int image_id);
   void holeClicked(int hole_id);
+  void regionDragged(parallax::OrientedBox box);
 
  protected:
   bool eventFilter(QObject* obj, QEvent* ev) override;
@@ -73,6 +80,8 @@ class Viewport : public QWidget {
   std::shared_ptr<const DisplayMesh> mesh_;
   QString mode_ = "auto";
   HoleList holes_;
+  std::unique_ptr<BoxHandles> handles_;
+  bool has_region_ = false;
 };
 
 }  // namespace parallax::ui

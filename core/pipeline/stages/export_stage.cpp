@@ -7,13 +7,13 @@
 #include "base/error.h"
 #include "base/log.h"
 #include "eval/cloud_eval.h"
-#include "geometry/upright.h"
 #include "io/mesh_export.h"
 #include "io/model_io.h"
 #include "io/ply_cloud.h"
 #include "io/ply_mesh.h"
 #include "pipeline/param_binding.h"
 #include "pipeline/stage.h"
+#include "scene/model_upright.h"
 
 namespace parallax {
 
@@ -72,17 +72,14 @@ struct ExportFrame {
   Eigen::Vector3f point(const Eigen::Vector3f& v) const { return (rotation * (v.cast<double>() - origin)).cast<float>(); }
 };
 
-// Up from the sparse model's cameras and the mesh's vertices (the floor), logged and described.
-ExportFrame uprightFrame(const Project& project, const TriangleMesh& mesh) {
+// Up from the sparse model's cameras and points (the floor; the mesh's vertices where the cameras
+// were given and there are no sparse points), logged and described.
+ExportFrame uprightFrame(const Reconstruction& sparse, const TriangleMesh& mesh) {
   ExportFrame f;
-  std::vector<Eigen::Matrix3d> cams;
-  if (std::filesystem::exists(project.sparseDir() / "images.txt"))
-    for (const auto& [id, img] : readColmapText(project.sparseDir()).images)
-      if (img.registered) cams.push_back(img.R());
-  std::vector<Eigen::Vector3d> pts;
-  pts.reserve(mesh.vertices.size());
-  for (const auto& v : mesh.vertices) pts.push_back(v.cast<double>());
-  const UprightEstimate e = estimateUpright(cams, pts);
+  std::vector<Eigen::Vector3d> vertices;
+  vertices.reserve(mesh.vertices.size());
+  for (const auto& v : mesh.vertices) vertices.push_back(v.cast<double>());
+  const UprightEstimate e = uprightOfModel(sparse, vertices);
   if (!e.found) {
     logWarn("export: no cameras to tell which way is up; the model keeps its reconstructed frame");
     f.summary = {{"method", "none"}, {"why", "fewer than two registered cameras"}};
@@ -91,9 +88,9 @@ ExportFrame uprightFrame(const Project& project, const TriangleMesh& mesh) {
   f.rotation = e.rotation;
   f.origin = e.origin;
   f.summary = {{"method", e.method}, {"up_in_reconstruction", {e.up.x(), e.up.y(), e.up.z()}}, {"floor", e.floor}};
-  if (e.floor) f.summary["floor_vertices"] = e.floor_points, f.summary["floor_vs_cameras_deg"] = e.floor_angle_deg;
+  if (e.floor) f.summary["floor_points"] = e.floor_points, f.summary["floor_vs_cameras_deg"] = e.floor_angle_deg;
   logInfo("export: up from the ", e.method == "floor" ? "floor (the largest level plane below the model, " : "cameras' level image rows",
-          e.floor ? std::to_string(e.floor_points) + " vertices, " + std::to_string(e.floor_angle_deg) + " degrees from the cameras' up)" : "");
+          e.floor ? std::to_string(e.floor_points) + " points, " + std::to_string(e.floor_angle_deg) + " degrees from the cameras' up)" : "");
   return f;
 }
 
@@ -123,7 +120,9 @@ class ExportStage : public Stage {
     std::vector<std::filesystem::path> pages;
     for (const auto& p : mesh.pages) pages.push_back(project.textureDir() / p);
     const ExportParams e = bound().read(params);
-    const ExportFrame frame = e.orient == Orient::Auto ? uprightFrame(project, mesh) : ExportFrame{};
+    const bool has_sparse = std::filesystem::exists(project.sparseDir() / "images.txt");
+    const Reconstruction sparse = has_sparse ? readColmapText(project.sparseDir()) : Reconstruction{};
+    const ExportFrame frame = e.orient == Orient::Auto ? uprightFrame(sparse, mesh) : ExportFrame{};
     const bool turned = e.orient == Orient::Auto && frame.summary.value("method", "none") != "none";
     const TriangleMesh z_up = inFrame(mesh, frame, false);
     Eigen::Vector3d offset = Eigen::Vector3d::Zero();
@@ -158,8 +157,7 @@ class ExportStage : public Stage {
       };
       if (std::filesystem::exists(project.denseDir() / "fused.ply"))
         write_cloud(readCloudPly(project.denseDir() / "fused.ply"), "dense_cloud_blender.ply");
-      if (std::filesystem::exists(project.sparseDir() / "points3D.txt")) {
-        const Reconstruction sparse = readColmapText(project.sparseDir());
+      if (!sparse.points.empty()) {
         PointCloud c;
         for (const auto& [id, p] : sparse.points) c.xyz.push_back(p.xyz.cast<float>()), c.rgb.push_back(p.color);
         write_cloud(c, "sparse_cloud_blender.ply");
