@@ -244,6 +244,7 @@ class DenseRun {
     const bool boxed = opt_.roi != "off" && opt_.roi != "auto";
     if (!boxed && opt_.photo_masks.empty()) return;
     const OrientedBox box = boxed ? OrientedBox::fromJson(readJsonFile(opt_.roi, "region of interest"), opt_.roi) : OrientedBox();
+    const std::vector<cv::Mat> cuts = boxed && opt_.cut_background ? cutsFromPhotos(box) : std::vector<cv::Mat>(n_);
     int seeing = 0, usable = 0;
     for (int i = 0; i < n_; ++i) {
       if (!problem_[i].empty()) continue;
@@ -255,8 +256,8 @@ class DenseRun {
           problem_[i] = "it does not see the region of interest";
           continue;
         }
-        mask = boxSilhouette(views_[i], box, kSilhouetteMarginPx);
-        made_of = box.toJson().dump();
+        mask = cuts[i].empty() ? boxSilhouette(views_[i], box, kSilhouetteMarginPx) : cuts[i];
+        made_of = box.toJson().dump() + (opt_.cut_background ? "|cut" : "");
       }
       ++seeing;
       const auto user = opt_.photo_masks.find(views_[i].name);
@@ -276,6 +277,29 @@ class DenseRun {
     }
     if (boxed && usable > 0 && seeing == 0)
       throw Error(opt_.roi, "no photo sees this region of interest (a box set in the wrong place? dense.roi auto finds one)");
+  }
+
+  // Each usable view's box silhouette narrowed to the object by a cut against the background (the
+  // undistorted photo's colours), one task per view; empty where the view has no silhouette. A
+  // view that cannot be cut keeps its silhouette, named in the log.
+  std::vector<cv::Mat> cutsFromPhotos(const OrientedBox& box) const {
+    std::vector<cv::Mat> cuts(n_);
+    ThreadPool::global().parallelFor(n_, [&](size_t i) {
+      progress_.check();
+      if (!problem_[i].empty()) return;
+      const cv::Mat silhouette = boxSilhouette(views_[i], box, kSilhouetteMarginPx);
+      if (silhouette.empty()) return;
+      bool cut = false;
+      try {
+        cuts[i] = cutBackground(readImage(ws_.images() / views_[i].name, ImageMode::Colour), silhouette, &cut);
+      } catch (const Error& e) {
+        cuts[i] = silhouette;
+        logWarn("dense: ", views_[i].name, " not cut from its background: ", e.what());
+        return;
+      }
+      if (!cut) logWarn("dense: ", views_[i].name, " not cut from its background (the cut kept almost nothing of the box's outline)");
+    });
+    return cuts;
   }
 
   // The user's mask of a view's photo at the dense resolution; none (named in the log) where it

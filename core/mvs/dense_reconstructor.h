@@ -69,6 +69,9 @@ struct DenseOptions {
   // cloud is cropped to. "auto" is the dense stage's to resolve (it writes the box it estimates to
   // dense/roi.json and passes that); here it crops nothing.
   std::string roi = "off";
+  // Within the region's silhouette, also leave out what looks like background (mvs/view_mask.h's
+  // cutBackground): for an object on a turntable or before a plain backdrop.
+  bool cut_background = false;
   // The user's masks (io/photo_masks.h): image name -> mask file. A view matches only where its
   // mask, undistorted with its photo, is white (and inside the region's silhouette).
   std::map<std::string, std::string> photo_masks;

@@ -1,6 +1,7 @@
 #include "mvs/view_mask.h"
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
@@ -33,6 +34,47 @@ cv::Mat boxSilhouette(const DenseView& view, const OrientedBox& box, int margin_
   if (margin_px > 0)
     cv::dilate(mask, mask, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * margin_px + 1, 2 * margin_px + 1)));
   return mask;
+}
+
+namespace {
+constexpr double kLeastBackgroundShare = 0.02;  // of the photo outside the silhouette: less, the rim stands in
+constexpr double kLeastKeptShare = 0.02;        // of the silhouette the cut must keep to be believed
+constexpr double kRimShare = 0.04;            // of the photo's shorter side
+constexpr int kCutIterations = 4;
+constexpr int kCutGrowPx = 3;
+}  // namespace
+
+cv::Mat cutBackground(const cv::Mat& photo_bgr, const cv::Mat& silhouette, bool* cut) {
+  *cut = false;
+  if (photo_bgr.empty() || silhouette.empty() || photo_bgr.size() != silhouette.size()) return silhouette;
+  const double inside = cv::countNonZero(silhouette), total = double(silhouette.total());
+  if (inside <= 0) return silhouette;
+  const bool fills_photo = total - inside < kLeastBackgroundShare * total;
+  const double scale = std::min(1.0, double(kCutWorkingSize) / std::max(photo_bgr.cols, photo_bgr.rows));
+  cv::Mat small, seed;
+  cv::resize(photo_bgr, small, cv::Size(), scale, scale, cv::INTER_AREA);
+  cv::resize(silhouette, seed, small.size(), 0, 0, cv::INTER_NEAREST);
+  cv::Mat labels(seed.size(), CV_8U, cv::Scalar(cv::GC_BGD));
+  labels.setTo(cv::GC_PR_FGD, seed);
+  if (fills_photo) {
+    // No certain background to learn from: the photo's rim, where a centred object seldom reaches,
+    // is taken for probable background.
+    const int rim = std::max(2, static_cast<int>(kRimShare * std::min(labels.cols, labels.rows)));
+    cv::Mat inner(labels.size(), CV_8U, cv::Scalar(255));
+    inner(cv::Rect(rim, rim, labels.cols - 2 * rim, labels.rows - 2 * rim)).setTo(0);
+    labels.setTo(cv::GC_PR_BGD, inner);
+  }
+  cv::Mat bgd_model, fgd_model;
+  cv::grabCut(small, labels, cv::Rect(), bgd_model, fgd_model, kCutIterations, cv::GC_INIT_WITH_MASK);
+  cv::Mat object = (labels == cv::GC_FGD) | (labels == cv::GC_PR_FGD);
+  cv::resize(object, object, silhouette.size(), 0, 0, cv::INTER_LINEAR);
+  object = object > 127;
+  const int grow = kCutGrowPx + static_cast<int>(std::ceil(1.0 / scale));
+  cv::dilate(object, object, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * grow + 1, 2 * grow + 1)));
+  object &= silhouette;
+  if (cv::countNonZero(object) < kLeastKeptShare * inside) return silhouette;
+  *cut = true;
+  return object;
 }
 
 bool clipDepthRangeToBox(const DenseView& view, const OrientedBox& box, double* depth_min, double* depth_max) {

@@ -16,12 +16,14 @@
 #include "eval/cloud_eval.h"
 #include "eval/synthetic_scene.h"
 #include "geometry/pose_estimation.h"
+#include "io/image_codec.h"
 #include "io/model_io.h"
 #include "io/ply_cloud.h"
 #include "io/ply_mesh.h"
 #include "mesh/triangle_mesh.h"
 #include "mvs/dense_reconstructor.h"
 #include "mvs/patch_file.h"
+#include "mvs/view_mask.h"
 #include "scene/oriented_box.h"
 #include "pipeline/known_cameras_project.h"
 #include "support/test_support.h"
@@ -624,4 +626,64 @@ TEST(SampleMasks, AMaskedObjectIsLeftOut) {
   EXPECT_NE(out.find("nowhere"), std::string::npos) << out;
   Project after = Project::open(other);
   EXPECT_EQ(after.stage("import").summary["masks"]["found"].get<int>(), 10);
+}
+
+// Issue 35: masks made from the region of interest. The sparse-texture sample stands on a black
+// cloth before a black backdrop (a plain background, as on a turntable); with dense.cut_background
+// each photo is cut to the objects inside the box's outline.
+TEST(SampleDenseRegion, APlainBackgroundIsCutAway) {
+  TempDir dir("cut");
+  SampleOptions opt;
+  opt.views = 12, opt.width = 400, opt.height = 300, opt.scene = SampleScene::SparseTexture;
+  opt.focal = 620.0 * opt.width / 640.0;  // the field of view of `parallax-cli sample`: the objects in the middle
+  writeSyntheticSample(dir / "scene", opt, Progress());
+  Project p = knownCamerasProject(dir / "scene", dir / "p");
+  // A box around the true objects, padded by 0.15 (as a region of interest would be).
+  const nlohmann::json scene = readJsonFile(dir / "scene" / "gt" / "scene.json", "scene");
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
+  for (const auto& b : scene["boxes"])
+    for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], b["min"][k].get<double>()), hi[k] = std::max(hi[k], b["max"][k].get<double>());
+  for (const auto& s : scene["spheres"])
+    for (int k = 0; k < 3; ++k) {
+      const double c = s["centre"][k].get<double>(), r = s["radius"].get<double>();
+      lo[k] = std::min(lo[k], c - r), hi[k] = std::max(hi[k], c + r);
+    }
+  OrientedBox box;
+  box.centre = 0.5 * (lo + hi);
+  box.size = (hi - lo).array() + 0.3;
+  writeTextAtomic(dir / "box.json", box.toJson().dump());
+  Pipeline pipeline;
+  struct Run {
+    size_t points = 0;
+    double object_kept = 0, background_share = 0;  // over all views
+  };
+  const auto run = [&](bool cut) {
+    pipeline.runStage(p, "dense", {{"roi", (dir / "box.json").string()}, {"cut_background", cut}}, Progress());
+    Run r;
+    r.points = readCloudPly(p.denseDir() / "fused.ply").size();
+    double object = 0, object_kept = 0, kept = 0, background_kept = 0;
+    for (const auto& e : fs::directory_iterator(dir / "scene" / "images")) {
+      const cv::Mat photo = readImage(e.path(), ImageMode::Colour);
+      const cv::Mat mask = readViewMask(p.denseDir(), e.path().filename().string());
+      if (mask.empty() || mask.size() != photo.size()) continue;
+      cv::Mat channels[3];
+      cv::split(photo, channels);
+      const cv::Mat truth = cv::max(channels[0], cv::max(channels[1], channels[2])) > 12;  // black: the cloth and backdrop
+      object += cv::countNonZero(truth), object_kept += cv::countNonZero(truth & mask);
+      kept += cv::countNonZero(mask), background_kept += cv::countNonZero(mask & ~truth);
+    }
+    r.object_kept = object_kept / std::max(1.0, object);
+    r.background_share = background_kept / std::max(1.0, kept);
+    return r;
+  };
+  const Run outline = run(false), cut = run(true);
+  std::cout << "[ MEASURED ] plain background: the box's outline keeps " << 100 * outline.object_kept << " % of the object's pixels, "
+            << 100 * outline.background_share << " % of what it keeps is background; cut: " << 100 * cut.object_kept << " %, "
+            << 100 * cut.background_share << " %; dense points " << outline.points << " -> " << cut.points << "; "
+            << p.stage("dense").summary["pixels"]["total"].dump() << "\n";
+  EXPECT_GT(outline.object_kept, 0.999);
+  EXPECT_GT(outline.background_share, 0.4);
+  EXPECT_GT(cut.object_kept, 0.99);
+  EXPECT_LT(cut.background_share, 0.2);
+  EXPECT_GT(cut.points, 0.95 * outline.points);
 }

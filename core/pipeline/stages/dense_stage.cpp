@@ -92,6 +92,10 @@ const BoundSchema<DenseOptions>& bound() {
           "dense/roi.json); off: keep everything; or a JSON file with a box {\"centre\": [x, y, z], \"size\": [sx, sy, sz], "
           "\"axes\": [[...], [...], [...]]}")
         .more().addedLater();
+    b.add(&O::cut_background, "cut_background", "Cut the object from a plain background",
+          "with a region of interest, also leave out what looks like the background around the object in each photo "
+          "(OpenCV's grabCut, seeded by the box's outline): for a turntable or a plain backdrop; the cuts are in dense/masks")
+        .more().addedLater();
     b.then([](O& o) {
       if (o.pmvs.window % 2 == 0) throw Error("dense.pmvs_window", "must be odd (3, 5, 7, 9 or 11)");
       if (o.max_cluster_views > 0 && o.max_cluster_views < o.fusion.min_views)
