@@ -55,9 +55,12 @@ struct HoleEdit;
 struct TriangleMesh;
 // The holes stage's work on a mesh (repair, list, fill automatically + the edits), writing
 // mesh_filled.ply and holes.json into dir. Returns the stage's summary. known_self_intersections:
-// the count from an earlier run on this same mesh (-1: count them now).
+// the count from an earlier run on this same mesh (-1: count them now). small_pieces_removed: how
+// many loose pieces the mesh stage dropped, recorded with the topology before the fills (a hole is
+// not a piece; the pieces are gone before holes are looked for).
 nlohmann::json processHoles(TriangleMesh mesh, const std::vector<HoleEdit>& edits, const nlohmann::json& params,
-                            const std::filesystem::path& dir, const Progress& progress, long long known_self_intersections = -1);
+                            const std::filesystem::path& dir, const Progress& progress, long long known_self_intersections = -1,
+                            size_t small_pieces_removed = 0);
 nlohmann::json meshCloudFile(const std::filesystem::path& cloud, const nlohmann::json& params,
                              const std::filesystem::path& out, const Progress& progress);
 

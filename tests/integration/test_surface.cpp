@@ -211,6 +211,10 @@ TEST_F(SampleSurface, HolesStageListsFillsByHandAndUndoes) {
   EXPECT_EQ(r.summary["filled"].get<size_t>(), 0u);
   const auto listing = nlohmann::json::parse(readTextFile(project_->meshDir() / "holes.json"));
   ASSERT_EQ(listing["holes"].size(), found);
+  // The loose pieces the mesh stage dropped are counted with the topology (and are not holes).
+  const size_t pieces = project_->stages.at("mesh").summary["removed_small_components"].get<size_t>();
+  std::cout << "[ MEASURED ] loose pieces removed by the mesh stage: " << pieces << "; holes " << found << "\n";
+  EXPECT_EQ(listing["before"]["small_pieces_removed"].get<size_t>(), pieces);
   int smallest = -1;  // the cut one, by the CLI the GUI's hole tool mirrors
   for (const auto& h : listing["holes"]) {
     const auto c = h.at("centre");

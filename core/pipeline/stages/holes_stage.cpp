@@ -68,7 +68,10 @@ class HolesStage : public Stage {
       } catch (const std::exception&) {
       }
     }
-    const nlohmann::json summary = processHoles(readMeshPly(in), readHoleEdits(project), params, project.meshDir(), progress, crossing);
+    const auto meshed = project.stages.find("mesh");
+    const size_t pieces = meshed == project.stages.end() ? 0 : meshed->second.summary.value("removed_small_components", size_t(0));
+    const nlohmann::json summary =
+        processHoles(readMeshPly(in), readHoleEdits(project), params, project.meshDir(), progress, crossing, pieces);
     writeTextAtomic(cache, nlohmann::json{{"mesh", key}, {"self_intersections", summary["self_intersections"]}}.dump() + "\n");
     return summary;
   }
@@ -77,7 +80,8 @@ class HolesStage : public Stage {
 }  // namespace
 
 nlohmann::json processHoles(TriangleMesh mesh, const std::vector<HoleEdit>& edits, const nlohmann::json& params,
-                            const std::filesystem::path& dir, const Progress& progress, long long known_self_intersections) {
+                            const std::filesystem::path& dir, const Progress& progress, long long known_self_intersections,
+                            size_t small_pieces_removed) {
   if (mesh.faces.empty()) throw Error("mesh", "has no faces");
   CleanupReport repaired;
   repairManifold(mesh, repaired);
@@ -123,8 +127,10 @@ nlohmann::json processHoles(TriangleMesh mesh, const std::vector<HoleEdit>& edit
     fill_list.push_back(f.toJson());
     (f.filled ? filled : refused)++;
   }
+  nlohmann::json topology_before = topologyJson(before);
+  topology_before["small_pieces_removed"] = small_pieces_removed;
   const nlohmann::json report{{"holes", list},         {"fills", fill_list},
-                              {"before", topologyJson(before)}, {"after", topologyJson(after)},
+                              {"before", topology_before}, {"after", topologyJson(after)},
                               {"model_size", size},     {"self_intersections", crossing}};
   ensureWritableDir(dir);
   writeMeshPly(mesh, dir / "mesh_filled.ply");

@@ -120,7 +120,7 @@ class MeshStage : public Stage {
     ensureWritableDir(out.parent_path());
     writeMeshPly(mesh, out);
     logInfo("mesh: ", t.vertices, " vertices, ", t.faces, " faces, ", t.components, " components, ", t.boundary_loops,
-            " holes");
+            " holes; ", cr.small_components, " loose pieces removed (", cr.small_component_faces, " faces)");
     return {{"points", cloud.size()},
             {"vertices", t.vertices},
             {"faces", t.faces},
