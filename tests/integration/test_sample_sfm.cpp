@@ -208,7 +208,7 @@ TEST_F(SampleSfm, ChangedParameterReRunsOnlyFromThatStage) {
 // and at 640 x 480 missed the focal length by 3.5 %. Measured with it: 640: 10 deg -0.86 %, 0.080
 // deg; 6 deg -0.75 %, 0.057 deg; 720: 6 deg +1.2 %, 0.11 deg (600 to 960 px by the CLI: within 0.8 %).
 namespace {
-void narrowLensRing(double fov, int width, int height) {
+void narrowLensRing(double fov, int width, int height, const nlohmann::json& sfm = nlohmann::json::object()) {
   TempDir dir("narrow");
   SampleOptions opt;
   opt.views = 16;
@@ -217,11 +217,11 @@ void narrowLensRing(double fov, int width, int height) {
   opt.height = height;
   opt.scene = SampleScene::SparseTexture;
   writeSyntheticSample(dir / "scene", opt, Progress());
-  Project p = runAll(dir / "scene" / "images", dir / "p");
+  Project p = runAll(dir / "scene" / "images", dir / "p", {{"sfm", sfm}});
   const Reconstruction rec = readColmapText(dir / "p" / "sparse");
   const PoseEvaluation ev = evaluatePoses(rec, readGroundTruth(dir / "scene" / "gt", "colmap"));
   const double truth = sampleFocal(opt), found = rec.cameras.begin()->second.focalX();
-  std::cout << "[ MEASURED ] narrow lens " << fov << " deg at " << width << " px: " << ev.registered << " / 16, focal " << found
+  std::cout << "[ MEASURED ] narrow lens " << fov << " deg at " << width << " px" << (sfm.empty() ? "" : " with sfm " + sfm.dump()) << ": " << ev.registered << " / 16, focal " << found
             << " px for " << truth << ", rotation " << ev.rotation_mean_deg << " deg, features a photo "
             << p.stages.at("features").summary["features_per_image"] << "\n";
   EXPECT_TRUE(p.stages.at("sfm").summary["focal_search"]["searched"].get<bool>());
@@ -234,3 +234,5 @@ void narrowLensRing(double fov, int width, int height) {
 TEST(SampleNarrowLens, TenDegreesOnBlack) { narrowLensRing(10.0, 640, 480); }
 TEST(SampleNarrowLens, SixDegreesOnBlack) { narrowLensRing(6.0, 640, 480); }
 TEST(SampleNarrowLens, SixDegreesOnBlackAtAnotherSize) { narrowLensRing(6.0, 720, 540); }
+// Without self-calibration every camera counts as unpinned: the narrow lens is searched all the same.
+TEST(SampleNarrowLens, SixDegreesOnBlackWithoutSelfCalibration) { narrowLensRing(6.0, 640, 480, {{"self_calibrate", false}}); }
