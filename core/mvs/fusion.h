@@ -18,7 +18,7 @@ namespace parallax {
 struct FusionOptions {
   int min_views = 3;
   double max_depth_error = 0.01;   // relative
-  double max_normal_deg = 10.0;
+  double max_normal_deg = 30.0;
   double max_reproj_px = 2.0;
   // Throws Error naming the field when a value is one the algorithm cannot work with.
   void check() const;

@@ -2,10 +2,6 @@
 
 namespace parallax {
 
-namespace {
-constexpr size_t kFewestSparsePoints = 20;  // fewer: the model has no sparse cloud to speak of
-}  // namespace
-
 UprightEstimate uprightOfModel(const Reconstruction& sparse, const std::vector<Eigen::Vector3d>& other_points) {
   std::vector<Eigen::Matrix3d> rotations;
   for (const auto& [id, img] : sparse.images)

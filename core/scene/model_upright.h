@@ -8,8 +8,9 @@
 
 namespace parallax {
 
-// Projects made from known cameras have no sparse points: there `other_points` (a dense cloud, a
-// mesh's vertices) stand in for them.
+// Projects made from known cameras have no sparse points (fewer than kFewestSparsePoints): there
+// `other_points` (a dense cloud, a mesh's vertices) stand in for them.
+constexpr size_t kFewestSparsePoints = 20;
 UprightEstimate uprightOfModel(const Reconstruction& sparse, const std::vector<Eigen::Vector3d>& other_points = {});
 
 }  // namespace parallax

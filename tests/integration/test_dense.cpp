@@ -22,6 +22,7 @@
 #include "io/ply_mesh.h"
 #include "mesh/triangle_mesh.h"
 #include "mvs/dense_reconstructor.h"
+#include "mvs/fusion.h"
 #include "mvs/patch_file.h"
 #include "mvs/view_mask.h"
 #include "scene/oriented_box.h"
@@ -238,10 +239,12 @@ TEST_F(SampleDense, FromOwnSparseModelAndReadByColmapFusion) {
     std::string out;
     const fs::path colmap_ply = dir_->path() / "colmap_fused.ply";
     const int rc = runCommand("QT_QPA_PLATFORM=offscreen colmap stereo_fusion --workspace_path " + p.denseDir().string() +
-                                  " --workspace_format COLMAP --input_type geometric --output_path " + colmap_ply.string(), &out);
+                                  " --workspace_format COLMAP --input_type geometric --StereoFusion.max_normal_error " +
+                                  std::to_string(FusionOptions().max_normal_deg) + " --StereoFusion.min_num_pixels " +
+                                  std::to_string(FusionOptions().min_views) + " --output_path " + colmap_ply.string(), &out);
     ASSERT_EQ(rc, 0) << out;
     const PointCloud theirs = readCloudPly(colmap_ply);
-    std::cout << "[ MEASURED ] colmap stereo_fusion on our maps: " << theirs.size() << " points\n";
+    std::cout << "[ MEASURED ] colmap stereo_fusion on our maps (our normal and view thresholds): " << theirs.size() << " points\n";
     EXPECT_GT(theirs.size(), cloud.size() / 4);
     EXPECT_LT(medianError(theirs), 0.008);  // COLMAP put the points on the true surface too
   } else if (inCI()) {

@@ -112,8 +112,9 @@ double median(std::vector<double> v) {
 Reconstruction loadSceneSource(const fs::path& path, std::vector<Eigen::Vector3f>* normals, std::optional<Eigen::Vector3d>* up) {
   if (normals) normals->clear();
   if (up) up->reset();
+  // Where there is no sparse cloud (known cameras) the shown cloud gives up (SceneBuilder::show).
   const auto sparse_up = [up](const Reconstruction& sparse) {
-    if (!up) return;
+    if (!up || sparse.points.size() < kFewestSparsePoints) return;
     const UprightEstimate e = uprightOfModel(sparse);
     if (e.found) *up = e.up;
   };

@@ -77,8 +77,8 @@ struct ExportFrame {
 ExportFrame uprightFrame(const Reconstruction& sparse, const TriangleMesh& mesh) {
   ExportFrame f;
   std::vector<Eigen::Vector3d> vertices;
-  vertices.reserve(mesh.vertices.size());
-  for (const auto& v : mesh.vertices) vertices.push_back(v.cast<double>());
+  if (sparse.points.size() < kFewestSparsePoints)
+    for (const auto& v : mesh.vertices) vertices.push_back(v.cast<double>());
   const UprightEstimate e = uprightOfModel(sparse, vertices);
   if (!e.found) {
     logWarn("export: no cameras to tell which way is up; the model keeps its reconstructed frame");
