@@ -25,8 +25,8 @@ nlohmann::json Hole::toJson(bool with_loop) const {
 }
 
 nlohmann::json FillResult::toJson() const {
-  nlohmann::json j{{"hole", hole}, {"filled", filled}, {"new_faces", new_faces}, {"new_vertices", new_vertices},
-                   {"seconds", seconds}};
+  // No time here: holes.json is a result, the same for the same mesh (the time is in the summary).
+  nlohmann::json j{{"hole", hole}, {"filled", filled}, {"new_faces", new_faces}, {"new_vertices", new_vertices}};
   if (!reason.empty()) j["reason"] = reason;
   if (!method.empty()) j["method"] = method;
   return j;

@@ -111,6 +111,7 @@ nlohmann::json processHoles(TriangleMesh mesh, const std::vector<HoleEdit>& edit
     throw Error("holes", "filling left the mesh non-manifold (a bug; please report it with this mesh)");
   nlohmann::json list = nlohmann::json::array();
   size_t filled = 0, refused = 0;
+  double fill_seconds = 0;
   for (const auto& h : holes) {
     nlohmann::json j = h.toJson();
     j["status"] = "open";
@@ -118,7 +119,6 @@ nlohmann::json processHoles(TriangleMesh mesh, const std::vector<HoleEdit>& edit
       if (f.hole == h.id) {
         j["status"] = f.filled ? (automatic.count(h.id) ? "filled automatically" : "filled by hand") : "refused";
         if (!f.filled) j["reason"] = f.reason;
-        j["fill_seconds"] = f.seconds;
       }
     list.push_back(j);
   }
@@ -126,6 +126,7 @@ nlohmann::json processHoles(TriangleMesh mesh, const std::vector<HoleEdit>& edit
   for (const auto& f : fills) {
     fill_list.push_back(f.toJson());
     (f.filled ? filled : refused)++;
+    fill_seconds += f.seconds;
   }
   nlohmann::json topology_before = topologyJson(before);
   topology_before["small_pieces_removed"] = small_pieces_removed;
@@ -142,7 +143,7 @@ nlohmann::json processHoles(TriangleMesh mesh, const std::vector<HoleEdit>& edit
           {"watertight", after.watertight()}, {"faces", after.faces},
           {"vertices", after.vertices},     {"components", after.components},
           {"euler_before", before.euler},   {"euler_after", after.euler},
-          {"self_intersections", crossing}};
+          {"self_intersections", crossing}, {"fill_seconds", fill_seconds}};
 }
 
 std::unique_ptr<Stage> makeHolesStage() { return std::make_unique<HolesStage>(); }
