@@ -243,28 +243,23 @@ class DenseRun {
     fs::remove_all(viewMaskDir(ws_.root));  // an earlier run's; the texture reads what is there
     const bool boxed = opt_.roi != "off" && opt_.roi != "auto";
     if (!boxed && opt_.photo_masks.empty()) return;
-    const OrientedBox box = boxed ? OrientedBox::fromJson(readJsonFile(opt_.roi, "region of interest"), opt_.roi) : OrientedBox();
-    const std::vector<cv::Mat> cuts = boxed && opt_.cut_background ? cutsFromPhotos(box) : std::vector<cv::Mat>(n_);
-    int seeing = 0, usable = 0;
+    std::vector<cv::Mat> masks(n_);
+    std::string made_of;
+    if (boxed) {
+      const OrientedBox box = OrientedBox::fromJson(readJsonFile(opt_.roi, "region of interest"), opt_.roi);
+      masks = boxSilhouettes(box);
+      if (opt_.cut_background) cutFromBackgrounds(&masks);
+      made_of = box.toJson().dump() + (opt_.cut_background ? "|cut" : "");
+    }
     for (int i = 0; i < n_; ++i) {
       if (!problem_[i].empty()) continue;
-      ++usable;
-      cv::Mat mask;
-      std::string made_of;
-      if (boxed) {
-        if (!clipDepthRangeToBox(views_[i], box, &plans_[i].depth_min, &plans_[i].depth_max)) {
-          problem_[i] = "it does not see the region of interest";
-          continue;
-        }
-        mask = cuts[i].empty() ? boxSilhouette(views_[i], box, kSilhouetteMarginPx) : cuts[i];
-        made_of = box.toJson().dump() + (opt_.cut_background ? "|cut" : "");
-      }
-      ++seeing;
+      cv::Mat mask = masks[i];
+      std::string view_made_of = made_of;
       const auto user = opt_.photo_masks.find(views_[i].name);
       const cv::Mat photo_mask = user == opt_.photo_masks.end() ? cv::Mat() : undistortedPhotoMask(views_[i], user->second);
       if (!photo_mask.empty()) {
         mask = mask.empty() ? photo_mask : (mask & photo_mask);
-        made_of += "|" + user->second + ":" + fileStamp(user->second);
+        view_made_of += "|" + user->second + ":" + fileStamp(user->second);
       }
       if (mask.empty()) continue;
       const fs::path file = viewMaskPath(ws_.root, views_[i].name);
@@ -273,33 +268,47 @@ class DenseRun {
       writeImage(tmp, mask);
       commitAtomic(tmp, file);
       mask_[i] = fs::relative(file, ws_.root).generic_string();
-      mask_fp_[i] = made_of;
+      mask_fp_[i] = view_made_of;
     }
-    if (boxed && usable > 0 && seeing == 0)
-      throw Error(opt_.roi, "no photo sees this region of interest (a box set in the wrong place? dense.roi auto finds one)");
   }
 
-  // Each usable view's box silhouette narrowed to the object by a cut against the background (the
-  // undistorted photo's colours), one task per view; empty where the view has no silhouette. A
-  // view that cannot be cut keeps its silhouette, named in the log.
-  std::vector<cv::Mat> cutsFromPhotos(const OrientedBox& box) const {
-    std::vector<cv::Mat> cuts(n_);
+  // Each usable view's depth range narrowed to the box and its silhouette of the box (empty where
+  // the box reaches behind the camera); a view that does not see the box is left out.
+  std::vector<cv::Mat> boxSilhouettes(const OrientedBox& box) {
+    std::vector<cv::Mat> silhouettes(n_);
+    int seeing = 0, usable = 0;
+    for (int i = 0; i < n_; ++i) {
+      if (!problem_[i].empty()) continue;
+      ++usable;
+      if (!clipDepthRangeToBox(views_[i], box, &plans_[i].depth_min, &plans_[i].depth_max)) {
+        problem_[i] = "it does not see the region of interest";
+        continue;
+      }
+      ++seeing;
+      silhouettes[i] = boxSilhouette(views_[i], box, kSilhouetteMarginPx);
+    }
+    if (usable > 0 && seeing == 0)
+      throw Error(opt_.roi, "no photo sees this region of interest (a box set in the wrong place? dense.roi auto finds one)");
+    return silhouettes;
+  }
+
+  // Each silhouette narrowed to the object by a cut against the background (the undistorted
+  // photo's colours), one task per view. A view that cannot be cut keeps its silhouette, named in
+  // the log.
+  void cutFromBackgrounds(std::vector<cv::Mat>* silhouettes) const {
     ThreadPool::global().parallelFor(n_, [&](size_t i) {
       progress_.check();
-      if (!problem_[i].empty()) return;
-      const cv::Mat silhouette = boxSilhouette(views_[i], box, kSilhouetteMarginPx);
-      if (silhouette.empty()) return;
+      cv::Mat& mask = (*silhouettes)[i];
+      if (!problem_[i].empty() || mask.empty()) return;
       bool cut = false;
       try {
-        cuts[i] = cutBackground(readImage(ws_.images() / views_[i].name, ImageMode::Colour), silhouette, &cut);
+        mask = cutBackground(readImage(ws_.images() / views_[i].name, ImageMode::Colour), mask, &cut);
       } catch (const Error& e) {
-        cuts[i] = silhouette;
         logWarn("dense: ", views_[i].name, " not cut from its background: ", e.what());
         return;
       }
       if (!cut) logWarn("dense: ", views_[i].name, " not cut from its background (the cut kept almost nothing of the box's outline)");
     });
-    return cuts;
   }
 
   // The user's mask of a view's photo at the dense resolution; none (named in the log) where it

@@ -81,6 +81,23 @@ void saveShot(const QImage& img, const char* name) {
   if (const char* dir = std::getenv("PARALLAX_SCREENSHOT_DIR")) img.save(QString(dir) + "/" + name);
 }
 
+// An axis-aligned box over the middle of a project's sparse cloud: along each axis from the
+// points' `q` quantile to their 1 - q quantile.
+OrientedBox sparseMiddleBox(const fs::path& project, double q) {
+  std::vector<double> xyz[3];
+  for (const auto& [id, pt] : readColmapText(project / "sparse").points)
+    for (int k = 0; k < 3; ++k) xyz[k].push_back(pt.xyz[k]);
+  OrientedBox box;
+  for (int k = 0; k < 3; ++k) {
+    std::sort(xyz[k].begin(), xyz[k].end());
+    const size_t n = xyz[k].size();
+    const double lo = xyz[k][static_cast<size_t>(q * n)], hi = xyz[k][static_cast<size_t>((1 - q) * n)];
+    box.centre[k] = 0.5 * (lo + hi);
+    box.size[k] = hi - lo;
+  }
+  return box;
+}
+
 }  // namespace
 
 class GuiTest : public QObject {
@@ -746,16 +763,8 @@ class GuiTest : public QObject {
   void regionFromItsFieldsCropsTheCloud() {
     const fs::path project = dir_->path() / "region";
     runAll(images_, project, {}, "fast", "sfm");
-    std::vector<double> xyz[3];
-    for (const auto& [id, pt] : readColmapText(project / "sparse").points)
-      for (int k = 0; k < 3; ++k) xyz[k].push_back(pt.xyz[k]);
-    Eigen::Vector3d centre, size;
-    for (int k = 0; k < 3; ++k) {
-      std::sort(xyz[k].begin(), xyz[k].end());
-      const double lo = xyz[k][xyz[k].size() / 10], hi = xyz[k][xyz[k].size() * 9 / 10];
-      centre[k] = 0.5 * (lo + hi);
-      size[k] = hi - lo;
-    }
+    const OrientedBox middle = sparseMiddleBox(project, 0.1);
+    const Eigen::Vector3d centre = middle.centre, size = middle.size;
     // One photo with a mask that leaves its left half out (as import.masks records it).
     int masked_id = -1;
     {
@@ -853,17 +862,7 @@ class GuiTest : public QObject {
     w.show3DTab();
     ui::RegionPanel* panel = w.regionPanel();
     QVERIFY(!panel->dragButton()->isEnabled());  // no box yet: nothing to drag
-    OrientedBox start;  // around the sparse cloud's middle half
-    {
-      std::vector<double> xyz[3];
-      for (const auto& [id, pt] : readColmapText(project / "sparse").points)
-        for (int k = 0; k < 3; ++k) xyz[k].push_back(pt.xyz[k]);
-      for (int k = 0; k < 3; ++k) {
-        std::sort(xyz[k].begin(), xyz[k].end());
-        start.centre[k] = xyz[k][xyz[k].size() / 2];
-        start.size[k] = xyz[k][xyz[k].size() * 3 / 4] - xyz[k][xyz[k].size() / 4];
-      }
-    }
+    const OrientedBox start = sparseMiddleBox(project, 0.25);  // around the sparse cloud's middle half
     w.setRegion("box", start);
     QVERIFY(panel->dragButton()->isEnabled());
     panel->dragButton()->setChecked(true);
